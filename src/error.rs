@@ -1,0 +1,53 @@
+//! One error type for the library: every failure says what was wrong and, for files, which file.
+
+use thiserror::Error;
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A BVH file that does not follow the format.
+    #[error("malformed BVH at line {line}: {problem}")]
+    Bvh { line: usize, problem: String },
+    /// A `.npy` file that cannot be read or has the wrong shape.
+    #[error("bad .npy data: {0}")]
+    Npy(String),
+    /// A skeleton that lacks a joint the SMPL-22 map needs.
+    #[error("joint map: {0}")]
+    JointMap(String),
+    /// Motion with NaN or infinite values.
+    #[error("motion has a non-finite value at frame {frame}, joint {joint}")]
+    NonFinite { frame: usize, joint: usize },
+    /// Motion too short for what was asked.
+    #[error("motion has {frames} frames, fewer than the {needed} needed")]
+    TooShort { frames: usize, needed: usize },
+    /// An array whose length does not match its declared shape.
+    #[error("shape mismatch: {0}")]
+    Shape(String),
+    /// Model weights or configuration that cannot be loaded.
+    #[error("model: {0}")]
+    Model(String),
+    /// Codes outside a codebook, or of the wrong count.
+    #[error("codes: {0}")]
+    Codes(String),
+    /// Operating-system I/O.
+    #[error("i/o: {0}")]
+    Io(#[from] std::io::Error),
+    /// Any error, with the file it came from.
+    #[error("{path}: {source}")]
+    InFile {
+        path: String,
+        #[source]
+        source: Box<Error>,
+    },
+}
+
+impl Error {
+    /// Wraps the error with the name of the file it came from.
+    pub fn in_file(self, path: impl AsRef<std::path::Path>) -> Self {
+        Error::InFile {
+            path: path.as_ref().display().to_string(),
+            source: Box::new(self),
+        }
+    }
+}

@@ -1,0 +1,3 @@
+//! Evaluation: the metrics of the project's protocol.
+
+pub mod metrics;

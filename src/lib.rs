@@ -1,0 +1,17 @@
+//! Ego4o: full-body motion from 1-3 wearable IMUs, after "Ego4o: Egocentric Human Motion Capture
+//! and Understanding from Multi-Modal Input" (CVPR 2025).
+//!
+//! The modules follow the paper's figure 2: [`motion`] (skeleton, the HumanML3D representation,
+//! file formats), [`models`] (the part-aware VQ-VAE motion prior), [`evaluation`] (metrics and
+//! reports). Training lives behind the `native` feature; [`web`] is the only `wasm_bindgen` surface.
+
+pub mod error;
+pub mod evaluation;
+pub mod models;
+pub mod motion;
+#[cfg(feature = "native")]
+pub mod train;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
+
+pub use error::{Error, Result};

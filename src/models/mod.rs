@@ -1,0 +1,1 @@
+//! Neural networks: the part-aware VQ-VAE motion prior.

@@ -1,0 +1,109 @@
+//! A sequence of SMPL-22 joint positions: metres, Y up, at a known frame rate.
+
+use glam::Vec3;
+
+use super::skeleton::{JOINT_COUNT, MIRROR};
+use crate::{Error, Result};
+
+/// Joint positions, frame-major: `positions[frame * 22 + joint]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointSequence {
+    pub fps: f32,
+    positions: Vec<Vec3>,
+}
+
+impl JointSequence {
+    /// Checks that the positions are whole frames of finite values.
+    pub fn new(fps: f32, positions: Vec<Vec3>) -> Result<Self> {
+        if !(fps.is_finite() && fps > 0.0) {
+            return Err(Error::Shape(format!("frame rate {fps} is not a positive number")));
+        }
+        if positions.len() % JOINT_COUNT != 0 {
+            return Err(Error::Shape(format!(
+                "{} positions are not whole frames of {JOINT_COUNT} joints",
+                positions.len()
+            )));
+        }
+        if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::NonFinite {
+                frame: index / JOINT_COUNT,
+                joint: index % JOINT_COUNT,
+            });
+        }
+        Ok(Self { fps, positions })
+    }
+
+    /// From a flat `(T, 22, 3)` array.
+    pub fn from_flat(fps: f32, values: &[f32]) -> Result<Self> {
+        if values.len() % (JOINT_COUNT * 3) != 0 {
+            return Err(Error::Shape(format!(
+                "{} values are not whole frames of {JOINT_COUNT}x3",
+                values.len()
+            )));
+        }
+        Self::new(fps, values.chunks_exact(3).map(Vec3::from_slice).collect())
+    }
+
+    pub fn frames(&self) -> usize {
+        self.positions.len() / JOINT_COUNT
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    pub fn frame(&self, index: usize) -> &[Vec3] {
+        &self.positions[index * JOINT_COUNT..(index + 1) * JOINT_COUNT]
+    }
+
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Flat `(T, 22, 3)` values, as typed arrays and `.npy` files hold them.
+    pub fn to_flat(&self) -> Vec<f32> {
+        self.positions.iter().flat_map(|p| p.to_array()).collect()
+    }
+
+    /// Frames `start..end` as a new sequence.
+    pub fn slice(&self, start: usize, end: usize) -> Self {
+        Self {
+            fps: self.fps,
+            positions: self.positions[start * JOINT_COUNT..end * JOINT_COUNT].to_vec(),
+        }
+    }
+
+    /// Resamples to `fps` by linear interpolation of positions on the time axis.
+    pub fn resample(&self, fps: f32) -> Result<Self> {
+        if (fps - self.fps).abs() < 1e-6 {
+            return Ok(self.clone());
+        }
+        let frames = self.frames();
+        if frames < 2 {
+            return Err(Error::TooShort { frames, needed: 2 });
+        }
+        let duration = (frames - 1) as f32 / self.fps;
+        let out_frames = (duration * fps).floor() as usize + 1;
+        let mut positions = Vec::with_capacity(out_frames * JOINT_COUNT);
+        for out in 0..out_frames {
+            let source = out as f32 * self.fps / fps;
+            let low = (source.floor() as usize).min(frames - 1);
+            let high = (low + 1).min(frames - 1);
+            let weight = source - low as f32;
+            let (a, b) = (self.frame(low), self.frame(high));
+            positions.extend((0..JOINT_COUNT).map(|j| a[j].lerp(b[j], weight)));
+        }
+        Self::new(fps, positions)
+    }
+
+    /// The mirror image: x negated and left and right joints swapped.
+    pub fn mirrored(&self) -> Self {
+        let positions = (0..self.frames())
+            .flat_map(|frame| {
+                let pose = self.frame(frame);
+                MIRROR.map(|source| pose[source] * Vec3::new(-1.0, 1.0, 1.0))
+            })
+            .collect();
+        Self { fps: self.fps, positions }
+    }
+}
