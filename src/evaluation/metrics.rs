@@ -1,7 +1,7 @@
 //! Metrics of `evaluation-protocol.md`: MPJPE (root-relative), PA-MPJPE (Procrustes with
 //! rotation, translation and scale per frame), root error and jitter.
 
-use glam::{DMat3, DVec3, Quat, Vec3};
+use glam::{DMat3, DVec3, Vec3};
 
 use crate::motion::JointSequence;
 use crate::motion::skeleton::JOINT_COUNT;
@@ -23,12 +23,20 @@ fn mean_frame_error(
 
 /// Mean joint distance after subtracting each frame's pelvis from both poses, in metres.
 pub fn mpjpe(predicted: &JointSequence, truth: &JointSequence) -> f64 {
-    mean_frame_error(predicted, truth, |p, g| {
-        (0..JOINT_COUNT)
-            .map(|j| ((p[j] - p[0]) - (g[j] - g[0])).length() as f64)
-            .sum::<f64>()
-            / JOINT_COUNT as f64
-    })
+    per_joint_errors(predicted, truth).iter().sum::<f64>() / JOINT_COUNT as f64
+}
+
+/// Each joint's mean root-relative distance over the frames, in metres (0 for the pelvis).
+pub fn per_joint_errors(predicted: &JointSequence, truth: &JointSequence) -> [f64; JOINT_COUNT] {
+    let mut errors = [0.0; JOINT_COUNT];
+    let frames = predicted.frames().min(truth.frames());
+    for t in 0..frames {
+        let (p, g) = (predicted.frame(t), truth.frame(t));
+        for (j, error) in errors.iter_mut().enumerate() {
+            *error += ((p[j] - p[0]) - (g[j] - g[0])).length() as f64 / frames as f64;
+        }
+    }
+    errors
 }
 
 /// Mean joint distance after the best similarity transform of each predicted frame.
@@ -150,6 +158,7 @@ fn largest_eigenvector(mut a: [[f64; 4]; 4]) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Quat;
 
     fn pose(offset: Vec3, rotation: Quat, scale: f32) -> JointSequence {
         let base: Vec<Vec3> = (0..JOINT_COUNT)

@@ -1,3 +1,8 @@
-//! Evaluation: the metrics of the project's protocol.
+//! Evaluation: the metrics of the project's protocol, reports and their plots.
 
 pub mod metrics;
+pub mod plot;
+#[cfg(feature = "native")]
+pub mod report;
+#[cfg(feature = "native")]
+pub mod vqvae;

@@ -1,1 +1,3 @@
 //! Neural networks: the part-aware VQ-VAE motion prior.
+
+pub mod vqvae;

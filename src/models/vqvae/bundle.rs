@@ -1,0 +1,172 @@
+//! Shipped VQ-VAE weights: one byte blob holding the config, the feature normaliser and the
+//! burnpack record, so a page can hand over a single file.
+//!
+//! Layout: `EGO4OVQ1`, a little-endian u32 length, that many bytes of JSON header, the record.
+
+use burn::module::Module;
+use burn::prelude::*;
+use burn::store::ModuleRecord;
+use burn::tensor::Bytes;
+use serde::{Deserialize, Serialize};
+
+use super::{VqVae, VqVaeConfig};
+use crate::motion::normalise::Normaliser;
+use crate::motion::representation::{FEATURE_DIM, Features};
+use crate::{Error, Result};
+
+const MAGIC: &[u8; 8] = b"EGO4OVQ1";
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Header {
+    config: VqVaeConfig,
+    normaliser: Normaliser,
+}
+
+/// A trained VQ-VAE ready for inference on the CPU.
+#[derive(Debug)]
+pub struct VqVaeBundle {
+    pub config: VqVaeConfig,
+    pub normaliser: Normaliser,
+    pub model: VqVae,
+    device: Device,
+}
+
+impl VqVaeBundle {
+    pub fn new(config: VqVaeConfig, normaliser: Normaliser, model: VqVae) -> Self {
+        let device = Device::flex();
+        Self { config, normaliser, model: model.valid().to_device(&device), device }
+    }
+
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        let header = serde_json::to_vec(&Header {
+            config: self.config.clone(),
+            normaliser: self.normaliser.clone(),
+        })
+        .map_err(|e| Error::Model(e.to_string()))?;
+        let record = self
+            .model
+            .clone()
+            .into_record()
+            .into_bytes()
+            .map_err(|e| Error::Model(format!("record: {e:?}")))?;
+        let mut out = Vec::with_capacity(12 + header.len() + record.len());
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&(header.len() as u32).to_le_bytes());
+        out.extend_from_slice(&header);
+        out.extend_from_slice(&record);
+        Ok(out)
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let bad = |problem: &str| Error::Model(format!("not VQ-VAE weights: {problem}"));
+        if bytes.len() < 12 || &bytes[..8] != MAGIC {
+            return Err(bad("missing the EGO4OVQ1 header"));
+        }
+        let length = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes")) as usize;
+        let header_bytes = bytes.get(12..12 + length).ok_or_else(|| bad("truncated header"))?;
+        let header: Header =
+            serde_json::from_slice(header_bytes).map_err(|e| bad(&format!("header: {e}")))?;
+        let normaliser = Normaliser::new(header.normaliser.mean, header.normaliser.std)?;
+        let device = Device::flex();
+        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes[12 + length..].to_vec()))
+            .map_err(|e| bad(&format!("record: {e:?}")))?;
+        let model = VqVae::new(&header.config, &device)
+            .try_load_record(record)
+            .map_err(|e| bad(&format!("record does not fit the config: {e:?}")))?;
+        Ok(Self { config: header.config, normaliser, model, device })
+    }
+
+    fn to_tensor(&self, windows: &[Features]) -> Result<Tensor<3>> {
+        let frames = windows.first().map_or(0, |w| w.frames);
+        if frames == 0 || frames % self.config.downsampling() != 0 {
+            return Err(Error::Shape(format!(
+                "windows of {frames} frames; the VQ-VAE needs a positive multiple of {}",
+                self.config.downsampling()
+            )));
+        }
+        let mut values = Vec::with_capacity(windows.len() * frames * FEATURE_DIM);
+        for window in windows {
+            if window.frames != frames {
+                return Err(Error::Shape("windows of different lengths".into()));
+            }
+            values.extend_from_slice(&window.values);
+        }
+        self.normaliser.normalise(&mut values);
+        Ok(Tensor::from_data(TensorData::new(values, [windows.len(), frames, FEATURE_DIM]), &self.device))
+    }
+
+    fn to_features(&self, decoded: Tensor<3>) -> Result<Vec<Features>> {
+        let [batch, frames, _] = decoded.dims();
+        let mut values: Vec<f32> = decoded
+            .into_data()
+            .try_into_vec()
+            .map_err(|e| Error::Model(format!("{e:?}")))?;
+        self.normaliser.denormalise(&mut values);
+        values
+            .chunks_exact(frames * FEATURE_DIM)
+            .take(batch)
+            .map(|chunk| Features::new(frames, chunk.to_vec()))
+            .collect()
+    }
+
+    /// decode(quantise(encode(x))) for each window.
+    pub fn reconstruct(&self, windows: &[Features]) -> Result<Vec<Features>> {
+        let input = self.to_tensor(windows)?;
+        self.to_features(self.model.forward(input).reconstruction)
+    }
+
+    /// The code of each token, `[window][codebook][token]`.
+    pub fn encode_codes(&self, windows: &[Features]) -> Result<Vec<Vec<Vec<u32>>>> {
+        let input = self.to_tensor(windows)?;
+        let tokens = windows[0].frames / self.config.downsampling();
+        let per_book: Vec<Vec<i64>> = self
+            .model
+            .codes_of(input)
+            .into_iter()
+            .map(|t| t.into_data().convert::<i64>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}"))))
+            .collect::<Result<_>>()?;
+        Ok((0..windows.len())
+            .map(|w| {
+                per_book
+                    .iter()
+                    .map(|codes| codes[w * tokens..(w + 1) * tokens].iter().map(|&c| c as u32).collect())
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// Feature frames of one window from its codes, `codes[codebook * tokens + token]`.
+    pub fn decode_codes(&self, codes: &[u32], tokens: usize) -> Result<Features> {
+        let books = self.model.codebooks.len();
+        if tokens == 0 || codes.len() != books * tokens {
+            return Err(Error::Codes(format!(
+                "{} codes given; {books} codebooks x {tokens} tokens need {}",
+                codes.len(),
+                books * tokens
+            )));
+        }
+        let indices = self
+            .model
+            .codebooks
+            .iter()
+            .zip(codes.chunks_exact(tokens))
+            .map(|(book, chunk)| {
+                if let Some(bad) = chunk.iter().find(|&&c| c as usize >= book.size()) {
+                    return Err(Error::Codes(format!("code {bad} is outside a codebook of {}", book.size())));
+                }
+                let values: Vec<i64> = chunk.iter().map(|&c| c as i64).collect();
+                Ok(Tensor::<1, Int>::from_data(TensorData::new(values, [tokens]), &self.device))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let latent = self.model.latent_from_codes(&indices, 1);
+        Ok(self.to_features(self.model.decode(latent))?.remove(0))
+    }
+}
+
+impl VqVaeBundle {
+    /// Joints of one window from its codes: decode, then HumanML3D's recovery.
+    pub fn decode_joints(&self, codes: &[u32], tokens: usize) -> Result<crate::motion::JointSequence> {
+        let features = self.decode_codes(codes, tokens)?;
+        crate::motion::representation::recover_joints(&features, crate::motion::window::MOTION_FPS)
+    }
+}

@@ -1,0 +1,6 @@
+//! Training (native only): the Bandai data set as windows, the codebook's moving averages, and
+//! the VQ-VAE training loop.
+
+pub mod codebook_ema;
+pub mod dataset;
+pub mod vqvae;

@@ -1,0 +1,228 @@
+//! The VQ-VAE training loop: Adam on reconstruction + commitment, EMA codebooks, periodic
+//! validation, resumable checkpoints, fixed seeds.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use burn::tensor::Bytes;
+use indicatif::{ProgressBar, ProgressStyle};
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use super::codebook_ema::CodebookEma;
+use super::dataset::WindowSet;
+use crate::evaluation::metrics::mpjpe;
+use crate::models::vqvae::{VqVae, VqVaeBundle, VqVaeConfig};
+use crate::motion::normalise::Normaliser;
+use crate::motion::representation::{FEATURE_DIM, RIC_START, ROT_START, recover_joints};
+use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES};
+use crate::{Error, Result};
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TrainConfig {
+    pub model: VqVaeConfig,
+    /// Name of the size (`cpu`, `paper`).
+    pub size: String,
+    pub steps: usize,
+    pub batch: usize,
+    pub learning_rate: f64,
+    pub warmup_steps: usize,
+    /// Weight of the commitment loss (beta).
+    pub commitment: f64,
+    /// Extra weight on the root-relative joint position dims, which the metrics read.
+    pub position_weight: f64,
+    pub ema_decay: f32,
+    /// A code is re-seeded when its average count falls below this fraction of the mean.
+    pub dead_fraction: f32,
+    pub seed: u64,
+    pub validate_every: usize,
+    pub checkpoint_every: usize,
+    /// Training windows start every this many frames.
+    pub hop: usize,
+}
+
+/// What lands next to the weights.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TrainRecord {
+    pub config: TrainConfig,
+    pub command: String,
+    pub data: String,
+    pub data_licence: String,
+    pub data_hash: String,
+    pub train_windows: usize,
+    pub steps_done: usize,
+    pub seconds: f64,
+    pub validation: Vec<(usize, f64)>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct CheckpointState {
+    step: usize,
+    emas: Vec<CodebookEma>,
+    validation: Vec<(usize, f64)>,
+    seconds: f64,
+}
+
+fn learning_rate(config: &TrainConfig, step: usize) -> f64 {
+    if step < config.warmup_steps {
+        return config.learning_rate * (step + 1) as f64 / config.warmup_steps as f64;
+    }
+    let progress = (step - config.warmup_steps) as f64 / (config.steps - config.warmup_steps).max(1) as f64;
+    let cosine = 0.5 * (1.0 + (std::f64::consts::PI * progress).cos());
+    config.learning_rate * (0.1 + 0.9 * cosine)
+}
+
+fn batch_tensor(set: &WindowSet, normaliser: &Normaliser, picks: &[usize], device: &Device) -> Tensor<3> {
+    let mut values = Vec::with_capacity(picks.len() * WINDOW_FRAMES * FEATURE_DIM);
+    for &i in picks {
+        values.extend_from_slice(&set.windows[i].values);
+    }
+    normaliser.normalise(&mut values);
+    Tensor::from_data(TensorData::new(values, [picks.len(), WINDOW_FRAMES, FEATURE_DIM]), device)
+}
+
+fn host_vec<T: burn::tensor::Element>(tensor: TensorData) -> Result<Vec<T>> {
+    tensor.convert::<T>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))
+}
+
+/// Mean MPJPE (mm) of reconstructions of up to `limit` windows.
+pub fn validation_mpjpe(bundle: &VqVaeBundle, set: &WindowSet, limit: usize) -> Result<f64> {
+    let windows: Vec<_> = set.windows.iter().take(limit).cloned().collect();
+    let mut total = 0.0;
+    for chunk in windows.chunks(64) {
+        for (truth, recon) in chunk.iter().zip(bundle.reconstruct(chunk)?) {
+            total += mpjpe(&recover_joints(&recon, MOTION_FPS)?, &recover_joints(truth, MOTION_FPS)?);
+        }
+    }
+    Ok(total / windows.len().max(1) as f64 * 1000.0)
+}
+
+struct Paths {
+    checkpoint_model: PathBuf,
+    checkpoint_optimizer: PathBuf,
+    checkpoint_state: PathBuf,
+}
+
+impl Paths {
+    fn new(run_dir: &Path) -> Self {
+        Self {
+            checkpoint_model: run_dir.join("checkpoint-model.bin"),
+            checkpoint_optimizer: run_dir.join("checkpoint-optimizer.bin"),
+            checkpoint_state: run_dir.join("checkpoint-state.json"),
+        }
+    }
+}
+
+/// Trains and returns the bundle and its record; resumes from `run_dir` when a checkpoint is there.
+pub fn train(
+    config: &TrainConfig,
+    train_set: &WindowSet,
+    validation_set: &WindowSet,
+    run_dir: &Path,
+    command: &str,
+) -> Result<(VqVaeBundle, TrainRecord)> {
+    std::fs::create_dir_all(run_dir)?;
+    let paths = Paths::new(run_dir);
+    let device = Device::flex().autodiff();
+    device.seed(config.seed);
+    let normaliser = Normaliser::fit(&train_set.windows)?;
+    let mut model = VqVae::new(&config.model, &device);
+    let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
+    let (books, size, dim) = config.model.codebooks();
+    let mut state = CheckpointState {
+        step: 0,
+        emas: (0..books).map(|_| CodebookEma::new(size, dim, config.ema_decay, config.dead_fraction)).collect(),
+        validation: Vec::new(),
+        seconds: 0.0,
+    };
+    if paths.checkpoint_state.exists() {
+        let saved = VqVaeBundle::from_bytes(&std::fs::read(&paths.checkpoint_model)?)?;
+        model = saved.model.to_device(&device).train();
+        let bytes = std::fs::read(&paths.checkpoint_optimizer)?;
+        optimizer = optimizer
+            .from_bytes(Bytes::from_bytes_vec(bytes))
+            .map_err(|e| Error::Model(format!("optimizer checkpoint: {e:?}")))?;
+        state = serde_json::from_slice(&std::fs::read(&paths.checkpoint_state)?)
+            .map_err(|e| Error::Model(format!("checkpoint state: {e}")))?;
+        println!("resumed at step {}", state.step);
+    }
+    let progress = ProgressBar::new(config.steps as u64).with_position(state.step as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed}<{eta} {msg}").expect("template"),
+    );
+    let started = Instant::now() - std::time::Duration::from_secs_f64(state.seconds);
+    while state.step < config.steps {
+        let step = state.step;
+        let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
+        let picks: Vec<usize> = (0..config.batch).map(|_| rng.random_range(0..train_set.windows.len())).collect();
+        let input = batch_tensor(train_set, &normaliser, &picks, &device);
+        let output = model.forward(input.clone());
+        let error = (output.reconstruction - input).abs();
+        let [b, t, _] = error.dims();
+        let positions = error.clone().slice([0..b, 0..t, RIC_START..ROT_START]).mean();
+        let loss = error.mean()
+            + positions.mul_scalar(config.position_weight)
+            + output.commitment.mul_scalar(config.commitment);
+        let loss_value: f32 = loss.clone().into_scalar::<f32>();
+        if !loss_value.is_finite() {
+            return Err(Error::Model(format!("loss became {loss_value} at step {step}")));
+        }
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optimizer.step(learning_rate(config, step), model, grads);
+        let mut reseeded = 0;
+        let mut books_now = Vec::new();
+        for ((ema, latents), indices) in state.emas.iter_mut().zip(output.latents).zip(output.indices) {
+            let latents: Vec<f32> = host_vec(latents.into_data())?;
+            let indices: Vec<usize> = host_vec::<i64>(indices.into_data())?.into_iter().map(|i| i as usize).collect();
+            let (codes, fresh) = ema.update(&latents, &indices, &mut rng);
+            reseeded += fresh;
+            books_now.push(Tensor::<2>::from_data(TensorData::new(codes, [size, dim]), &device));
+        }
+        model.codebooks = model
+            .codebooks
+            .into_iter()
+            .zip(books_now)
+            .map(|(book, codes)| book.with_codes(codes))
+            .collect();
+        state.step += 1;
+        progress.inc(1);
+        progress.set_message(format!("loss {loss_value:.4} reseeded {reseeded}"));
+        let done = state.step == config.steps;
+        if state.step % config.validate_every == 0 || done {
+            let bundle = VqVaeBundle::new(config.model.clone(), normaliser.clone(), model.clone());
+            let error_mm = validation_mpjpe(&bundle, validation_set, 512)?;
+            state.validation.push((state.step, error_mm));
+            // Plain println: logs of runs under nohup keep it, where a hidden bar would not.
+            println!(
+                "step {} loss {loss_value:.4} reseeded {reseeded} val MPJPE {error_mm:.1} mm ({:.0} s)",
+                state.step,
+                started.elapsed().as_secs_f64()
+            );
+        }
+        if state.step % config.checkpoint_every == 0 || done {
+            state.seconds = started.elapsed().as_secs_f64();
+            let bundle = VqVaeBundle::new(config.model.clone(), normaliser.clone(), model.clone());
+            std::fs::write(&paths.checkpoint_model, bundle.to_bytes()?)?;
+            let optimizer_bytes = optimizer.into_bytes().map_err(|e| Error::Model(format!("{e:?}")))?;
+            std::fs::write(&paths.checkpoint_optimizer, &optimizer_bytes[..])?;
+            std::fs::write(&paths.checkpoint_state, serde_json::to_vec(&state).expect("state json"))?;
+        }
+    }
+    progress.finish();
+    let record = TrainRecord {
+        config: config.clone(),
+        command: command.to_string(),
+        data: "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored".into(),
+        data_licence: "CC BY-NC 4.0 (non-commercial); these weights inherit that limit".into(),
+        data_hash: train_set.data_hash.clone(),
+        train_windows: train_set.windows.len(),
+        steps_done: state.step,
+        seconds: started.elapsed().as_secs_f64(),
+        validation: state.validation,
+    };
+    Ok((VqVaeBundle::new(config.model.clone(), normaliser, model), record))
+}
