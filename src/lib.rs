@@ -9,6 +9,7 @@ pub mod error;
 pub mod evaluation;
 pub mod models;
 pub mod motion;
+pub mod sensors;
 #[cfg(feature = "native")]
 pub mod train;
 #[cfg(target_arch = "wasm32")]

@@ -1,7 +1,9 @@
+#![cfg(not(target_arch = "wasm32"))]
 //! Real Bandai-Namco clips through the BVH reader and the representation.
 
 use std::path::PathBuf;
 
+use ego4o::evaluation::metrics::max_joint_distance;
 use ego4o::motion::bvh::load_bvh;
 use ego4o::motion::representation::{canonical_joints, extract_features, recover_joints};
 use ego4o::motion::window::MOTION_FPS;
@@ -43,12 +45,7 @@ fn feature_round_trip_is_below_a_millimetre() {
         let joints = load_bvh(clip(name)).unwrap().resample(MOTION_FPS).unwrap();
         let canonical = canonical_joints(&joints).unwrap();
         let recovered = recover_joints(&extract_features(&joints).unwrap(), MOTION_FPS).unwrap();
-        let worst = recovered
-            .positions()
-            .iter()
-            .zip(canonical.positions())
-            .map(|(a, b)| (*a - *b).length())
-            .fold(0.0f32, f32::max);
+        let worst = max_joint_distance(&recovered, &canonical);
         println!("{name}: worst round-trip error {:.4} mm", worst * 1000.0);
         assert!(worst < 1e-3, "{name}: {worst} m");
     }

@@ -1,8 +1,10 @@
+#![cfg(not(target_arch = "wasm32"))]
 //! The 263-dim representation against HumanML3D's own output for clip 012314, and round trips on
 //! real Bandai clips. Reads the shared data in place (`../shared/data`).
 
 use std::path::PathBuf;
 
+use ego4o::evaluation::metrics::max_joint_distance;
 use ego4o::motion::npy::{load_array, load_joints};
 use ego4o::motion::representation::{
     CONTACT_START, FEATURE_DIM, Features, RIC_START, ROT_START, VEL_START, extract_features,
@@ -35,12 +37,7 @@ fn canonical_bone_lengths_are_the_golden_sample_s() {
 fn recovery_reproduces_new_joints() {
     let (joints, vecs) = golden();
     let recovered = recover_joints(&vecs, 20.0).unwrap();
-    let worst = recovered
-        .positions()
-        .iter()
-        .zip(joints.positions())
-        .map(|(a, b)| (*a - *b).length())
-        .fold(0.0f32, f32::max);
+    let worst = max_joint_distance(&recovered, &joints);
     assert!(worst < 1e-5, "worst joint difference {worst} m");
 }
 

@@ -1,12 +1,16 @@
-//! Trains the VQ-VAE motion prior on the Bandai train split.
+//! Trains the models on the Bandai train split.
 //!
 //! `cargo run --release --features native --bin train -- vqvae --variant part-aware`
+//! `cargo run --release --features native --bin train -- encoder`
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use clap::{Parser, Subcommand, ValueEnum};
-use ego4o::models::vqvae::{Variant, VqVaeConfig};
-use ego4o::train::dataset::{bandai_split, load_windows};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use ego4o::models::encoder::EncoderConfig;
+use ego4o::models::vqvae::{Variant, VqVaeBundle, VqVaeConfig};
+use ego4o::sensors::noise::NoiseModel;
+use ego4o::train::dataset::{WindowSet, bandai_split, load_windows};
+use ego4o::train::encoder::{self, EncoderTrainConfig};
 use ego4o::train::vqvae::{TrainConfig, train};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -21,76 +25,154 @@ struct Cli {
     model: Model,
 }
 
+/// What every training run takes.
+#[derive(Args)]
+struct Run {
+    /// Size: `cpu` (ships) or `paper` (for a GPU).
+    #[arg(long, default_value = "cpu")]
+    size: String,
+    /// Optimiser steps (VQ-VAE 6,000, encoder 4,000 unless given).
+    #[arg(long)]
+    steps: Option<usize>,
+    #[arg(long, default_value_t = 64)]
+    batch: usize,
+    /// Seed of initialisation and sampling (VQ-VAE 7, encoder 11 unless given).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Unpacked Bandai data (see `scripts/unpack-data`).
+    #[arg(long, default_value = "data/bandai")]
+    data: PathBuf,
+    #[arg(long, default_value = "../shared/data/bandai-namco/split.tsv")]
+    split: PathBuf,
+    /// Checkpoints go here; a run there is resumed.
+    #[arg(long)]
+    run_dir: Option<PathBuf>,
+    /// The trained weights and their record (`<out>.bin`, `<out>.json`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl Run {
+    /// Train windows every `hop` frames with mirrored copies, and validation windows.
+    fn windows(&self, hop: usize) -> Result<(WindowSet, WindowSet), Box<dyn std::error::Error>> {
+        let started = std::time::Instant::now();
+        let train_set = load_windows(&bandai_split(&self.data, &self.split, "train")?, hop, true)?;
+        let validation_set = load_windows(&bandai_split(&self.data, &self.split, "val")?, 64, false)?;
+        println!(
+            "{} train windows, {} validation windows, loaded in {:.0} s",
+            train_set.windows.len(),
+            validation_set.windows.len(),
+            started.elapsed().as_secs_f64()
+        );
+        Ok((train_set, validation_set))
+    }
+
+    /// The run folder and output path, defaulting to `runs/<name>` and `weights/<name>`.
+    fn paths(&self, name: &str) -> (PathBuf, PathBuf) {
+        (
+            self.run_dir.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{name}"))),
+            self.out.clone().unwrap_or_else(|| PathBuf::from(format!("weights/{name}"))),
+        )
+    }
+}
+
 #[derive(Subcommand)]
 enum Model {
-    /// The VQ-VAE motion prior.
+    /// The VQ-VAE motion prior (defaults: 6,000 steps, seed 7).
     Vqvae {
         #[arg(long, value_enum, default_value = "part-aware")]
         variant: VariantArg,
-        /// Size: `cpu` (ships) or `paper` (for a GPU).
-        #[arg(long, default_value = "cpu")]
-        size: String,
-        #[arg(long, default_value_t = 6000)]
-        steps: usize,
-        #[arg(long, default_value_t = 64)]
-        batch: usize,
-        #[arg(long, default_value_t = 7)]
-        seed: u64,
-        /// Unpacked Bandai data (see `scripts/unpack-data`).
-        #[arg(long, default_value = "data/bandai")]
-        data: PathBuf,
-        #[arg(long, default_value = "../shared/data/bandai-namco/split.tsv")]
-        split: PathBuf,
-        /// Checkpoints go here; a run there is resumed.
-        #[arg(long)]
-        run_dir: Option<PathBuf>,
-        /// The trained weights and their record (`<out>.bin`, `<out>.json`).
-        #[arg(long)]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        run: Run,
+    },
+    /// The sensor encoder, against the frozen part-aware VQ-VAE.
+    Encoder {
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        prior: PathBuf,
+        #[command(flatten)]
+        run: Run,
     },
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
-    let Model::Vqvae { variant, size, steps, batch, seed, data, split, run_dir, out } = Cli::parse().model;
+fn write_weights(out: &Path, bytes: &[u8], record: &impl serde::Serialize) -> Result<(), Box<dyn std::error::Error>> {
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    std::fs::write(out.with_extension("bin"), bytes)?;
+    std::fs::write(out.with_extension("json"), serde_json::to_string_pretty(record)? + "\n")?;
+    println!("wrote {}", out.with_extension("bin").display());
+    Ok(())
+}
+
+fn train_vqvae(variant: VariantArg, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
     let (variant, name) = match variant {
         VariantArg::PartAware => (Variant::PartAware, "part_aware"),
         VariantArg::Holistic => (Variant::Holistic, "holistic"),
     };
-    let model = VqVaeConfig::by_name(&size, variant).ok_or(format!("unknown size '{size}' (cpu, paper)"))?;
+    let model = VqVaeConfig::by_name(&run.size, variant).ok_or(format!("unknown size '{}' (cpu, paper)", run.size))?;
     let config = TrainConfig {
         model,
-        size: size.clone(),
-        steps,
-        batch,
+        size: run.size.clone(),
+        steps: run.steps.unwrap_or(6000),
+        batch: run.batch,
         learning_rate: 2e-4,
         warmup_steps: 200,
         commitment: 0.02,
         position_weight: 1.0,
         ema_decay: 0.99,
         dead_fraction: 0.1,
-        seed,
+        seed: run.seed.unwrap_or(7),
         validate_every: 500,
         checkpoint_every: 250,
         hop: 4,
     };
-    let started = std::time::Instant::now();
-    let train_set = load_windows(&bandai_split(&data, &split, "train")?, config.hop, true)?;
-    let validation_set = load_windows(&bandai_split(&data, &split, "val")?, 64, false)?;
-    println!(
-        "{} train windows, {} validation windows, loaded in {:.0} s",
-        train_set.windows.len(),
-        validation_set.windows.len(),
-        started.elapsed().as_secs_f64()
-    );
-    let run_dir = run_dir.unwrap_or_else(|| PathBuf::from(format!("runs/vqvae-{name}-{size}")));
-    let out = out.unwrap_or_else(|| PathBuf::from(format!("weights/vqvae-{name}-{size}")));
-    let (bundle, record) = train(&config, &train_set, &validation_set, &run_dir, &command)?;
-    if let Some(parent) = out.parent() {
-        std::fs::create_dir_all(parent)?;
+    let (train_set, validation_set) = run.windows(config.hop)?;
+    let (run_dir, out) = run.paths(&format!("vqvae-{name}-{}", run.size));
+    let (bundle, record) = train(&config, &train_set, &validation_set, &run_dir, command)?;
+    write_weights(&out, &bundle.to_bytes()?, &record)
+}
+
+fn train_encoder(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
+    let prior_bytes = std::fs::read(&prior).map_err(|e| format!("{}: {e}", prior.display()))?;
+    let bundle = VqVaeBundle::from_bytes(&prior_bytes)?;
+    let codebook_size = bundle.config.codebook_size;
+    let model = match run.size.as_str() {
+        "cpu" => EncoderConfig::cpu(codebook_size),
+        "paper" => EncoderConfig::paper(codebook_size),
+        other => return Err(format!("unknown size '{other}' (cpu, paper)").into()),
+    };
+    let config = EncoderTrainConfig {
+        model,
+        size: run.size.clone(),
+        steps: run.steps.unwrap_or(4000),
+        batch: run.batch,
+        learning_rate: 3e-4,
+        warmup_steps: 200,
+        reconstruction_weight: 0.5,
+        gumbel_tau: 1.0,
+        noisy_fraction: 0.5,
+        noise: NoiseModel::consumer_devices(),
+        seed: run.seed.unwrap_or(11),
+        validate_every: 500,
+        checkpoint_every: 250,
+    };
+    let (train_set, validation_set) = run.windows(8)?;
+    let (run_dir, out) = run.paths(&format!("encoder-{}", run.size));
+    let inputs = encoder::TrainInputs {
+        prior: bundle,
+        prior_path: &prior,
+        prior_bytes: &prior_bytes,
+        train_set: &train_set,
+        validation_set: &validation_set,
+    };
+    let (bytes, record) = encoder::train(&config, inputs, &run_dir, command)?;
+    write_weights(&out, &bytes, &record)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    match Cli::parse().model {
+        Model::Vqvae { variant, run } => train_vqvae(variant, run, &command),
+        Model::Encoder { prior, run } => train_encoder(prior, run, &command),
     }
-    std::fs::write(out.with_extension("bin"), bundle.to_bytes()?)?;
-    std::fs::write(out.with_extension("json"), serde_json::to_string_pretty(&record)?)?;
-    println!("wrote {}", out.with_extension("bin").display());
-    Ok(())
 }

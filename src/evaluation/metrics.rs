@@ -39,6 +39,11 @@ pub fn per_joint_errors(predicted: &JointSequence, truth: &JointSequence) -> [f6
     errors
 }
 
+/// The largest distance between corresponding joints of two sequences, in metres.
+pub fn max_joint_distance(a: &JointSequence, b: &JointSequence) -> f32 {
+    a.positions().iter().zip(b.positions()).map(|(p, q)| (*p - *q).length()).fold(0.0, f32::max)
+}
+
 /// Mean joint distance after the best similarity transform of each predicted frame.
 pub fn pa_mpjpe(predicted: &JointSequence, truth: &JointSequence) -> f64 {
     mean_frame_error(predicted, truth, |p, g| {
@@ -159,6 +164,7 @@ fn largest_eigenvector(mut a: [[f64; 4]; 4]) -> [f64; 4] {
 mod tests {
     use super::*;
     use glam::Quat;
+    use wasm_bindgen_test::wasm_bindgen_test;
 
     fn pose(offset: Vec3, rotation: Quat, scale: f32) -> JointSequence {
         let base: Vec<Vec3> = (0..JOINT_COUNT)
@@ -167,7 +173,7 @@ mod tests {
         JointSequence::new(20.0, base.iter().map(|p| rotation * *p * scale + offset).collect()).unwrap()
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn procrustes_removes_similarity_transforms() {
         let truth = pose(Vec3::ZERO, Quat::IDENTITY, 1.0);
         let moved = pose(Vec3::new(1.0, 2.0, 3.0), Quat::from_euler(glam::EulerRot::YXZ, 0.7, -0.3, 1.1), 1.3);
@@ -175,7 +181,7 @@ mod tests {
         assert!(mpjpe(&moved, &truth) > 0.1);
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn mpjpe_ignores_translation_only() {
         let truth = pose(Vec3::ZERO, Quat::IDENTITY, 1.0);
         let moved = pose(Vec3::new(1.0, 0.0, -2.0), Quat::IDENTITY, 1.0);

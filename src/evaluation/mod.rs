@@ -2,6 +2,7 @@
 
 pub mod metrics;
 pub mod plot;
+pub mod timing;
 #[cfg(feature = "native")]
 pub mod report;
 #[cfg(feature = "native")]

@@ -1,3 +1,6 @@
-//! Neural networks: the part-aware VQ-VAE motion prior.
+//! Neural networks: the part-aware VQ-VAE motion prior and the multi-modal sensor encoder.
 
+pub mod capture;
+pub mod encoder;
 pub mod vqvae;
+pub mod weights;

@@ -274,8 +274,16 @@ impl Bvh {
         1.0 / self.frame_time
     }
 
-    /// World positions of every joint at `frame` (in the file's units).
-    fn world_positions(&self, frame: Option<usize>) -> Vec<Vec3> {
+    /// World positions of every joint at `frame`, in the file's order and units.
+    pub fn world_positions(&self, frame: usize) -> Result<Vec<Vec3>> {
+        if frame >= self.frames() {
+            return Err(Error::TooShort { frames: self.frames(), needed: frame + 1 });
+        }
+        Ok(self.positions_at(Some(frame)))
+    }
+
+    /// World positions at `frame`, or of the rest pose (offsets only) for `None`.
+    fn positions_at(&self, frame: Option<usize>) -> Vec<Vec3> {
         let mut rotations: Vec<Mat3> = Vec::with_capacity(self.joints.len());
         let mut positions: Vec<Vec3> = Vec::with_capacity(self.joints.len());
         let mut cursor = frame.map(|f| f * self.channel_count);
@@ -321,7 +329,7 @@ impl Bvh {
             LengthUnit::Metres => 1.0,
             LengthUnit::Inches => 0.0254,
             LengthUnit::Auto => {
-                let rest = self.world_positions(None);
+                let rest = self.positions_at(None);
                 let (low, high) = rest
                     .iter()
                     .fold((f32::MAX, f32::MIN), |(lo, hi), p| (lo.min(p.y), hi.max(p.y)));
@@ -336,7 +344,7 @@ impl Bvh {
         let scale = self.metres_per_unit(unit);
         let mut positions = Vec::with_capacity(self.frames() * JOINT_COUNT);
         for frame in 0..self.frames() {
-            let world = self.world_positions(Some(frame));
+            let world = self.positions_at(Some(frame));
             positions.extend(sources.iter().map(|&(a, b)| (world[a] + world[b]) * 0.5 * scale));
         }
         JointSequence::new(self.fps(), positions)

@@ -144,3 +144,14 @@ pub fn bone_lengths(pose: &[Vec3]) -> [f32; JOINT_COUNT] {
     }
     lengths
 }
+
+/// The rest pose: every bone along its rest direction at the canonical length, pelvis at the
+/// origin.
+pub fn rest_pose() -> [Vec3; JOINT_COUNT] {
+    let mut pose = [Vec3::ZERO; JOINT_COUNT];
+    for joint in 1..JOINT_COUNT {
+        let parent = PARENTS[joint].expect("only the pelvis has no parent");
+        pose[joint] = pose[parent] + rest_direction(joint) * CANONICAL_BONE_LENGTHS[joint];
+    }
+    pose
+}

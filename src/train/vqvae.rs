@@ -1,20 +1,21 @@
 //! The VQ-VAE training loop: Adam on reconstruction + commitment, EMA codebooks, periodic
 //! validation, resumable checkpoints, fixed seeds.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
-use burn::tensor::Bytes;
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use super::checkpoint::{Checkpoint, learning_rate};
 use super::codebook_ema::CodebookEma;
 use super::dataset::WindowSet;
+use super::record::TrainRecord;
 use crate::evaluation::metrics::mpjpe;
 use crate::models::vqvae::{VqVae, VqVaeBundle, VqVaeConfig};
 use crate::motion::normalise::Normaliser;
@@ -45,35 +46,12 @@ pub struct TrainConfig {
     pub hop: usize,
 }
 
-/// What lands next to the weights.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct TrainRecord {
-    pub config: TrainConfig,
-    pub command: String,
-    pub data: String,
-    pub data_licence: String,
-    pub data_hash: String,
-    pub train_windows: usize,
-    pub steps_done: usize,
-    pub seconds: f64,
-    pub validation: Vec<(usize, f64)>,
-}
-
 #[derive(Serialize, Deserialize)]
 struct CheckpointState {
     step: usize,
     emas: Vec<CodebookEma>,
     validation: Vec<(usize, f64)>,
     seconds: f64,
-}
-
-fn learning_rate(config: &TrainConfig, step: usize) -> f64 {
-    if step < config.warmup_steps {
-        return config.learning_rate * (step + 1) as f64 / config.warmup_steps as f64;
-    }
-    let progress = (step - config.warmup_steps) as f64 / (config.steps - config.warmup_steps).max(1) as f64;
-    let cosine = 0.5 * (1.0 + (std::f64::consts::PI * progress).cos());
-    config.learning_rate * (0.1 + 0.9 * cosine)
 }
 
 fn batch_tensor(set: &WindowSet, normaliser: &Normaliser, picks: &[usize], device: &Device) -> Tensor<3> {
@@ -101,22 +79,6 @@ pub fn validation_mpjpe(bundle: &VqVaeBundle, set: &WindowSet, limit: usize) -> 
     Ok(total / windows.len().max(1) as f64 * 1000.0)
 }
 
-struct Paths {
-    checkpoint_model: PathBuf,
-    checkpoint_optimizer: PathBuf,
-    checkpoint_state: PathBuf,
-}
-
-impl Paths {
-    fn new(run_dir: &Path) -> Self {
-        Self {
-            checkpoint_model: run_dir.join("checkpoint-model.bin"),
-            checkpoint_optimizer: run_dir.join("checkpoint-optimizer.bin"),
-            checkpoint_state: run_dir.join("checkpoint-state.json"),
-        }
-    }
-}
-
 /// Trains and returns the bundle and its record; resumes from `run_dir` when a checkpoint is there.
 pub fn train(
     config: &TrainConfig,
@@ -124,9 +86,8 @@ pub fn train(
     validation_set: &WindowSet,
     run_dir: &Path,
     command: &str,
-) -> Result<(VqVaeBundle, TrainRecord)> {
-    std::fs::create_dir_all(run_dir)?;
-    let paths = Paths::new(run_dir);
+) -> Result<(VqVaeBundle, TrainRecord<TrainConfig>)> {
+    let checkpoint = Checkpoint::in_dir(run_dir)?;
     let device = Device::flex().autodiff();
     device.seed(config.seed);
     let normaliser = Normaliser::fit(&train_set.windows)?;
@@ -139,15 +100,10 @@ pub fn train(
         validation: Vec::new(),
         seconds: 0.0,
     };
-    if paths.checkpoint_state.exists() {
-        let saved = VqVaeBundle::from_bytes(&std::fs::read(&paths.checkpoint_model)?)?;
-        model = saved.model.to_device(&device).train();
-        let bytes = std::fs::read(&paths.checkpoint_optimizer)?;
-        optimizer = optimizer
-            .from_bytes(Bytes::from_bytes_vec(bytes))
-            .map_err(|e| Error::Model(format!("optimizer checkpoint: {e:?}")))?;
-        state = serde_json::from_slice(&std::fs::read(&paths.checkpoint_state)?)
-            .map_err(|e| Error::Model(format!("checkpoint state: {e}")))?;
+    if checkpoint.exists() {
+        let (saved, loaded_optimizer, loaded_state) = checkpoint.load(optimizer)?;
+        model = VqVaeBundle::from_bytes(&saved)?.model.to_device(&device).train();
+        (optimizer, state) = (loaded_optimizer, loaded_state);
         println!("resumed at step {}", state.step);
     }
     let progress = ProgressBar::new(config.steps as u64).with_position(state.step as u64);
@@ -172,7 +128,8 @@ pub fn train(
             return Err(Error::Model(format!("loss became {loss_value} at step {step}")));
         }
         let grads = GradientsParams::from_grads(loss.backward(), &model);
-        model = optimizer.step(learning_rate(config, step), model, grads);
+        let rate = learning_rate(config.learning_rate, config.warmup_steps, config.steps, step);
+        model = optimizer.step(rate, model, grads);
         let mut reseeded = 0;
         let mut books_now = Vec::new();
         for ((ema, latents), indices) in state.emas.iter_mut().zip(output.latents).zip(output.indices) {
@@ -206,23 +163,13 @@ pub fn train(
         if state.step % config.checkpoint_every == 0 || done {
             state.seconds = started.elapsed().as_secs_f64();
             let bundle = VqVaeBundle::new(config.model.clone(), normaliser.clone(), model.clone());
-            std::fs::write(&paths.checkpoint_model, bundle.to_bytes()?)?;
-            let optimizer_bytes = optimizer.into_bytes().map_err(|e| Error::Model(format!("{e:?}")))?;
-            std::fs::write(&paths.checkpoint_optimizer, &optimizer_bytes[..])?;
-            std::fs::write(&paths.checkpoint_state, serde_json::to_vec(&state).expect("state json"))?;
+            checkpoint.save(&bundle.to_bytes()?, &optimizer, &state)?;
         }
     }
     progress.finish();
-    let record = TrainRecord {
-        config: config.clone(),
-        command: command.to_string(),
-        data: "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored".into(),
-        data_licence: "CC BY-NC 4.0 (non-commercial); these weights inherit that limit".into(),
-        data_hash: train_set.data_hash.clone(),
-        train_windows: train_set.windows.len(),
-        steps_done: state.step,
-        seconds: started.elapsed().as_secs_f64(),
-        validation: state.validation,
-    };
+    let mut record = TrainRecord::new(config.clone(), command, "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored", train_set);
+    record.steps_done = state.step;
+    record.seconds = started.elapsed().as_secs_f64();
+    record.validation = state.validation;
     Ok((VqVaeBundle::new(config.model.clone(), normaliser, model), record))
 }

@@ -1,15 +1,12 @@
 //! Shipped VQ-VAE weights: one byte blob holding the config, the feature normaliser and the
-//! burnpack record, so a page can hand over a single file.
-//!
-//! Layout: `EGO4OVQ1`, a little-endian u32 length, that many bytes of JSON header, the record.
+//! record (layout in [`crate::models::weights`]), so a page can hand over a single file.
 
 use burn::module::Module;
 use burn::prelude::*;
-use burn::store::ModuleRecord;
-use burn::tensor::Bytes;
 use serde::{Deserialize, Serialize};
 
 use super::{VqVae, VqVaeConfig};
+use crate::models::weights;
 use crate::motion::normalise::Normaliser;
 use crate::motion::representation::{FEATURE_DIM, Features};
 use crate::{Error, Result};
@@ -32,47 +29,26 @@ pub struct VqVaeBundle {
 }
 
 impl VqVaeBundle {
+    /// On the Flex CPU backend (see the README for why Flex over NdArray).
     pub fn new(config: VqVaeConfig, normaliser: Normaliser, model: VqVae) -> Self {
         let device = Device::flex();
         Self { config, normaliser, model: model.valid().to_device(&device), device }
     }
 
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
-        let header = serde_json::to_vec(&Header {
-            config: self.config.clone(),
-            normaliser: self.normaliser.clone(),
-        })
-        .map_err(|e| Error::Model(e.to_string()))?;
-        let record = self
-            .model
-            .clone()
-            .into_record()
-            .into_bytes()
-            .map_err(|e| Error::Model(format!("record: {e:?}")))?;
-        let mut out = Vec::with_capacity(12 + header.len() + record.len());
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&(header.len() as u32).to_le_bytes());
-        out.extend_from_slice(&header);
-        out.extend_from_slice(&record);
-        Ok(out)
+        let header = Header { config: self.config.clone(), normaliser: self.normaliser.clone() };
+        weights::pack(MAGIC, &header, self.model.clone())
     }
 
     pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        let bad = |problem: &str| Error::Model(format!("not VQ-VAE weights: {problem}"));
-        if bytes.len() < 12 || &bytes[..8] != MAGIC {
-            return Err(bad("missing the EGO4OVQ1 header"));
-        }
-        let length = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes")) as usize;
-        let header_bytes = bytes.get(12..12 + length).ok_or_else(|| bad("truncated header"))?;
-        let header: Header =
-            serde_json::from_slice(header_bytes).map_err(|e| bad(&format!("header: {e}")))?;
+        Self::from_bytes_on(bytes, Device::flex())
+    }
+
+    /// Loads onto a given device (the backend benchmark compares CPU backends).
+    pub fn from_bytes_on(bytes: &[u8], device: Device) -> Result<Self> {
+        let (header, record): (Header, _) = weights::unpack(MAGIC, bytes)?;
         let normaliser = Normaliser::new(header.normaliser.mean, header.normaliser.std)?;
-        let device = Device::flex();
-        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes[12 + length..].to_vec()))
-            .map_err(|e| bad(&format!("record: {e:?}")))?;
-        let model = VqVae::new(&header.config, &device)
-            .try_load_record(record)
-            .map_err(|e| bad(&format!("record does not fit the config: {e:?}")))?;
+        let model = weights::load(VqVae::new(&header.config, &device), record)?;
         Ok(Self { config: header.config, normaliser, model, device })
     }
 

@@ -1,0 +1,100 @@
+//! Motion capture: sensor encoder -> part codes -> the frozen VQ-VAE decoder -> joints.
+
+use burn::module::Module;
+use burn::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::encoder::input::token_inputs;
+use super::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
+use super::vqvae::VqVaeBundle;
+use super::weights;
+use crate::motion::JointSequence;
+use crate::sensors::ImuWindow;
+use crate::{Error, Result};
+
+const MAGIC: &[u8; 8] = b"EGO4OEN1";
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Header {
+    config: EncoderConfig,
+}
+
+/// What capture returns for one window.
+#[derive(Clone, Debug)]
+pub struct Capture {
+    /// `codes[part * tokens + token]`, parts in [`crate::motion::representation::BodyPart::ALL`] order.
+    pub codes: Vec<u32>,
+    pub joints: JointSequence,
+}
+
+/// The sensor encoder with the VQ-VAE it was trained against.
+#[derive(Debug)]
+pub struct CaptureModel {
+    pub config: EncoderConfig,
+    pub encoder: SensorEncoder,
+    pub prior: VqVaeBundle,
+    device: Device,
+}
+
+impl CaptureModel {
+    pub fn new(config: EncoderConfig, encoder: SensorEncoder, prior: VqVaeBundle) -> Self {
+        let device = Device::flex();
+        Self { config, encoder: encoder.valid().to_device(&device), prior, device }
+    }
+
+    pub fn encoder_bytes(&self) -> Result<Vec<u8>> {
+        weights::pack(MAGIC, &Header { config: self.config.clone() }, self.encoder.clone())
+    }
+
+    /// From the encoder's and the VQ-VAE's weight files.
+    pub fn from_bytes(encoder: &[u8], prior: &[u8]) -> Result<Self> {
+        let prior = VqVaeBundle::from_bytes(prior)?;
+        let (header, record): (Header, _) = weights::unpack(MAGIC, encoder)?;
+        if prior.model.codebooks.len() != PART_ROWS || prior.config.codebook_size != header.config.codebook_size {
+            return Err(Error::Model("the encoder was trained for another VQ-VAE (codebook count or size differ)".into()));
+        }
+        let device = Device::flex();
+        let encoder = weights::load(SensorEncoder::new(&header.config, &device), record)?;
+        Ok(Self { config: header.config, encoder, prior, device })
+    }
+
+    /// Codes and joints for each window (1 to 3 worn slots each).
+    pub fn capture(&self, windows: &[ImuWindow]) -> Result<Vec<Capture>> {
+        if windows.is_empty() {
+            return Ok(Vec::new());
+        }
+        let (tokens, per_token) = (self.config.tokens, self.config.token_inputs());
+        let mut values = Vec::new();
+        let mut present = Vec::new();
+        for window in windows {
+            let slots = window.slots().len();
+            if !(1..=3).contains(&slots) {
+                return Err(Error::Shape(format!("{slots} sensor slots worn; capture takes 1 to 3")));
+            }
+            let inputs = token_inputs(window, tokens, self.config.frames_per_token)?;
+            values.extend(inputs.values);
+            present.extend(inputs.present);
+        }
+        let batch = windows.len();
+        let imu = Tensor::<4>::from_data(TensorData::new(values, [batch, PART_ROWS, tokens, per_token]), &self.device);
+        let present = Tensor::<2>::from_data(TensorData::new(present, [batch, PART_ROWS]), &self.device);
+        let per_part: Vec<Vec<i64>> = self
+            .encoder
+            .forward(imu, present)
+            .into_iter()
+            .map(|logits| {
+                logits.argmax(2).into_data().convert::<i64>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))
+            })
+            .collect::<Result<_>>()?;
+        (0..batch)
+            .map(|w| {
+                let codes: Vec<u32> = per_part
+                    .iter()
+                    .flat_map(|part| part[w * tokens..(w + 1) * tokens].iter().map(|&c| c as u32))
+                    .collect();
+                let joints = self.prior.decode_joints(&codes, tokens)?;
+                Ok(Capture { codes, joints })
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,129 @@
+//! A noise model for real devices, used to augment virtual IMUs in training and for the
+//! evaluation's "noisy" column: white noise, a constant bias, orientation jitter, a constant
+//! device-to-bone rotation offset, a heading (yaw) offset of the whole device frame, and dropped
+//! samples (a dropped sample repeats the previous one, as a resampler holding the last value
+//! would).
+
+use glam::{Mat3, Quat, Vec3};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use super::ImuSignal;
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseModel {
+    /// Std of white noise on each acceleration axis, m/s^2.
+    pub acceleration_noise: f32,
+    /// Std of a constant bias on each acceleration axis, m/s^2.
+    pub acceleration_bias: f32,
+    /// Std of the angle of a random rotation applied to each orientation sample, degrees.
+    pub orientation_noise_deg: f32,
+    /// Largest angle of the constant device-to-bone rotation (uniform, random axis), degrees.
+    pub device_offset_deg: f32,
+    /// Largest heading error (uniform in +-), degrees.
+    pub heading_offset_deg: f32,
+    /// Probability that a sample is lost.
+    pub drop_probability: f32,
+}
+
+impl NoiseModel {
+    pub fn none() -> Self {
+        Self {
+            acceleration_noise: 0.0,
+            acceleration_bias: 0.0,
+            orientation_noise_deg: 0.0,
+            device_offset_deg: 0.0,
+            heading_offset_deg: 0.0,
+            drop_probability: 0.0,
+        }
+    }
+
+    /// Phone/watch-grade sensors after a heading reset: the evaluation's noisy column.
+    pub fn consumer_devices() -> Self {
+        Self {
+            acceleration_noise: 0.3,
+            acceleration_bias: 0.2,
+            orientation_noise_deg: 2.0,
+            device_offset_deg: 10.0,
+            heading_offset_deg: 10.0,
+            drop_probability: 0.02,
+        }
+    }
+
+    pub fn apply(&self, signal: &ImuSignal, rng: &mut impl Rng) -> ImuSignal {
+        let heading = Mat3::from_rotation_y(rng.random_range(-1.0..=1.0) * self.heading_offset_deg.to_radians());
+        let offset_angle = rng.random_range(0.0..=1.0) * self.device_offset_deg.to_radians();
+        let offset = Mat3::from_quat(random_rotation(rng, offset_angle));
+        let bias = gaussian_vec(rng) * self.acceleration_bias;
+        let mut acceleration = Vec::with_capacity(signal.acceleration.len());
+        let mut orientation = Vec::with_capacity(signal.orientation.len());
+        for (t, (a, r)) in signal.acceleration.iter().zip(&signal.orientation).enumerate() {
+            if t > 0 && rng.random::<f32>() < self.drop_probability {
+                acceleration.push(acceleration[t - 1]);
+                orientation.push(orientation[t - 1]);
+                continue;
+            }
+            acceleration.push(heading * *a + bias + gaussian_vec(rng) * self.acceleration_noise);
+            let jitter_angle = gaussian(rng) * self.orientation_noise_deg.to_radians();
+            let jitter = Mat3::from_quat(random_rotation(rng, jitter_angle));
+            orientation.push(heading * *r * offset * jitter);
+        }
+        ImuSignal { acceleration, orientation }
+    }
+}
+
+/// A standard normal sample (Box-Muller).
+fn gaussian(rng: &mut impl Rng) -> f32 {
+    let u: f32 = rng.random_range(f32::EPSILON..1.0);
+    let v: f32 = rng.random();
+    (-2.0 * u.ln()).sqrt() * (std::f32::consts::TAU * v).cos()
+}
+
+fn gaussian_vec(rng: &mut impl Rng) -> Vec3 {
+    Vec3::new(gaussian(rng), gaussian(rng), gaussian(rng))
+}
+
+/// A rotation by `angle` about a uniformly random axis.
+fn random_rotation(rng: &mut impl Rng, angle: f32) -> Quat {
+    let axis = gaussian_vec(rng).normalize_or(Vec3::Y);
+    Quat::from_axis_angle(axis, angle)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand::rngs::SmallRng;
+    use wasm_bindgen_test::wasm_bindgen_test;
+
+    fn still_signal(frames: usize) -> ImuSignal {
+        ImuSignal { acceleration: vec![Vec3::ZERO; frames], orientation: vec![Mat3::IDENTITY; frames] }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn no_noise_changes_nothing() {
+        let signal = still_signal(50);
+        let mut rng = SmallRng::seed_from_u64(1);
+        assert_eq!(NoiseModel::none().apply(&signal, &mut rng), signal);
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn noise_has_the_stated_size() {
+        let model = NoiseModel { acceleration_noise: 0.5, ..NoiseModel::none() };
+        let mut rng = SmallRng::seed_from_u64(2);
+        let noisy = model.apply(&still_signal(20_000), &mut rng);
+        let variance: f32 = noisy.acceleration.iter().map(|a| a.x * a.x).sum::<f32>() / 20_000.0;
+        assert!((variance.sqrt() - 0.5).abs() < 0.02, "std {}", variance.sqrt());
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn offsets_stay_within_their_bounds() {
+        let model = NoiseModel { device_offset_deg: 10.0, heading_offset_deg: 5.0, ..NoiseModel::none() };
+        let mut rng = SmallRng::seed_from_u64(3);
+        for _ in 0..100 {
+            let noisy = model.apply(&still_signal(3), &mut rng);
+            let angle = Quat::from_mat3(&noisy.orientation[0]).angle_between(Quat::IDENTITY).to_degrees();
+            assert!(angle <= 15.0 + 1e-3, "{angle}");
+        }
+    }
+}

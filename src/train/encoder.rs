@@ -1,0 +1,247 @@
+//! Training the sensor encoder against the frozen part-aware VQ-VAE: code classification plus
+//! a weighted reconstruction through Gumbel-softmax selection and the frozen decoder, with each
+//! sample keeping one of the protocol's 24 sensor configurations and, for a share of samples,
+//! the noise model of real devices.
+
+use std::path::Path;
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::nn::loss::CrossEntropyLossConfig;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use super::checkpoint::{Checkpoint, learning_rate};
+use super::dataset::WindowSet;
+use super::record::TrainRecord;
+use crate::evaluation::metrics::mpjpe;
+use crate::models::capture::CaptureModel;
+use crate::models::encoder::gumbel::gumbel_softmax;
+use crate::models::encoder::input::token_inputs;
+use crate::models::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
+use crate::models::vqvae::VqVaeBundle;
+use crate::motion::JointSequence;
+use crate::motion::representation::{FEATURE_DIM, Features, recover_joints};
+use crate::motion::window::MOTION_FPS;
+use crate::sensors::noise::NoiseModel;
+use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
+use crate::sensors::virtual_imu::{VirtualImuOptions, synthesise_window};
+use crate::sensors::{ImuWindow, Slot};
+use crate::{Error, Result};
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EncoderTrainConfig {
+    pub model: EncoderConfig,
+    pub size: String,
+    pub steps: usize,
+    pub batch: usize,
+    pub learning_rate: f64,
+    pub warmup_steps: usize,
+    /// lambda of the paper's loss: weight of the L1 reconstruction of normalised features.
+    pub reconstruction_weight: f64,
+    pub gumbel_tau: f64,
+    /// Share of training samples given the noise model.
+    pub noisy_fraction: f32,
+    pub noise: NoiseModel,
+    pub seed: u64,
+    pub validate_every: usize,
+    pub checkpoint_every: usize,
+}
+
+#[derive(Serialize, Deserialize)]
+struct LoopState {
+    step: usize,
+    validation: Vec<(usize, f64)>,
+    seconds: f64,
+}
+
+/// Windows with their joints, clean virtual signals of all five slots and target codes.
+pub struct EncoderData {
+    pub features: Vec<Features>,
+    pub joints: Vec<JointSequence>,
+    pub signals: Vec<ImuWindow>,
+    /// `codes[window][part * tokens + token]` from the frozen VQ-VAE encoder.
+    pub codes: Vec<Vec<u32>>,
+}
+
+pub fn prepare(set: &WindowSet, prior: &VqVaeBundle) -> Result<EncoderData> {
+    let mut data = EncoderData { features: Vec::new(), joints: Vec::new(), signals: Vec::new(), codes: Vec::new() };
+    for chunk in set.windows.chunks(256) {
+        for codes in prior.encode_codes(chunk)? {
+            data.codes.push(codes.into_iter().flatten().collect());
+        }
+        for window in chunk {
+            let joints = recover_joints(window, MOTION_FPS)?;
+            data.signals.push(synthesise_window(&joints, &Slot::ALL, VirtualImuOptions::default())?);
+            data.joints.push(joints);
+            data.features.push(window.clone());
+        }
+    }
+    Ok(data)
+}
+
+/// The window's signals with only `slots` kept, optionally through the noise model.
+pub fn masked(window: &ImuWindow, slots: &[Slot], noise: Option<&NoiseModel>, rng: &mut SmallRng) -> ImuWindow {
+    let mut kept = ImuWindow { fps: window.fps, frames: window.frames, signals: Default::default() };
+    for &slot in slots {
+        let signal = window.signals[slot.index()].as_ref().expect("all slots synthesised");
+        kept.signals[slot.index()] = Some(match noise {
+            Some(model) => model.apply(signal, rng),
+            None => signal.clone(),
+        });
+    }
+    kept
+}
+
+struct Batch {
+    imu: Tensor<4>,
+    present: Tensor<2>,
+    targets: Vec<Tensor<1, Int>>,
+    features: Tensor<3>,
+}
+
+fn make_batch(config: &EncoderTrainConfig, data: &EncoderData, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
+    let (tokens, per_token) = (config.model.tokens, config.model.token_inputs());
+    let mut values = Vec::new();
+    let mut present = Vec::new();
+    let mut targets = vec![Vec::new(); PART_ROWS];
+    let mut features = Vec::new();
+    for _ in 0..config.batch {
+        let pick = rng.random_range(0..data.signals.len());
+        let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
+        let noisy = rng.random::<f32>() < config.noisy_fraction;
+        let window = masked(&data.signals[pick], &slots, noisy.then_some(&config.noise), rng);
+        let inputs = token_inputs(&window, tokens, config.model.frames_per_token)?;
+        values.extend(inputs.values);
+        present.extend(inputs.present);
+        for (part, target) in targets.iter_mut().enumerate() {
+            target.extend(data.codes[pick][part * tokens..(part + 1) * tokens].iter().map(|&c| c as i64));
+        }
+        features.extend_from_slice(&data.features[pick].values);
+    }
+    prior.normaliser.normalise(&mut features);
+    let batch = config.batch;
+    let frames = features.len() / batch / FEATURE_DIM;
+    Ok(Batch {
+        imu: Tensor::from_data(TensorData::new(values, [batch, PART_ROWS, tokens, per_token]), device),
+        present: Tensor::from_data(TensorData::new(present, [batch, PART_ROWS]), device),
+        targets: targets
+            .into_iter()
+            .map(|t| Tensor::from_data(TensorData::new(t.clone(), [t.len()]), device))
+            .collect(),
+        features: Tensor::from_data(TensorData::new(features, [batch, frames, FEATURE_DIM]), device),
+    })
+}
+
+/// Mean capture MPJPE (mm) over `limit` windows, each with a configuration chosen by its index.
+pub fn validation_mpjpe(model: &CaptureModel, data: &EncoderData, limit: usize) -> Result<f64> {
+    let mut rng = SmallRng::seed_from_u64(0);
+    let count = limit.min(data.signals.len());
+    let windows: Vec<ImuWindow> = (0..count)
+        .map(|i| {
+            let slots = parse_configuration(CONFIGURATIONS[i % CONFIGURATIONS.len()])?;
+            Ok(masked(&data.signals[i], &slots, None, &mut rng))
+        })
+        .collect::<Result<_>>()?;
+    let mut total = 0.0;
+    for (start, chunk) in windows.chunks(64).enumerate() {
+        for (offset, capture) in model.capture(chunk)?.into_iter().enumerate() {
+            total += mpjpe(&capture.joints, &data.joints[start * 64 + offset]);
+        }
+    }
+    Ok(total / count.max(1) as f64 * 1000.0)
+}
+
+/// The frozen prior and the data an encoder trains on.
+pub struct TrainInputs<'a> {
+    pub prior: VqVaeBundle,
+    pub prior_path: &'a Path,
+    pub prior_bytes: &'a [u8],
+    pub train_set: &'a WindowSet,
+    pub validation_set: &'a WindowSet,
+}
+
+/// Trains and returns the encoder's weight file and record; resumes from `run_dir`.
+pub fn train(
+    config: &EncoderTrainConfig,
+    inputs: TrainInputs,
+    run_dir: &Path,
+    command: &str,
+) -> Result<(Vec<u8>, TrainRecord<EncoderTrainConfig>)> {
+    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_set } = inputs;
+    let started_prep = Instant::now();
+    let train_data = prepare(train_set, &prior)?;
+    let validation_data = prepare(validation_set, &prior)?;
+    println!("prepared signals and target codes in {:.0} s", started_prep.elapsed().as_secs_f64());
+    let checkpoint = Checkpoint::in_dir(run_dir)?;
+    let device = Device::flex().autodiff();
+    device.seed(config.seed);
+    let decoder_prior = prior.model.clone().to_device(&device).no_grad();
+    let codebooks: Vec<Tensor<2>> = decoder_prior.codebooks.iter().map(|b| b.codes.val().detach()).collect();
+    let mut encoder = SensorEncoder::new(&config.model, &device);
+    let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
+    let mut state = LoopState { step: 0, validation: Vec::new(), seconds: 0.0 };
+    if checkpoint.exists() {
+        let (saved, loaded_optimizer, loaded_state) = checkpoint.load(optimizer)?;
+        encoder = CaptureModel::from_bytes(&saved, prior_bytes)?.encoder.to_device(&device).train();
+        (optimizer, state) = (loaded_optimizer, loaded_state);
+        println!("resumed at step {}", state.step);
+    }
+    let cross_entropy = CrossEntropyLossConfig::new().init(&device);
+    let started = Instant::now() - std::time::Duration::from_secs_f64(state.seconds);
+    while state.step < config.steps {
+        let step = state.step;
+        let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
+        let batch = make_batch(config, &train_data, &prior, &mut rng, &device)?;
+        let logits = encoder.forward(batch.imu, batch.present);
+        let mut classification = Vec::new();
+        let mut selected = Vec::new();
+        for ((part_logits, target), codebook) in logits.into_iter().zip(batch.targets).zip(&codebooks) {
+            let [b, t, k] = part_logits.dims();
+            classification.push(cross_entropy.forward(part_logits.clone().reshape([b * t, k]), target).reshape([1]));
+            let weights = gumbel_softmax(part_logits, config.gumbel_tau, true).reshape([b * t, k]);
+            let d = codebook.dims()[1];
+            selected.push(weights.matmul(codebook.clone()).reshape([b, t, d]).swap_dims(1, 2));
+        }
+        let classification = Tensor::cat(classification, 0).mean();
+        let reconstruction = (decoder_prior.decode(Tensor::cat(selected, 1)) - batch.features).abs().mean();
+        let loss = classification.clone() + reconstruction.clone().mul_scalar(config.reconstruction_weight);
+        let loss_value = loss.clone().into_scalar::<f32>();
+        if !loss_value.is_finite() {
+            return Err(Error::Model(format!("loss became {loss_value} at step {step}")));
+        }
+        let grads = GradientsParams::from_grads(loss.backward(), &encoder);
+        let rate = learning_rate(config.learning_rate, config.warmup_steps, config.steps, step);
+        encoder = optimizer.step(rate, encoder, grads);
+        state.step += 1;
+        let done = state.step == config.steps;
+        if state.step % config.validate_every == 0 || done {
+            let model = CaptureModel::new(config.model.clone(), encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?);
+            let error_mm = validation_mpjpe(&model, &validation_data, 480)?;
+            state.validation.push((state.step, error_mm));
+            println!(
+                "step {} loss {loss_value:.4} (codes {:.4}, reconstruction {:.4}) val MPJPE {error_mm:.1} mm ({:.0} s)",
+                state.step,
+                classification.into_scalar::<f32>(),
+                reconstruction.into_scalar::<f32>(),
+                started.elapsed().as_secs_f64()
+            );
+        }
+        if state.step % config.checkpoint_every == 0 || done {
+            state.seconds = started.elapsed().as_secs_f64();
+            let model = CaptureModel::new(config.model.clone(), encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?);
+            checkpoint.save(&model.encoder_bytes()?, &optimizer, &state)?;
+        }
+    }
+    let model = CaptureModel::new(config.model.clone(), encoder, prior);
+    let data = "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored, as virtual IMUs";
+    let mut record = TrainRecord::new(config.clone(), command, data, train_set);
+    record.prior = Some(prior_path.display().to_string());
+    record.steps_done = state.step;
+    record.seconds = started.elapsed().as_secs_f64();
+    record.validation = state.validation;
+    Ok((model.encoder_bytes()?, record))
+}
