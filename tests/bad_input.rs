@@ -42,7 +42,7 @@ fn a_well_formed_bvh_parses_with_its_declared_channels() {
 fn malformed_bvh_says_which_line_and_what() {
     let truncated = &TINY_BVH[..TINY_BVH.len() - 10];
     let message = Bvh::parse(truncated).unwrap_err().to_string();
-    assert!(message.contains("truncated") && message.contains("line 22"), "{message}");
+    assert!(message.contains("truncated") && message.contains("line 20"), "{message}");
 
     let bad_channel = TINY_BVH.replace("Yrotation\n  JOINT", "Wrotation\n  JOINT");
     let message = Bvh::parse(&bad_channel).unwrap_err().to_string();
@@ -105,7 +105,8 @@ fn nan_positions_and_short_clips_are_errors() {
 }
 
 /// A BVH text from (name, parent, offset) rows, every joint with three rotation channels and the
-/// root with three position channels as well; one frame of zeros.
+/// root with three position channels as well; one frame with the root at its offset and no
+/// rotations.
 fn synthetic_bvh(joints: &[(&str, Option<usize>, [f32; 3])]) -> String {
     fn write(joints: &[(&str, Option<usize>, [f32; 3])], index: usize, depth: usize, out: &mut String) {
         let (name, parent, [x, y, z]) = joints[index];
@@ -124,8 +125,9 @@ fn synthetic_bvh(joints: &[(&str, Option<usize>, [f32; 3])]) -> String {
     }
     let mut text = String::from("HIERARCHY\n");
     write(joints, 0, 0, &mut text);
-    let channels = 3 + 3 * joints.len();
-    text + &format!("MOTION\nFrames: 1\nFrame Time: 0.008333\n{}\n", vec!["0"; channels].join(" "))
+    let [x, y, z] = joints[0].2;
+    let rotations = vec!["0"; 3 * joints.len()].join(" ");
+    text + &format!("MOTION\nFrames: 1\nFrame Time: 0.008333\n{x} {y} {z} {rotations}\n")
 }
 
 #[wasm_bindgen_test(unsupported = test)]

@@ -2,15 +2,19 @@
 //!
 //! `cargo run --release --features native --bin train -- vqvae --variant part-aware`
 //! `cargo run --release --features native --bin train -- encoder`
+//! `cargo run --release --features native --bin train -- imuposer`
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ego4o::models::encoder::EncoderConfig;
+use ego4o::models::imuposer::ImuPoserConfig;
 use ego4o::models::vqvae::{Variant, VqVaeBundle, VqVaeConfig};
 use ego4o::sensors::noise::NoiseModel;
 use ego4o::train::dataset::{WindowSet, bandai_split, load_windows};
 use ego4o::train::encoder::{self, EncoderTrainConfig};
+use ego4o::train::imuposer::{self, ImuPoserTrainConfig};
+use ego4o::train::record::TrainRecord;
 use ego4o::train::vqvae::{TrainConfig, train};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -92,6 +96,43 @@ enum Model {
         #[command(flatten)]
         run: Run,
     },
+    /// The IMUPoser-style baseline, on the encoder's windows (the prior gives the normaliser).
+    Imuposer {
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        prior: PathBuf,
+        #[command(flatten)]
+        run: Run,
+    },
+}
+
+fn train_imuposer(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
+    let bundle = VqVaeBundle::from_bytes(&std::fs::read(&prior).map_err(|e| format!("{}: {e}", prior.display()))?)?;
+    let model = match run.size.as_str() {
+        "cpu" => ImuPoserConfig::cpu(),
+        "paper" => ImuPoserConfig::paper(),
+        other => return Err(format!("unknown size '{other}' (cpu, paper)").into()),
+    };
+    let config = ImuPoserTrainConfig {
+        model,
+        size: run.size.clone(),
+        steps: run.steps.unwrap_or(4000),
+        batch: run.batch,
+        learning_rate: 1e-3,
+        warmup_steps: 200,
+        position_weight: 1.0,
+        noisy_fraction: 0.5,
+        noise: NoiseModel::consumer_devices(),
+        seed: run.seed.unwrap_or(13),
+        validate_every: 500,
+        checkpoint_every: 250,
+    };
+    let (train_set, validation_set) = run.windows(8)?;
+    let (train_data, validation_data) = (encoder::prepare(&train_set, &bundle)?, encoder::prepare(&validation_set, &bundle)?);
+    let (run_dir, out) = run.paths(&format!("imuposer-{}", run.size));
+    let data = "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored, as virtual IMUs";
+    let record = TrainRecord::new(config.clone(), command, data, &train_set);
+    let (bytes, record) = imuposer::train(&config, bundle.normaliser.clone(), &train_data, &validation_data, &run_dir, record)?;
+    write_weights(&out, &bytes, &record)
 }
 
 fn write_weights(out: &Path, bytes: &[u8], record: &impl serde::Serialize) -> Result<(), Box<dyn std::error::Error>> {
@@ -174,5 +215,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match Cli::parse().model {
         Model::Vqvae { variant, run } => train_vqvae(variant, run, &command),
         Model::Encoder { prior, run } => train_encoder(prior, run, &command),
+        Model::Imuposer { prior, run } => train_imuposer(prior, run, &command),
     }
 }

@@ -2,5 +2,6 @@
 
 pub mod capture;
 pub mod encoder;
+pub mod imuposer;
 pub mod vqvae;
 pub mod weights;

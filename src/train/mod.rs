@@ -5,5 +5,6 @@ pub mod checkpoint;
 pub mod codebook_ema;
 pub mod dataset;
 pub mod encoder;
+pub mod imuposer;
 pub mod record;
 pub mod vqvae;

@@ -1,0 +1,140 @@
+//! The IMUPoser-style baseline (Mollyn et al. 2023): a linear layer and a 2-layer bidirectional
+//! LSTM from the five masked slots (acceleration 3 + rotation matrix 9 each, zeros for absent
+//! slots) to the 263-dim frames, normalised as the VQ-VAE's.
+
+use burn::module::Module;
+use burn::nn::{BiLstm, BiLstmConfig, Linear, LinearConfig};
+use burn::prelude::*;
+use burn::tensor::activation::relu;
+use serde::{Deserialize, Serialize};
+
+use super::encoder::input::ACCELERATION_SCALE;
+use super::weights;
+use crate::motion::JointSequence;
+use crate::motion::normalise::Normaliser;
+use crate::motion::representation::{FEATURE_DIM, Features, recover_joints};
+use crate::motion::window::MOTION_FPS;
+use crate::sensors::ImuWindow;
+use crate::{Error, Result};
+
+const MAGIC: &[u8; 8] = b"EGO4OIP1";
+/// Inputs per frame: 5 slots x (3 + 9).
+pub const FRAME_INPUTS: usize = 60;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ImuPoserConfig {
+    /// Hidden size of each LSTM direction (512 in the original).
+    pub hidden: usize,
+}
+
+impl ImuPoserConfig {
+    pub fn cpu() -> Self {
+        Self { hidden: 128 }
+    }
+
+    pub fn paper() -> Self {
+        Self { hidden: 512 }
+    }
+}
+
+#[derive(Module, Debug)]
+pub struct ImuPoser {
+    input: Linear,
+    first: BiLstm,
+    second: BiLstm,
+    output: Linear,
+}
+
+impl ImuPoser {
+    pub fn new(config: &ImuPoserConfig, device: &Device) -> Self {
+        let h = config.hidden;
+        Self {
+            input: LinearConfig::new(FRAME_INPUTS, h).init(device),
+            first: BiLstmConfig::new(h, h, true).init(device),
+            second: BiLstmConfig::new(2 * h, h, true).init(device),
+            output: LinearConfig::new(2 * h, FEATURE_DIM).init(device),
+        }
+    }
+
+    /// `[batch, frames, 60]` to normalised frames `[batch, frames, 263]`.
+    pub fn forward(&self, inputs: Tensor<3>) -> Tensor<3> {
+        let x = relu(self.input.forward(inputs));
+        let (x, _) = self.first.forward(x, None);
+        let (x, _) = self.second.forward(x, None);
+        self.output.forward(x)
+    }
+}
+
+/// Per-frame inputs of a window, `[frames][60]` flattened.
+pub fn frame_inputs(window: &ImuWindow) -> Result<Vec<f32>> {
+    window.validate()?;
+    let mut values = vec![0.0; window.frames * FRAME_INPUTS];
+    for slot in window.slots() {
+        let signal = window.signals[slot.index()].as_ref().expect("listed slots are present");
+        for frame in 0..window.frames {
+            let at = frame * FRAME_INPUTS + slot.index() * 12;
+            let a = signal.acceleration[frame] / ACCELERATION_SCALE;
+            values[at..at + 3].copy_from_slice(&a.to_array());
+            values[at + 3..at + 12].copy_from_slice(&signal.orientation[frame].to_cols_array());
+        }
+    }
+    Ok(values)
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Header {
+    config: ImuPoserConfig,
+    normaliser: Normaliser,
+}
+
+/// A trained baseline ready for inference on the CPU.
+#[derive(Debug)]
+pub struct ImuPoserBundle {
+    pub config: ImuPoserConfig,
+    pub normaliser: Normaliser,
+    pub model: ImuPoser,
+    device: Device,
+}
+
+impl ImuPoserBundle {
+    pub fn new(config: ImuPoserConfig, normaliser: Normaliser, model: ImuPoser) -> Self {
+        let device = Device::flex();
+        Self { config, normaliser, model: model.valid().to_device(&device), device }
+    }
+
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        let header = Header { config: self.config.clone(), normaliser: self.normaliser.clone() };
+        weights::pack(MAGIC, &header, self.model.clone())
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let (header, record): (Header, _) = weights::unpack(MAGIC, bytes)?;
+        let device = Device::flex();
+        let model = weights::load(ImuPoser::new(&header.config, &device), record)?;
+        Ok(Self { config: header.config, normaliser: header.normaliser, model, device })
+    }
+
+    /// Joints of each window.
+    pub fn capture(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+        let Some(first) = windows.first() else { return Ok(Vec::new()) };
+        let frames = first.frames;
+        let mut values = Vec::with_capacity(windows.len() * frames * FRAME_INPUTS);
+        for window in windows {
+            if window.frames != frames {
+                return Err(Error::Shape("windows of different lengths".into()));
+            }
+            values.extend(frame_inputs(window)?);
+        }
+        let inputs = Tensor::<3>::from_data(TensorData::new(values, [windows.len(), frames, FRAME_INPUTS]), &self.device);
+        let mut out: Vec<f32> = self
+            .model
+            .forward(inputs)
+            .into_data()
+            .try_into_vec()
+            .map_err(|e| Error::Model(format!("{e:?}")))?;
+        self.normaliser.denormalise(&mut out);
+        out.chunks_exact(frames * FEATURE_DIM)
+            .map(|chunk| recover_joints(&Features::new(frames, chunk.to_vec())?, MOTION_FPS))
+            .collect()
+    }
+}
