@@ -5,10 +5,19 @@ use std::path::{Path, PathBuf};
 
 use burn::optim::ModuleOptimizer;
 use burn::tensor::Bytes;
-use serde::Serialize;
 use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
 
 use crate::{Error, Result};
+
+/// Where a training loop stands: what a checkpoint needs besides the model and optimizer.
+#[derive(Debug, Default, Serialize, Deserialize)]
+pub struct LoopState {
+    pub step: usize,
+    /// (step, validation MPJPE in mm).
+    pub validation: Vec<(usize, f64)>,
+    pub seconds: f64,
+}
 
 pub struct Checkpoint {
     model: PathBuf,

@@ -14,7 +14,7 @@ use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use super::checkpoint::{Checkpoint, learning_rate};
+use super::checkpoint::{Checkpoint, LoopState, learning_rate};
 use super::dataset::WindowSet;
 use super::record::TrainRecord;
 use crate::evaluation::metrics::mpjpe;
@@ -49,13 +49,6 @@ pub struct EncoderTrainConfig {
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
-}
-
-#[derive(Serialize, Deserialize)]
-struct LoopState {
-    step: usize,
-    validation: Vec<(usize, f64)>,
-    seconds: f64,
 }
 
 /// Windows with their joints, clean virtual signals of all five slots and target codes.
@@ -183,7 +176,7 @@ pub fn train(
     let codebooks: Vec<Tensor<2>> = decoder_prior.codebooks.iter().map(|b| b.codes.val().detach()).collect();
     let mut encoder = SensorEncoder::new(&config.model, &device);
     let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
-    let mut state = LoopState { step: 0, validation: Vec::new(), seconds: 0.0 };
+    let mut state = LoopState::default();
     if checkpoint.exists() {
         let (saved, loaded_optimizer, loaded_state) = checkpoint.load(optimizer)?;
         encoder = CaptureModel::from_bytes(&saved, prior_bytes)?.encoder.to_device(&device).train();

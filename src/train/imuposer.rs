@@ -11,7 +11,7 @@ use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use super::checkpoint::{Checkpoint, learning_rate};
+use super::checkpoint::{Checkpoint, LoopState, learning_rate};
 use super::encoder::{EncoderData, masked};
 use super::record::TrainRecord;
 use crate::evaluation::metrics::mpjpe;
@@ -36,13 +36,6 @@ pub struct ImuPoserTrainConfig {
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
-}
-
-#[derive(Serialize, Deserialize)]
-struct LoopState {
-    step: usize,
-    validation: Vec<(usize, f64)>,
-    seconds: f64,
 }
 
 /// Mean MPJPE (mm) over up to `limit` windows, configurations chosen by index as the encoder's
@@ -76,7 +69,7 @@ pub fn train(
     device.seed(config.seed);
     let mut model = ImuPoser::new(&config.model, &device);
     let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
-    let mut state = LoopState { step: 0, validation: Vec::new(), seconds: 0.0 };
+    let mut state = LoopState::default();
     if checkpoint.exists() {
         let (saved, loaded_optimizer, loaded_state) = checkpoint.load(optimizer)?;
         model = ImuPoserBundle::from_bytes(&saved)?.model.to_device(&device).train();
