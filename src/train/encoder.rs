@@ -129,23 +129,28 @@ fn make_batch(config: &EncoderTrainConfig, data: &EncoderData, prior: &VqVaeBund
     })
 }
 
-/// Mean capture MPJPE (mm) over `limit` windows, each with a configuration chosen by its index.
-pub fn validation_mpjpe(model: &CaptureModel, data: &EncoderData, limit: usize) -> Result<f64> {
+/// Clean validation windows: window i keeps configuration i mod 24, so every configuration is
+/// scored alike.
+pub fn validation_windows(data: &EncoderData, limit: usize) -> Result<Vec<ImuWindow>> {
     let mut rng = SmallRng::seed_from_u64(0);
-    let count = limit.min(data.signals.len());
-    let windows: Vec<ImuWindow> = (0..count)
+    (0..limit.min(data.signals.len()))
         .map(|i| {
             let slots = parse_configuration(CONFIGURATIONS[i % CONFIGURATIONS.len()])?;
             Ok(masked(&data.signals[i], &slots, None, &mut rng))
         })
-        .collect::<Result<_>>()?;
+        .collect()
+}
+
+/// Mean capture MPJPE (mm) over the first `limit` [`validation_windows`].
+pub fn validation_mpjpe(model: &CaptureModel, data: &EncoderData, limit: usize) -> Result<f64> {
+    let windows = validation_windows(data, limit)?;
     let mut total = 0.0;
     for (start, chunk) in windows.chunks(64).enumerate() {
         for (offset, capture) in model.capture(chunk)?.into_iter().enumerate() {
             total += mpjpe(&capture.joints, &data.joints[start * 64 + offset]);
         }
     }
-    Ok(total / count.max(1) as f64 * 1000.0)
+    Ok(total / windows.len().max(1) as f64 * 1000.0)
 }
 
 /// The frozen prior and the data an encoder trains on.

@@ -12,7 +12,7 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{Checkpoint, LoopState, learning_rate};
-use super::encoder::{EncoderData, masked};
+use super::encoder::{EncoderData, masked, validation_windows};
 use super::record::TrainRecord;
 use crate::evaluation::metrics::mpjpe;
 use crate::models::imuposer::{FRAME_INPUTS, ImuPoser, ImuPoserBundle, ImuPoserConfig, frame_inputs};
@@ -38,22 +38,16 @@ pub struct ImuPoserTrainConfig {
     pub checkpoint_every: usize,
 }
 
-/// Mean MPJPE (mm) over up to `limit` windows, configurations chosen by index as the encoder's
-/// validation does.
+/// Mean MPJPE (mm) over the encoder's first `limit` validation windows.
 pub fn validation_mpjpe(bundle: &ImuPoserBundle, data: &EncoderData, limit: usize) -> Result<f64> {
-    let mut rng = SmallRng::seed_from_u64(0);
-    let count = limit.min(data.signals.len());
+    let windows = validation_windows(data, limit)?;
     let mut total = 0.0;
-    for start in (0..count).step_by(64) {
-        let end = (start + 64).min(count);
-        let windows = (start..end)
-            .map(|i| Ok(masked(&data.signals[i], &parse_configuration(CONFIGURATIONS[i % CONFIGURATIONS.len()])?, None, &mut rng)))
-            .collect::<Result<Vec<_>>>()?;
-        for (offset, joints) in bundle.capture(&windows)?.into_iter().enumerate() {
-            total += mpjpe(&joints, &data.joints[start + offset]);
+    for (start, chunk) in windows.chunks(64).enumerate() {
+        for (offset, joints) in bundle.capture(chunk)?.into_iter().enumerate() {
+            total += mpjpe(&joints, &data.joints[start * 64 + offset]);
         }
     }
-    Ok(total / count.max(1) as f64 * 1000.0)
+    Ok(total / windows.len().max(1) as f64 * 1000.0)
 }
 
 pub fn train(

@@ -16,11 +16,11 @@ use super::checkpoint::{Checkpoint, learning_rate};
 use super::codebook_ema::CodebookEma;
 use super::dataset::WindowSet;
 use super::record::TrainRecord;
-use crate::evaluation::metrics::mpjpe;
+use crate::evaluation::vqvae::score_reconstruction;
 use crate::models::vqvae::{VqVae, VqVaeBundle, VqVaeConfig};
 use crate::motion::normalise::Normaliser;
-use crate::motion::representation::{FEATURE_DIM, RIC_START, ROT_START, recover_joints};
-use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES};
+use crate::motion::representation::{FEATURE_DIM, RIC_START, ROT_START};
+use crate::motion::window::WINDOW_FRAMES;
 use crate::{Error, Result};
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -67,16 +67,9 @@ fn host_vec<T: burn::tensor::Element>(tensor: TensorData) -> Result<Vec<T>> {
     tensor.convert::<T>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))
 }
 
-/// Mean MPJPE (mm) of reconstructions of up to `limit` windows.
+/// Mean reconstruction MPJPE (mm) of the first `limit` windows.
 pub fn validation_mpjpe(bundle: &VqVaeBundle, set: &WindowSet, limit: usize) -> Result<f64> {
-    let windows: Vec<_> = set.windows.iter().take(limit).cloned().collect();
-    let mut total = 0.0;
-    for chunk in windows.chunks(64) {
-        for (truth, recon) in chunk.iter().zip(bundle.reconstruct(chunk)?) {
-            total += mpjpe(&recover_joints(&recon, MOTION_FPS)?, &recover_joints(truth, MOTION_FPS)?);
-        }
-    }
-    Ok(total / windows.len().max(1) as f64 * 1000.0)
+    Ok(score_reconstruction(bundle, &set.windows[..limit.min(set.windows.len())])?.mpjpe_mm)
 }
 
 /// Trains and returns the bundle and its record; resumes from `run_dir` when a checkpoint is there.
