@@ -2,13 +2,17 @@
 //! and Understanding from Multi-Modal Input" (CVPR 2025).
 //!
 //! The modules follow the paper's figure 2: [`motion`] (skeleton, the HumanML3D representation,
-//! file formats), [`models`] (the part-aware VQ-VAE motion prior), [`evaluation`] (metrics and
-//! reports). Training lives behind the `native` feature; [`web`] is the only `wasm_bindgen` surface.
+//! file formats), [`sensors`] (slots, virtual IMUs, noise, calibration), [`models`] (the
+//! part-aware VQ-VAE motion prior, the sensor encoder, baselines), [`optimisation`] (test-time
+//! refinement against the sensors), [`evaluation`] (metrics and reports). Training lives behind
+//! the `native` feature; [`web`] is the only `wasm_bindgen` surface.
 
+pub mod clock;
 pub mod error;
 pub mod evaluation;
 pub mod models;
 pub mod motion;
+pub mod optimisation;
 pub mod sensors;
 #[cfg(feature = "native")]
 pub mod train;

@@ -2,8 +2,11 @@
 //!
 //! `cargo run --release --features native --bin bench -- backends`: burn's Flex and NdArray CPU
 //! backends on the shipped VQ-VAE (decode latency, a training step).
+//! `cargo run --release --features native --bin bench -- capture`: capture of one window with and
+//! without test-time optimisation, native and wasm (Node) in one run, package size, peak memory.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::time::Instant;
 
 use burn::module::Module;
@@ -12,7 +15,11 @@ use burn::prelude::*;
 use clap::{Parser, Subcommand};
 use ego4o::evaluation::report::{table, write_report};
 use ego4o::evaluation::timing::{Latency, latency};
+use ego4o::models::capture::CaptureModel;
 use ego4o::models::vqvae::{VqVae, VqVaeBundle};
+use ego4o::optimisation::{OptimiseOptions, Refiner};
+use ego4o::sensors::ImuWindow;
+use ego4o::sensors::calibration::Calibration;
 use ego4o::motion::representation::FEATURE_DIM;
 use ego4o::motion::window::WINDOW_FRAMES;
 use serde_json::json;
@@ -25,6 +32,18 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Bench {
+    /// Capture latency native and in wasm (builds `pkg/node` with `scripts/build-wasm` first).
+    Capture {
+        #[arg(long, default_value_t = 50)]
+        runs: usize,
+        #[arg(long, default_value_t = 20)]
+        optimised_runs: usize,
+        /// L-BFGS iterations of the optimised runs (the library's default unless given).
+        #[arg(long)]
+        iterations: Option<usize>,
+        #[arg(long, default_value = "reports")]
+        reports: PathBuf,
+    },
     /// Flex against NdArray on the shipped part-aware VQ-VAE.
     Backends {
         #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
@@ -50,11 +69,152 @@ fn time_runs(runs: usize, warmup: usize, mut work: impl FnMut()) -> Latency {
     latency(samples).expect("at least one run")
 }
 
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| info.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    format!("{cpu}, {} CPU threads available", std::thread::available_parallelism().map_or(0, |n| n.get()))
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    match Cli::parse().bench {
+        Bench::Backends { weights, runs, reports } => backends(&weights, runs, &reports),
+        Bench::Capture { runs, optimised_runs, iterations, reports } => {
+            capture(runs, optimised_runs, iterations.unwrap_or(OptimiseOptions::default().iterations), &reports)
+        }
+    }
+}
+
+/// Peak resident memory of this process (Linux `VmHWM`), bytes.
+fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+}
+
+#[derive(serde::Deserialize)]
+struct Fixture {
+    fps: f32,
+    slots: String,
+    acceleration: Vec<f32>,
+    orientation: Vec<f32>,
+}
+
+#[derive(serde::Deserialize)]
+struct WasmTimings {
+    window_ms: Vec<f64>,
+    window_optim_ms: Vec<f64>,
+    peak_rss_bytes: u64,
+    wasm_bytes: u64,
+    wasm_bytes_gzip: u64,
+    weights_bytes: u64,
+    weights_bytes_gzip: u64,
+    node: String,
+}
+
+fn side_json(plain: &Latency, optimised: &Latency, peak: Option<u64>) -> serde_json::Value {
+    json!({
+        "window_ms_median": plain.median_ms,
+        "window_ms_p95": plain.p95_ms,
+        "frame_ms_median": plain.median_ms / WINDOW_FRAMES as f64,
+        "window_optim_ms_median": optimised.median_ms,
+        "window_optim_ms_p95": optimised.p95_ms,
+        "frame_optim_ms_median": optimised.median_ms / WINDOW_FRAMES as f64,
+        "peak_memory_bytes": peak,
+    })
+}
+
+fn capture(runs: usize, optimised_runs: usize, iterations: usize, reports: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let fixture: Fixture = serde_json::from_str(&std::fs::read_to_string("tests/fixtures/capture-reference.json")?)?;
+    let window = ImuWindow::from_flat(fixture.fps, &fixture.slots, &fixture.acceleration, &fixture.orientation)?;
+    let model = CaptureModel::from_bytes(&std::fs::read("weights/encoder-cpu.bin")?, &std::fs::read("weights/vqvae-part_aware-cpu.bin")?)?;
+    let refiner = Refiner::new(&model.prior);
+    let options = OptimiseOptions { iterations, ..OptimiseOptions::default() };
+    let capture_once = || model.capture(std::slice::from_ref(&window)).expect("capture").remove(0);
+    let native_plain = time_runs(runs, 3, || {
+        capture_once();
+    });
+    let native_optimised = time_runs(optimised_runs, 3, || {
+        let capture = capture_once();
+        refiner.refine(&capture, &window, &Calibration::default(), &options).expect("refine");
+    });
+    println!("native: {:.1} ms per window, {:.1} ms optimised", native_plain.median_ms, native_optimised.median_ms);
+    let status = Command::new("scripts/build-wasm").status()?;
+    if !status.success() {
+        return Err("scripts/build-wasm failed".into());
+    }
+    let output = Command::new("node")
+        .args(["scripts/bench-wasm.cjs", &runs.to_string(), &optimised_runs.to_string(), &iterations.to_string()])
+        .output()?;
+    if !output.status.success() {
+        return Err(format!("node scripts/bench-wasm.cjs failed: {}", String::from_utf8_lossy(&output.stderr)).into());
+    }
+    let wasm: WasmTimings = serde_json::from_slice(&output.stdout)?;
+    let (wasm_plain, wasm_optimised) = (latency(wasm.window_ms).ok_or("no wasm runs")?, latency(wasm.window_optim_ms).ok_or("no wasm runs")?);
+    println!("wasm: {:.1} ms per window, {:.1} ms optimised", wasm_plain.median_ms, wasm_optimised.median_ms);
+    let machine = machine();
+    let package_bytes = wasm.wasm_bytes + wasm.weights_bytes;
+    let package_bytes_gzip = wasm.wasm_bytes_gzip + wasm.weights_bytes_gzip;
+    let report = json!({
+        "machine": machine,
+        "node": wasm.node,
+        "window_frames": WINDOW_FRAMES,
+        "slots": fixture.slots,
+        "iterations": iterations,
+        "runs": runs,
+        "optimised_runs": optimised_runs,
+        "native": side_json(&native_plain, &native_optimised, peak_memory_bytes()),
+        "wasm": side_json(&wasm_plain, &wasm_optimised, Some(wasm.peak_rss_bytes)),
+        "wasm_to_native_ratio": wasm_plain.median_ms / native_plain.median_ms,
+        "wasm_to_native_ratio_optim": wasm_optimised.median_ms / native_optimised.median_ms,
+        "package_bytes": package_bytes,
+        "package_bytes_gzip": package_bytes_gzip,
+        "wasm_bytes": wasm.wasm_bytes,
+        "weights_bytes": wasm.weights_bytes,
+    });
+    let row = |name: &str, plain: &Latency, optimised: &Latency| {
+        vec![
+            name.to_string(),
+            format!("{:.1} / {:.1}", plain.median_ms, plain.p95_ms),
+            format!("{:.2}", plain.median_ms / WINDOW_FRAMES as f64),
+            format!("{:.1} / {:.1}", optimised.median_ms, optimised.p95_ms),
+            format!("{:.2}", optimised.median_ms / WINDOW_FRAMES as f64),
+        ]
+    };
+    let markdown = format!(
+        "# Capture speed, native and wasm
+
+Generated by `cargo run --release --features native --bin bench -- capture` on {machine}, Node {}.
+         One {WINDOW_FRAMES}-frame window ({}) through encoder and decoder, then with {iterations} L-BFGS iterations
+         (encoder included); {runs} and {optimised_runs} runs after 3 warm-up, one thread.
+
+{}
+         wasm / native: {:.2} without optimisation, {:.2} with. Package (wasm + weights): {:.2} MB, {:.2} MB gzip.
+         Peak memory: native {:.0} MB (whole benchmark process), Node {:.0} MB (resident set).
+",
+        wasm.node,
+        fixture.slots,
+        table(&["", "window ms (median / p95)", "ms per frame", "optimised window ms (median / p95)", "optimised ms per frame"], &[
+            row("native", &native_plain, &native_optimised),
+            row("wasm (Node)", &wasm_plain, &wasm_optimised),
+        ]),
+        wasm_plain.median_ms / native_plain.median_ms,
+        wasm_optimised.median_ms / native_optimised.median_ms,
+        package_bytes as f64 / 1e6,
+        package_bytes_gzip as f64 / 1e6,
+        peak_memory_bytes().unwrap_or(0) as f64 / 1e6,
+        wasm.peak_rss_bytes as f64 / 1e6,
+    );
+    write_report(reports, "bench", &report, &markdown)?;
+    println!("wrote {}", reports.join("bench.json").display());
+    Ok(())
+}
+
 // NdArray is deprecated in burn 0.22; it is measured here because the design card names it.
 #[allow(deprecated)]
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let Bench::Backends { weights, runs, reports } = Cli::parse().bench;
-    let bytes = std::fs::read(&weights).map_err(|e| format!("{}: {e}", weights.display()))?;
+fn backends(weights: &Path, runs: usize, reports: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let bytes = std::fs::read(weights).map_err(|e| format!("{}: {e}", weights.display()))?;
     let mut rows = Vec::new();
     let mut results = serde_json::Map::new();
     for (name, device) in [("flex", Device::flex()), ("ndarray", Device::ndarray())] {
@@ -92,7 +252,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ]);
         results.insert(name.into(), json!({ "decode_window": decode, "train_step_batch16": train_step }));
     }
-    let machine = format!("{} CPU threads available, {}", std::thread::available_parallelism().map_or(0, |n| n.get()), std::env::consts::ARCH);
+    let machine = machine();
     let report = json!({ "machine": machine, "backends": results, "weights": weights.display().to_string() });
     let markdown = format!(
         "# CPU backends\n\nGenerated by `cargo run --release --features native --bin bench -- backends` on {machine}.\n\
@@ -100,6 +260,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          Train step: forward, backward and Adam on a batch of 16 windows.\n\n{}",
         table(&["backend", "decode median (ms)", "decode p95 (ms)", "train step median (ms)", "train step p95 (ms)"], &rows)
     );
-    write_report(&reports, "backends", &report, &markdown)?;
+    write_report(reports, "backends", &report, &markdown)?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! Evaluation: the metrics of the project's protocol, reports and their plots.
 
+pub mod capture;
 pub mod metrics;
 pub mod plot;
 pub mod timing;

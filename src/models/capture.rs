@@ -2,6 +2,7 @@
 
 use burn::module::Module;
 use burn::prelude::*;
+use burn::tensor::activation::softmax;
 use serde::{Deserialize, Serialize};
 
 use super::encoder::input::token_inputs;
@@ -17,6 +18,16 @@ const MAGIC: &[u8; 8] = b"EGO4OEN1";
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Header {
     config: EncoderConfig,
+}
+
+/// How the decoder's input is made from the encoder's code logits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CodeSelection {
+    /// The most likely code of each part and token (the paper's selection at test time).
+    Argmax,
+    /// The probability-weighted mean of each codebook's codes: the latent that hedges between
+    /// codes the sensors cannot tell apart.
+    Expected,
 }
 
 /// What capture returns for one window.
@@ -60,6 +71,12 @@ impl CaptureModel {
 
     /// Codes and joints for each window (1 to 3 worn slots each).
     pub fn capture(&self, windows: &[ImuWindow]) -> Result<Vec<Capture>> {
+        self.capture_with(windows, CodeSelection::Argmax)
+    }
+
+    /// [`Self::capture`] with a choice of how the decoder's input is made; the codes are the
+    /// most likely ones either way.
+    pub fn capture_with(&self, windows: &[ImuWindow], selection: CodeSelection) -> Result<Vec<Capture>> {
         if windows.is_empty() {
             return Ok(Vec::new());
         }
@@ -67,6 +84,7 @@ impl CaptureModel {
         let mut values = Vec::new();
         let mut present = Vec::new();
         for window in windows {
+            window.validate()?;
             let slots = window.slots().len();
             if !(1..=3).contains(&slots) {
                 return Err(Error::Shape(format!("{slots} sensor slots worn; capture takes 1 to 3")));
@@ -78,23 +96,36 @@ impl CaptureModel {
         let batch = windows.len();
         let imu = Tensor::<4>::from_data(TensorData::new(values, [batch, PART_ROWS, tokens, per_token]), &self.device);
         let present = Tensor::<2>::from_data(TensorData::new(present, [batch, PART_ROWS]), &self.device);
-        let per_part: Vec<Vec<i64>> = self
-            .encoder
-            .forward(imu, present)
-            .into_iter()
+        let logits = self.encoder.forward(imu, present);
+        let per_part: Vec<Vec<i64>> = logits
+            .iter()
             .map(|logits| {
-                logits.argmax(2).into_data().convert::<i64>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))
+                logits.clone().argmax(2).into_data().convert::<i64>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))
             })
             .collect::<Result<_>>()?;
-        (0..batch)
+        let codes: Vec<Vec<u32>> = (0..batch)
             .map(|w| {
-                let codes: Vec<u32> = per_part
+                per_part
                     .iter()
                     .flat_map(|part| part[w * tokens..(w + 1) * tokens].iter().map(|&c| c as u32))
-                    .collect();
-                let joints = self.prior.decode_joints(&codes, tokens)?;
-                Ok(Capture { codes, joints })
+                    .collect()
             })
-            .collect()
+            .collect();
+        let joints = match selection {
+            CodeSelection::Argmax => codes.iter().map(|c| self.prior.decode_joints(c, tokens)).collect::<Result<Vec<_>>>()?,
+            CodeSelection::Expected => {
+                let latent = logits
+                    .into_iter()
+                    .zip(&self.prior.model.codebooks)
+                    .map(|(logits, book)| {
+                        let [b, t, k] = logits.dims();
+                        let weights = softmax(logits, 2).reshape([b * t, k]);
+                        weights.matmul(book.codes.val()).reshape([b, t, book.dim()]).swap_dims(1, 2)
+                    })
+                    .collect();
+                self.prior.decode_latent_joints(Tensor::cat(latent, 1))?
+            }
+        };
+        Ok(codes.into_iter().zip(joints).map(|(codes, joints)| Capture { codes, joints }).collect())
     }
 }

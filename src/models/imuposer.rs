@@ -9,15 +9,13 @@ use burn::tensor::activation::relu;
 use serde::{Deserialize, Serialize};
 
 use super::encoder::input::ACCELERATION_SCALE;
-use super::weights;
+use super::weights::{Bundle, BundledModel};
 use crate::motion::JointSequence;
-use crate::motion::normalise::Normaliser;
 use crate::motion::representation::{FEATURE_DIM, Features, recover_joints};
 use crate::motion::window::MOTION_FPS;
 use crate::sensors::ImuWindow;
 use crate::{Error, Result};
 
-const MAGIC: &[u8; 8] = b"EGO4OIP1";
 /// Inputs per frame: 5 slots x (3 + 9).
 pub const FRAME_INPUTS: usize = 60;
 
@@ -81,39 +79,19 @@ pub fn frame_inputs(window: &ImuWindow) -> Result<Vec<f32>> {
     Ok(values)
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
-struct Header {
-    config: ImuPoserConfig,
-    normaliser: Normaliser,
-}
-
 /// A trained baseline ready for inference on the CPU.
-#[derive(Debug)]
-pub struct ImuPoserBundle {
-    pub config: ImuPoserConfig,
-    pub normaliser: Normaliser,
-    pub model: ImuPoser,
-    device: Device,
+pub type ImuPoserBundle = Bundle<ImuPoser>;
+
+impl BundledModel for ImuPoser {
+    type Config = ImuPoserConfig;
+    const MAGIC: &'static [u8; 8] = b"EGO4OIP1";
+
+    fn build(config: &ImuPoserConfig, device: &Device) -> Self {
+        ImuPoser::new(config, device)
+    }
 }
 
 impl ImuPoserBundle {
-    pub fn new(config: ImuPoserConfig, normaliser: Normaliser, model: ImuPoser) -> Self {
-        let device = Device::flex();
-        Self { config, normaliser, model: model.valid().to_device(&device), device }
-    }
-
-    pub fn to_bytes(&self) -> Result<Vec<u8>> {
-        let header = Header { config: self.config.clone(), normaliser: self.normaliser.clone() };
-        weights::pack(MAGIC, &header, self.model.clone())
-    }
-
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        let (header, record): (Header, _) = weights::unpack(MAGIC, bytes)?;
-        let device = Device::flex();
-        let model = weights::load(ImuPoser::new(&header.config, &device), record)?;
-        Ok(Self { config: header.config, normaliser: header.normaliser, model, device })
-    }
-
     /// Joints of each window.
     pub fn capture(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
         let Some(first) = windows.first() else { return Ok(Vec::new()) };

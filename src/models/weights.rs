@@ -1,13 +1,16 @@
 //! The shipped weight-file layout shared by every model: an 8-byte magic naming the model, a
 //! little-endian u32 length, that many bytes of JSON header (config and whatever else the model
-//! needs), then the burnpack record.
+//! needs), then the burnpack record. [`Bundle`] is that file for the models whose outputs are
+//! normalised feature frames.
 
 use burn::module::Module;
+use burn::prelude::Device;
 use burn::store::ModuleRecord;
 use burn::tensor::Bytes;
-use serde::Serialize;
 use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
 
+use crate::motion::normalise::Normaliser;
 use crate::{Error, Result};
 
 pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M) -> Result<Vec<u8>> {
@@ -44,4 +47,51 @@ pub fn load<M: Module>(module: M, record: ModuleRecord) -> Result<M> {
     module
         .try_load_record(record)
         .map_err(|e| Error::Model(format!("weights do not fit the config: {e:?}")))
+}
+
+/// A model that ships as a [`Bundle`]: built from its config, named by its file magic.
+pub trait BundledModel: Module + Sized {
+    type Config: Clone + std::fmt::Debug + Serialize + DeserializeOwned;
+    const MAGIC: &'static [u8; 8];
+    fn build(config: &Self::Config, device: &Device) -> Self;
+}
+
+#[derive(Serialize, Deserialize)]
+struct BundleHeader<C> {
+    config: C,
+    normaliser: Normaliser,
+}
+
+/// A trained model with its config and the normaliser of its feature frames, on the Flex CPU
+/// backend (see the README for why Flex over NdArray), in one byte blob a page can hand over.
+#[derive(Debug)]
+pub struct Bundle<M: BundledModel> {
+    pub config: M::Config,
+    pub normaliser: Normaliser,
+    pub model: M,
+    pub(crate) device: Device,
+}
+
+impl<M: BundledModel> Bundle<M> {
+    pub fn new(config: M::Config, normaliser: Normaliser, model: M) -> Self {
+        let device = Device::flex();
+        Self { config, normaliser, model: model.valid().to_device(&device), device }
+    }
+
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        let header = BundleHeader { config: self.config.clone(), normaliser: self.normaliser.clone() };
+        pack(M::MAGIC, &header, self.model.clone())
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        Self::from_bytes_on(bytes, Device::flex())
+    }
+
+    /// Loads onto a given device (the backend benchmark compares CPU backends).
+    pub fn from_bytes_on(bytes: &[u8], device: Device) -> Result<Self> {
+        let (header, record): (BundleHeader<M::Config>, _) = unpack(M::MAGIC, bytes)?;
+        let normaliser = Normaliser::new(header.normaliser.mean, header.normaliser.std)?;
+        let model = load(M::build(&header.config, &device), record)?;
+        Ok(Self { config: header.config, normaliser, model, device })
+    }
 }

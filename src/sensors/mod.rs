@@ -1,6 +1,7 @@
-//! Sensors: the five IMU slots, virtual IMUs synthesised from motion, and the noise model that
-//! makes them look like real devices.
+//! Sensors: the five IMU slots, virtual IMUs synthesised from motion, the noise model that makes
+//! them look like real devices, and device-to-bone calibration.
 
+pub mod calibration;
 pub mod noise;
 pub mod slot;
 pub mod virtual_imu;

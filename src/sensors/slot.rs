@@ -63,6 +63,9 @@ impl Slot {
 /// Parses a configuration such as `LW+RP+H` into its slots.
 pub fn parse_configuration(name: &str) -> Result<Vec<Slot>> {
     let slots: Vec<Slot> = name.split('+').map(Slot::from_code).collect::<Result<_>>()?;
+    if let Some(twice) = slots.iter().enumerate().find(|(i, s)| slots[..*i].contains(s)) {
+        return Err(Error::Shape(format!("'{name}' lists slot {} twice", twice.1.code())));
+    }
     if slots.is_empty() || slots.len() > 3 {
         return Err(Error::Shape(format!("'{name}' has {} slots; 1 to 3 are supported", slots.len())));
     }

@@ -7,9 +7,13 @@
 
 use glam::{Mat3, Vec3};
 
+use rand::Rng;
+
 use super::Slot;
+use super::noise::NoiseModel;
 use crate::motion::JointSequence;
-use crate::motion::representation::rotation_between;
+use crate::motion::representation::{Features, recover_joints, rotation_between};
+use crate::motion::window::MOTION_FPS;
 use crate::motion::skeleton::rest_direction;
 use crate::{Error, Result};
 
@@ -34,6 +38,76 @@ pub struct ImuWindow {
 impl ImuWindow {
     pub fn slots(&self) -> Vec<Slot> {
         Slot::ALL.into_iter().filter(|s| self.signals[s.index()].is_some()).collect()
+    }
+
+    /// The signals of `slots` only (each must be present), optionally through a noise model.
+    pub fn keep(&self, slots: &[Slot], noise: Option<&NoiseModel>, rng: &mut impl Rng) -> Result<ImuWindow> {
+        let mut kept = ImuWindow { fps: self.fps, frames: self.frames, signals: Default::default() };
+        for &slot in slots {
+            let signal = self.signals[slot.index()]
+                .as_ref()
+                .ok_or_else(|| Error::Shape(format!("slot {} has no signal to keep", slot.code())))?;
+            kept.signals[slot.index()] = Some(match noise {
+                Some(model) => model.apply(signal, rng),
+                None => signal.clone(),
+            });
+        }
+        Ok(kept)
+    }
+
+    /// A window from flat arrays, as they come from JS: `slots` such as `"LW+RP"`, then per frame
+    /// and per listed slot (in that order) an acceleration `[x, y, z]` (m/s^2, gravity removed,
+    /// world frame) and an orientation quaternion `[x, y, z, w]` (device to world).
+    pub fn from_flat(fps: f32, slots: &str, acceleration: &[f32], orientation: &[f32]) -> Result<ImuWindow> {
+        let slots = super::slot::parse_configuration(slots)?;
+        if !(fps.is_finite() && fps > 0.0) {
+            return Err(Error::Shape(format!("frame rate {fps} is not a positive number")));
+        }
+        let (n, rows) = (slots.len(), acceleration.len() / (3 * slots.len()));
+        if acceleration.len() != rows * n * 3 || orientation.len() != rows * n * 4 {
+            return Err(Error::Shape(format!(
+                "{} acceleration and {} orientation values for {n} slot(s): need frames x {n} x 3 and frames x {n} x 4",
+                acceleration.len(),
+                orientation.len()
+            )));
+        }
+        let mut signals: [Option<ImuSignal>; 5] = Default::default();
+        for (i, slot) in slots.iter().enumerate() {
+            let mut signal = ImuSignal { acceleration: Vec::with_capacity(rows), orientation: Vec::with_capacity(rows) };
+            for frame in 0..rows {
+                let a = &acceleration[(frame * n + i) * 3..][..3];
+                let q = &orientation[(frame * n + i) * 4..][..4];
+                let quaternion = glam::Quat::from_xyzw(q[0], q[1], q[2], q[3]);
+                let length = quaternion.length();
+                if (length - 1.0).abs() > 0.1 {
+                    return Err(Error::Shape(format!(
+                        "slot {} frame {frame}: quaternion of length {length}; give unit [x, y, z, w]",
+                        slot.code()
+                    )));
+                }
+                signal.acceleration.push(Vec3::from_slice(a));
+                signal.orientation.push(Mat3::from_quat(quaternion / length));
+            }
+            signals[slot.index()] = Some(signal);
+        }
+        let window = ImuWindow { fps, frames: rows, signals };
+        window.validate()?;
+        Ok(window)
+    }
+
+    /// The inverse of [`Self::from_flat`]: the worn slots' name and flat arrays.
+    pub fn to_flat(&self) -> (String, Vec<f32>, Vec<f32>) {
+        let slots = self.slots();
+        let name = slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+        let (mut acceleration, mut orientation) = (Vec::new(), Vec::new());
+        for frame in 0..self.frames {
+            for slot in &slots {
+                let signal = self.signals[slot.index()].as_ref().expect("listed slots are present");
+                acceleration.extend(signal.acceleration[frame].to_array());
+                orientation.extend(glam::Quat::from_mat3(&signal.orientation[frame]).to_array());
+            }
+        }
+        (name, acceleration, orientation)
     }
 
     /// Checks every signal for length and finite values.
@@ -122,6 +196,14 @@ pub fn synthesise_window(joints: &JointSequence, slots: &[Slot], options: Virtua
         signals[slot.index()] = Some(synthesise(joints, slot, options)?);
     }
     Ok(ImuWindow { fps: joints.fps, frames: joints.frames(), signals })
+}
+
+/// The joints of a canonical feature window and the clean virtual signals of all five slots:
+/// the ground truth and sensor input of training and evaluation alike.
+pub fn sensed_window(window: &Features) -> Result<(JointSequence, ImuWindow)> {
+    let joints = recover_joints(window, MOTION_FPS)?;
+    let signals = synthesise_window(&joints, &Slot::ALL, VirtualImuOptions::default())?;
+    Ok((joints, signals))
 }
 
 #[cfg(test)]

@@ -17,19 +17,18 @@ use serde::{Deserialize, Serialize};
 use super::checkpoint::{Checkpoint, LoopState, learning_rate};
 use super::dataset::WindowSet;
 use super::record::TrainRecord;
-use crate::evaluation::metrics::mpjpe;
+use crate::evaluation::capture::rotating_configuration_mpjpe;
 use crate::models::capture::CaptureModel;
 use crate::models::encoder::gumbel::gumbel_softmax;
 use crate::models::encoder::input::token_inputs;
 use crate::models::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
 use crate::models::vqvae::VqVaeBundle;
 use crate::motion::JointSequence;
-use crate::motion::representation::{FEATURE_DIM, Features, recover_joints};
-use crate::motion::window::MOTION_FPS;
+use crate::motion::representation::{FEATURE_DIM, Features};
 use crate::sensors::noise::NoiseModel;
 use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
-use crate::sensors::virtual_imu::{VirtualImuOptions, synthesise_window};
-use crate::sensors::{ImuWindow, Slot};
+use crate::sensors::ImuWindow;
+use crate::sensors::virtual_imu::sensed_window;
 use crate::{Error, Result};
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -67,26 +66,13 @@ pub fn prepare(set: &WindowSet, prior: &VqVaeBundle) -> Result<EncoderData> {
             data.codes.push(codes.into_iter().flatten().collect());
         }
         for window in chunk {
-            let joints = recover_joints(window, MOTION_FPS)?;
-            data.signals.push(synthesise_window(&joints, &Slot::ALL, VirtualImuOptions::default())?);
+            let (joints, signals) = sensed_window(window)?;
+            data.signals.push(signals);
             data.joints.push(joints);
             data.features.push(window.clone());
         }
     }
     Ok(data)
-}
-
-/// The window's signals with only `slots` kept, optionally through the noise model.
-pub fn masked(window: &ImuWindow, slots: &[Slot], noise: Option<&NoiseModel>, rng: &mut SmallRng) -> ImuWindow {
-    let mut kept = ImuWindow { fps: window.fps, frames: window.frames, signals: Default::default() };
-    for &slot in slots {
-        let signal = window.signals[slot.index()].as_ref().expect("all slots synthesised");
-        kept.signals[slot.index()] = Some(match noise {
-            Some(model) => model.apply(signal, rng),
-            None => signal.clone(),
-        });
-    }
-    kept
 }
 
 struct Batch {
@@ -106,7 +92,7 @@ fn make_batch(config: &EncoderTrainConfig, data: &EncoderData, prior: &VqVaeBund
         let pick = rng.random_range(0..data.signals.len());
         let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
         let noisy = rng.random::<f32>() < config.noisy_fraction;
-        let window = masked(&data.signals[pick], &slots, noisy.then_some(&config.noise), rng);
+        let window = data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?;
         let inputs = token_inputs(&window, tokens, config.model.frames_per_token)?;
         values.extend(inputs.values);
         present.extend(inputs.present);
@@ -127,30 +113,6 @@ fn make_batch(config: &EncoderTrainConfig, data: &EncoderData, prior: &VqVaeBund
             .collect(),
         features: Tensor::from_data(TensorData::new(features, [batch, frames, FEATURE_DIM]), device),
     })
-}
-
-/// Clean validation windows: window i keeps configuration i mod 24, so every configuration is
-/// scored alike.
-pub fn validation_windows(data: &EncoderData, limit: usize) -> Result<Vec<ImuWindow>> {
-    let mut rng = SmallRng::seed_from_u64(0);
-    (0..limit.min(data.signals.len()))
-        .map(|i| {
-            let slots = parse_configuration(CONFIGURATIONS[i % CONFIGURATIONS.len()])?;
-            Ok(masked(&data.signals[i], &slots, None, &mut rng))
-        })
-        .collect()
-}
-
-/// Mean capture MPJPE (mm) over the first `limit` [`validation_windows`].
-pub fn validation_mpjpe(model: &CaptureModel, data: &EncoderData, limit: usize) -> Result<f64> {
-    let windows = validation_windows(data, limit)?;
-    let mut total = 0.0;
-    for (start, chunk) in windows.chunks(64).enumerate() {
-        for (offset, capture) in model.capture(chunk)?.into_iter().enumerate() {
-            total += mpjpe(&capture.joints, &data.joints[start * 64 + offset]);
-        }
-    }
-    Ok(total / windows.len().max(1) as f64 * 1000.0)
 }
 
 /// The frozen prior and the data an encoder trains on.
@@ -218,7 +180,7 @@ pub fn train(
         let done = state.step == config.steps;
         if state.step % config.validate_every == 0 || done {
             let model = CaptureModel::new(config.model.clone(), encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?);
-            let error_mm = validation_mpjpe(&model, &validation_data, 480)?;
+            let error_mm = rotating_configuration_mpjpe(&model, &validation_data.joints, &validation_data.signals)?;
             state.validation.push((state.step, error_mm));
             println!(
                 "step {} loss {loss_value:.4} (codes {:.4}, reconstruction {:.4}) val MPJPE {error_mm:.1} mm ({:.0} s)",

@@ -12,9 +12,9 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{Checkpoint, LoopState, learning_rate};
-use super::encoder::{EncoderData, masked, validation_windows};
+use super::encoder::EncoderData;
 use super::record::TrainRecord;
-use crate::evaluation::metrics::mpjpe;
+use crate::evaluation::capture::rotating_configuration_mpjpe;
 use crate::models::imuposer::{FRAME_INPUTS, ImuPoser, ImuPoserBundle, ImuPoserConfig, frame_inputs};
 use crate::motion::normalise::Normaliser;
 use crate::motion::representation::{FEATURE_DIM, RIC_START, ROT_START};
@@ -36,18 +36,6 @@ pub struct ImuPoserTrainConfig {
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
-}
-
-/// Mean MPJPE (mm) over the encoder's first `limit` validation windows.
-pub fn validation_mpjpe(bundle: &ImuPoserBundle, data: &EncoderData, limit: usize) -> Result<f64> {
-    let windows = validation_windows(data, limit)?;
-    let mut total = 0.0;
-    for (start, chunk) in windows.chunks(64).enumerate() {
-        for (offset, joints) in bundle.capture(chunk)?.into_iter().enumerate() {
-            total += mpjpe(&joints, &data.joints[start * 64 + offset]);
-        }
-    }
-    Ok(total / windows.len().max(1) as f64 * 1000.0)
 }
 
 pub fn train(
@@ -81,7 +69,7 @@ pub fn train(
             let pick = rng.random_range(0..train_data.signals.len());
             let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
             let noisy = rng.random::<f32>() < config.noisy_fraction;
-            let window = masked(&train_data.signals[pick], &slots, noisy.then_some(&config.noise), &mut rng);
+            let window = train_data.signals[pick].keep(&slots, noisy.then_some(&config.noise), &mut rng)?;
             inputs.extend(frame_inputs(&window)?);
             targets.extend_from_slice(&train_data.features[pick].values);
         }
@@ -101,7 +89,7 @@ pub fn train(
         let done = state.step == config.steps;
         if state.step % config.validate_every == 0 || done {
             let bundle = ImuPoserBundle::new(config.model.clone(), normaliser.clone(), model.clone());
-            let error_mm = validation_mpjpe(&bundle, validation_data, 480)?;
+            let error_mm = rotating_configuration_mpjpe(&bundle, &validation_data.joints, &validation_data.signals)?;
             state.validation.push((state.step, error_mm));
             println!("step {} loss {loss_value:.4} val MPJPE {error_mm:.1} mm ({:.0} s)", state.step, started.elapsed().as_secs_f64());
         }

@@ -1,57 +1,26 @@
 //! Shipped VQ-VAE weights: one byte blob holding the config, the feature normaliser and the
 //! record (layout in [`crate::models::weights`]), so a page can hand over a single file.
 
-use burn::module::Module;
 use burn::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use super::{VqVae, VqVaeConfig};
-use crate::models::weights;
-use crate::motion::normalise::Normaliser;
+use crate::models::weights::{Bundle, BundledModel};
 use crate::motion::representation::{FEATURE_DIM, Features};
 use crate::{Error, Result};
 
-const MAGIC: &[u8; 8] = b"EGO4OVQ1";
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-struct Header {
-    config: VqVaeConfig,
-    normaliser: Normaliser,
-}
-
 /// A trained VQ-VAE ready for inference on the CPU.
-#[derive(Debug)]
-pub struct VqVaeBundle {
-    pub config: VqVaeConfig,
-    pub normaliser: Normaliser,
-    pub model: VqVae,
-    device: Device,
+pub type VqVaeBundle = Bundle<VqVae>;
+
+impl BundledModel for VqVae {
+    type Config = VqVaeConfig;
+    const MAGIC: &'static [u8; 8] = b"EGO4OVQ1";
+
+    fn build(config: &VqVaeConfig, device: &Device) -> Self {
+        VqVae::new(config, device)
+    }
 }
 
 impl VqVaeBundle {
-    /// On the Flex CPU backend (see the README for why Flex over NdArray).
-    pub fn new(config: VqVaeConfig, normaliser: Normaliser, model: VqVae) -> Self {
-        let device = Device::flex();
-        Self { config, normaliser, model: model.valid().to_device(&device), device }
-    }
-
-    pub fn to_bytes(&self) -> Result<Vec<u8>> {
-        let header = Header { config: self.config.clone(), normaliser: self.normaliser.clone() };
-        weights::pack(MAGIC, &header, self.model.clone())
-    }
-
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        Self::from_bytes_on(bytes, Device::flex())
-    }
-
-    /// Loads onto a given device (the backend benchmark compares CPU backends).
-    pub fn from_bytes_on(bytes: &[u8], device: Device) -> Result<Self> {
-        let (header, record): (Header, _) = weights::unpack(MAGIC, bytes)?;
-        let normaliser = Normaliser::new(header.normaliser.mean, header.normaliser.std)?;
-        let model = weights::load(VqVae::new(&header.config, &device), record)?;
-        Ok(Self { config: header.config, normaliser, model, device })
-    }
-
     fn to_tensor(&self, windows: &[Features]) -> Result<Tensor<3>> {
         let frames = windows.first().map_or(0, |w| w.frames);
         if frames == 0 || frames % self.config.downsampling() != 0 {
@@ -140,6 +109,14 @@ impl VqVaeBundle {
 }
 
 impl VqVaeBundle {
+    /// Joints of each window of a decoder input `[batch, latent_dim, tokens]`.
+    pub fn decode_latent_joints(&self, latent: Tensor<3>) -> Result<Vec<crate::motion::JointSequence>> {
+        self.to_features(self.model.decode(latent))?
+            .iter()
+            .map(|f| crate::motion::representation::recover_joints(f, crate::motion::window::MOTION_FPS))
+            .collect()
+    }
+
     /// Joints of one window from its codes: decode, then HumanML3D's recovery.
     pub fn decode_joints(&self, codes: &[u32], tokens: usize) -> Result<crate::motion::JointSequence> {
         let features = self.decode_codes(codes, tokens)?;

@@ -1,0 +1,198 @@
+//! Capture evaluation over the protocol's 24 sensor configurations: every method sees the same
+//! virtual sensors of each test window, clean and through the noise model with a fixed seed.
+
+use rand::SeedableRng;
+use rand::rngs::SmallRng;
+use serde::Serialize;
+
+use super::metrics::{jitter, mpjpe, pa_mpjpe, root_error};
+use crate::Result;
+use crate::optimisation::residuals;
+use crate::sensors::calibration::Calibration;
+use crate::models::capture::CaptureModel;
+use crate::models::imuposer::ImuPoserBundle;
+use crate::models::mean_pose::MeanPose;
+use crate::motion::JointSequence;
+use crate::sensors::ImuWindow;
+use crate::sensors::noise::NoiseModel;
+use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
+
+/// Anything that turns sensor windows into joints.
+pub trait Capturer {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>>;
+}
+
+impl Capturer for CaptureModel {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+        Ok(self.capture(windows)?.into_iter().map(|c| c.joints).collect())
+    }
+}
+
+impl Capturer for ImuPoserBundle {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+        self.capture(windows)
+    }
+}
+
+impl Capturer for MeanPose {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+        self.capture(windows)
+    }
+}
+
+/// Mean errors of one method over a set of windows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct CaptureScores {
+    pub mpjpe_mm: f64,
+    pub pa_mpjpe_mm: f64,
+    pub root_mm: f64,
+    pub jitter_km_s3: f64,
+    /// Mean angle between the motion's worn bones and the sensed ones, degrees.
+    pub orientation_residual: f64,
+    /// Mean norm of the motion's minus the sensed acceleration at the worn slots, m/s^2.
+    pub acceleration_residual: f64,
+}
+
+impl CaptureScores {
+    fn of(predicted: &JointSequence, truth: &JointSequence, sensed: &ImuWindow) -> Result<Self> {
+        let residuals = residuals(predicted, sensed, &Calibration::default())?;
+        Ok(Self {
+            mpjpe_mm: mpjpe(predicted, truth) * 1000.0,
+            pa_mpjpe_mm: pa_mpjpe(predicted, truth) * 1000.0,
+            root_mm: root_error(predicted, truth) * 1000.0,
+            jitter_km_s3: jitter(predicted),
+            orientation_residual: residuals.orientation_deg,
+            acceleration_residual: residuals.acceleration_ms2,
+        })
+    }
+
+    fn add(self, other: Self) -> Self {
+        Self {
+            mpjpe_mm: self.mpjpe_mm + other.mpjpe_mm,
+            pa_mpjpe_mm: self.pa_mpjpe_mm + other.pa_mpjpe_mm,
+            root_mm: self.root_mm + other.root_mm,
+            jitter_km_s3: self.jitter_km_s3 + other.jitter_km_s3,
+            orientation_residual: self.orientation_residual + other.orientation_residual,
+            acceleration_residual: self.acceleration_residual + other.acceleration_residual,
+        }
+    }
+
+    fn scaled(self, factor: f64) -> Self {
+        Self {
+            mpjpe_mm: self.mpjpe_mm * factor,
+            pa_mpjpe_mm: self.pa_mpjpe_mm * factor,
+            root_mm: self.root_mm * factor,
+            jitter_km_s3: self.jitter_km_s3 * factor,
+            orientation_residual: self.orientation_residual * factor,
+            acceleration_residual: self.acceleration_residual * factor,
+        }
+    }
+
+    /// The equally weighted mean of several scores.
+    pub fn mean(scores: &[Self]) -> Self {
+        scores.iter().fold(Self::default(), |sum, s| sum.add(*s)).scaled(1.0 / scores.len().max(1) as f64)
+    }
+}
+
+/// A method under evaluation, under the key its report rows use.
+pub struct Method<'a> {
+    pub key: &'a str,
+    pub capturer: &'a dyn Capturer,
+    /// Whether the method reads the sensors at all: only those get a noisy column.
+    pub reads_sensors: bool,
+}
+
+/// Scores of one configuration: `(method key, scores)` in method order, `_noisy` keys after
+/// each method that reads the sensors.
+pub type ConfigurationScores = Vec<(String, CaptureScores)>;
+
+/// What [`evaluate_capture`] measured.
+#[derive(Clone, Debug)]
+pub struct CaptureEvaluation {
+    /// `(configuration, scores)` in [`CONFIGURATIONS`] order.
+    pub configs: Vec<(String, ConfigurationScores)>,
+    pub gt_jitter_km_s3: f64,
+}
+
+impl CaptureEvaluation {
+    /// The method keys in report order.
+    pub fn methods(&self) -> Vec<String> {
+        self.configs.first().map(|(_, s)| s.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default()
+    }
+
+    /// Each method's mean over the configurations `keep` selects, in [`Self::methods`] order.
+    pub fn average_where(&self, keep: impl Fn(&str) -> bool) -> Vec<(String, CaptureScores)> {
+        let chosen: Vec<&ConfigurationScores> =
+            self.configs.iter().filter(|(name, _)| keep(name)).map(|(_, s)| s).collect();
+        self.methods()
+            .into_iter()
+            .enumerate()
+            .map(|(m, key)| (key, CaptureScores::mean(&chosen.iter().map(|s| s[m].1).collect::<Vec<_>>())))
+            .collect()
+    }
+
+    pub fn scores(&self, config: &str, method: &str) -> Option<CaptureScores> {
+        let (_, scores) = self.configs.iter().find(|(name, _)| name == config)?;
+        scores.iter().find(|(key, _)| key == method).map(|(_, s)| *s)
+    }
+}
+
+/// The number of slots in a configuration name such as `LW+RP`.
+pub fn sensor_count(config: &str) -> usize {
+    config.split('+').count()
+}
+
+fn score_all(capturer: &dyn Capturer, windows: &[ImuWindow], truth: &[JointSequence]) -> Result<CaptureScores> {
+    let mut scores = Vec::with_capacity(windows.len());
+    for (chunk, truth) in windows.chunks(64).zip(truth.chunks(64)) {
+        for ((predicted, truth), sensed) in capturer.capture_joints(chunk)?.iter().zip(truth).zip(chunk) {
+            scores.push(CaptureScores::of(predicted, truth, sensed)?);
+        }
+    }
+    Ok(CaptureScores::mean(&scores))
+}
+
+/// Scores every method on every configuration. `signals[i]` holds all five clean slots of the
+/// window whose ground truth is `truth[i]`; the noisy input of window i in configuration c is
+/// drawn from a generator seeded by `(seed, c, i)`, so every method sees the same samples.
+pub fn evaluate_capture(
+    methods: &[Method],
+    truth: &[JointSequence],
+    signals: &[ImuWindow],
+    noise: &NoiseModel,
+    seed: u64,
+) -> Result<CaptureEvaluation> {
+    let mut configs = Vec::with_capacity(CONFIGURATIONS.len());
+    for (c, &config) in CONFIGURATIONS.iter().enumerate() {
+        let slots = parse_configuration(config)?;
+        let mut clean = Vec::with_capacity(signals.len());
+        let mut noisy = Vec::with_capacity(signals.len());
+        for (i, window) in signals.iter().enumerate() {
+            let mut rng = SmallRng::seed_from_u64(seed ^ ((c as u64) << 32) ^ i as u64);
+            clean.push(window.keep(&slots, None, &mut rng)?);
+            noisy.push(window.keep(&slots, Some(noise), &mut rng)?);
+        }
+        let mut scores = Vec::new();
+        for method in methods {
+            scores.push((method.key.to_string(), score_all(method.capturer, &clean, truth)?));
+            if method.reads_sensors {
+                scores.push((format!("{}_noisy", method.key), score_all(method.capturer, &noisy, truth)?));
+            }
+        }
+        configs.push((config.to_string(), scores));
+    }
+    let gt_jitter_km_s3 = truth.iter().map(jitter).sum::<f64>() / truth.len().max(1) as f64;
+    Ok(CaptureEvaluation { configs, gt_jitter_km_s3 })
+}
+
+/// Mean MPJPE (mm) of `capturer` on windows each keeping one configuration in turn (window i
+/// configuration i mod 24, clean): the validation figure of the training loops.
+pub fn rotating_configuration_mpjpe(capturer: &dyn Capturer, truth: &[JointSequence], signals: &[ImuWindow]) -> Result<f64> {
+    let mut rng = SmallRng::seed_from_u64(0);
+    let windows = signals
+        .iter()
+        .enumerate()
+        .map(|(i, window)| window.keep(&parse_configuration(CONFIGURATIONS[i % CONFIGURATIONS.len()])?, None, &mut rng))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(score_all(capturer, &windows, truth)?.mpjpe_mm)
+}
