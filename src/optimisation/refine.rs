@@ -130,14 +130,7 @@ impl Refiner {
             return Err(Error::Codes(format!("{} codes do not fill {books} codebooks", capture.codes.len())));
         }
         let tokens = capture.codes.len() / books;
-        let indices: Vec<Tensor<1, Int>> = capture
-            .codes
-            .chunks_exact(tokens)
-            .map(|chunk| {
-                let values: Vec<i64> = chunk.iter().map(|&c| c as i64).collect();
-                Tensor::from_data(TensorData::new(values, [tokens]), &self.device)
-            })
-            .collect();
+        let indices = self.decoder.code_indices(&capture.codes, tokens, &self.device)?;
         let anchor = self.decoder.latent_from_codes(&indices, 1).detach();
         let evaluations = Cell::new(0usize);
         let energy_of = |latent: Latent| {

@@ -82,27 +82,7 @@ impl VqVaeBundle {
 
     /// Feature frames of one window from its codes, `codes[codebook * tokens + token]`.
     pub fn decode_codes(&self, codes: &[u32], tokens: usize) -> Result<Features> {
-        let books = self.model.codebooks.len();
-        if tokens == 0 || codes.len() != books * tokens {
-            return Err(Error::Codes(format!(
-                "{} codes given; {books} codebooks x {tokens} tokens need {}",
-                codes.len(),
-                books * tokens
-            )));
-        }
-        let indices = self
-            .model
-            .codebooks
-            .iter()
-            .zip(codes.chunks_exact(tokens))
-            .map(|(book, chunk)| {
-                if let Some(bad) = chunk.iter().find(|&&c| c as usize >= book.size()) {
-                    return Err(Error::Codes(format!("code {bad} is outside a codebook of {}", book.size())));
-                }
-                let values: Vec<i64> = chunk.iter().map(|&c| c as i64).collect();
-                Ok(Tensor::<1, Int>::from_data(TensorData::new(values, [tokens]), &self.device))
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let indices = self.model.code_indices(codes, tokens, &self.device)?;
         let latent = self.model.latent_from_codes(&indices, 1);
         Ok(self.to_features(self.model.decode(latent))?.remove(0))
     }

@@ -116,6 +116,30 @@ impl VqVae {
             .collect()
     }
 
+    /// One index tensor per codebook from `codes[codebook * tokens + token]` of one window,
+    /// refusing a wrong count or a code outside its codebook.
+    pub fn code_indices(&self, codes: &[u32], tokens: usize, device: &Device) -> crate::Result<Vec<Tensor<1, Int>>> {
+        let books = self.codebooks.len();
+        if tokens == 0 || codes.len() != books * tokens {
+            return Err(crate::Error::Codes(format!(
+                "{} codes given; {books} codebooks x {tokens} tokens need {}",
+                codes.len(),
+                books * tokens
+            )));
+        }
+        self.codebooks
+            .iter()
+            .zip(codes.chunks_exact(tokens))
+            .map(|(book, chunk)| {
+                if let Some(bad) = chunk.iter().find(|&&c| c as usize >= book.size()) {
+                    return Err(crate::Error::Codes(format!("code {bad} is outside a codebook of {}", book.size())));
+                }
+                let values: Vec<i64> = chunk.iter().map(|&c| c as i64).collect();
+                Ok(Tensor::<1, Int>::from_data(TensorData::new(values, [tokens]), device))
+            })
+            .collect()
+    }
+
     /// The decoder's input from one `[batch * tokens]` code index tensor per codebook.
     pub fn latent_from_codes(&self, indices: &[Tensor<1, Int>], batch: usize) -> Tensor<3> {
         let parts = self
