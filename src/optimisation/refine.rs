@@ -176,10 +176,14 @@ impl Refiner {
         }
         let joints = match stop {
             Stop::NonFinite | Stop::NoImprovement => capture.joints.clone(),
-            _ => self.joints(latent.value.val().detach()).or_else(|_| {
-                stop = Stop::NonFinite;
-                Ok::<_, Error>(capture.joints.clone())
-            })?,
+            // A latent that decodes to non-finite motion keeps the encoder's result.
+            _ => match self.joints(latent.value.val().detach()) {
+                Ok(joints) => joints,
+                Err(_) => {
+                    stop = Stop::NonFinite;
+                    capture.joints.clone()
+                }
+            },
         };
         Ok(Refinement { joints, energy_before, energy_after, evaluations: evaluations.get(), milliseconds: now_ms() - started, stop })
     }
