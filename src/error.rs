@@ -27,6 +27,10 @@ pub enum Error {
     /// Model weights or configuration that cannot be loaded.
     #[error("model: {0}")]
     Model(String),
+    /// Live sensor samples that cannot be used: out of order, wrong units or formats, unknown
+    /// slots, gaps.
+    #[error("sensor stream: {0}")]
+    Stream(String),
     /// Codes outside a codebook, or of the wrong count.
     #[error("codes: {0}")]
     Codes(String),

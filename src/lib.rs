@@ -4,7 +4,8 @@
 //! The modules follow the paper's figure 2: [`motion`] (skeleton, the HumanML3D representation,
 //! file formats), [`sensors`] (slots, virtual IMUs, noise, calibration), [`models`] (the
 //! part-aware VQ-VAE motion prior, the sensor encoder, baselines), [`optimisation`] (test-time
-//! refinement against the sensors), [`evaluation`] (metrics and reports). Training lives behind
+//! refinement against the sensors), [`session`] (streaming capture from live devices),
+//! [`evaluation`] (metrics and reports). Training lives behind
 //! the `native` feature; [`web`] is the only `wasm_bindgen` surface.
 
 pub mod clock;
@@ -14,6 +15,7 @@ pub mod models;
 pub mod motion;
 pub mod optimisation;
 pub mod sensors;
+pub mod session;
 #[cfg(feature = "native")]
 pub mod train;
 #[cfg(target_arch = "wasm32")]

@@ -1,6 +1,8 @@
 //! The only `wasm_bindgen` surface: thin wrappers that take bytes and typed arrays from JS and
 //! return typed arrays or a `JsError`. Nothing here fetches; the page hands over the weights.
 
+use std::rc::Rc;
+
 use js_sys::{Array, Float32Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
@@ -10,8 +12,9 @@ use crate::models::vqvae::VqVaeBundle;
 use crate::motion::skeleton::JOINT_NAMES;
 use crate::motion::window::MOTION_FPS;
 use crate::optimisation::{OptimiseOptions, Refiner};
-use crate::sensors::ImuWindow;
 use crate::sensors::calibration::Calibration;
+use crate::sensors::{ImuWindow, Slot};
+use crate::session::{CaptureSession, Pose, SessionConfig, SessionOutput};
 
 fn js_error(error: crate::Error) -> JsError {
     JsError::new(&error.to_string())
@@ -61,8 +64,8 @@ impl MotionDecoder {
 /// test-time optimisation.
 #[wasm_bindgen]
 pub struct MotionCapture {
-    model: CaptureModel,
-    refiner: Refiner,
+    model: Rc<CaptureModel>,
+    refiner: Rc<Refiner>,
 }
 
 /// One captured window.
@@ -115,8 +118,16 @@ impl MotionCapture {
     #[wasm_bindgen(constructor)]
     pub fn new(encoder: &[u8], prior: &[u8]) -> Result<MotionCapture, JsError> {
         let model = CaptureModel::from_bytes(encoder, prior).map_err(js_error)?;
-        let refiner = Refiner::new(&model.prior);
-        Ok(Self { model, refiner })
+        let refiner = Rc::new(Refiner::new(&model.prior));
+        Ok(Self { model: Rc::new(model), refiner })
+    }
+
+    /// A streaming session over live samples (see `SessionOptions` in the type definitions).
+    #[wasm_bindgen(js_name = startSession)]
+    pub fn start_session(&self, options: SessionOptionsJs) -> Result<LiveSession, JsError> {
+        let config: SessionConfig = serde_wasm_bindgen::from_value(options.into())
+            .map_err(|e| JsError::new(&format!("session options: {e}")))?;
+        Ok(LiveSession { session: config.start().map_err(js_error)?, model: self.model.clone(), refiner: self.refiner.clone() })
     }
 
     /// Captures one 64-frame window at 20 fps. `slots` names the worn slots (`"LW+RP"`; LW, RW,
@@ -149,4 +160,208 @@ impl MotionCapture {
 #[wasm_bindgen(js_name = jointNames)]
 pub fn joint_names() -> Array {
     JOINT_NAMES.iter().map(|n| JsValue::from_str(n)).collect()
+}
+
+#[wasm_bindgen(typescript_custom_section)]
+const SESSION_TYPES: &'static str = r#"
+/** How one device's samples arrive. Defaults follow DeviceMotionEvent and DeviceOrientationEvent. */
+export interface StreamFormat {
+  /** "m/s2" (default) or "g". */
+  accelerationUnit?: "m/s2" | "g";
+  /** "device" (default: the device's own axes) or "earth" (X east, Y north, Z up). */
+  accelerationFrame?: "device" | "earth";
+  /** True for accelerationIncludingGravity and raw accelerometers (default false). */
+  includesGravity?: boolean;
+  /** Device-to-earth rotation: DeviceOrientation [alpha, beta, gamma] degrees (default),
+   *  a quaternion [x, y, z, w] or [w, x, y, z], or a row-major 3x3 matrix. */
+  orientation?: "euler-degrees" | "quaternion-xyzw" | "quaternion-wxyz" | "matrix";
+}
+
+/** Options of MotionCapture.startSession. */
+export interface SessionOptions {
+  /** Worn slots joined by "+": LW, RW (wrists), LP, RP (hip pockets), H (head); 1 to 3. */
+  slots: string;
+  /** The format of every device... */
+  format?: StreamFormat;
+  /** ...unless overridden per slot, e.g. { LW: { accelerationUnit: "g" } }. */
+  formats?: { [slot: string]: StreamFormat };
+  /** Frames (20 fps) between window starts; default 16 (0.8 s). */
+  hopFrames?: number;
+  /** Frames held back so newer windows can refine them; default 16. */
+  lagFrames?: number;
+  /** Longest hole between two samples that is interpolated, ms; default 250. */
+  maxGapMs?: number;
+  /** Test-time optimisation of every window; leave out for capture alone. */
+  optimise?: { iterations?: number; timeBudgetMs?: number } | null;
+}
+
+/** What LiveSession.status() returns. */
+export interface SessionStatus {
+  slots: string;
+  samples: number[];
+  rateHz: number[];
+  lastSampleMs: (number | null)[];
+  framesResampled: number;
+  framesGivenOut: number;
+  windows: number;
+  gaps: number;
+  calibrated: boolean;
+}
+"#;
+
+#[wasm_bindgen]
+extern "C" {
+    #[wasm_bindgen(typescript_type = "SessionOptions")]
+    pub type SessionOptionsJs;
+    #[wasm_bindgen(typescript_type = "SessionStatus")]
+    pub type SessionStatusJs;
+}
+
+/// Live capture: push timestamped samples as they arrive, call `step()` to get the frames that
+/// are final. Frames are 20 fps from the first moment every worn device has a sample (or from the
+/// end of the last calibration).
+#[wasm_bindgen]
+pub struct LiveSession {
+    session: CaptureSession,
+    model: Rc<CaptureModel>,
+    refiner: Rc<Refiner>,
+}
+
+/// Frames given out by `step()` or `finish()`.
+#[wasm_bindgen]
+pub struct SessionFrames {
+    output: SessionOutput,
+}
+
+#[wasm_bindgen]
+impl SessionFrames {
+    /// Index of the first frame (its time is the session start + firstFrame / 20 s).
+    #[wasm_bindgen(getter, js_name = firstFrame)]
+    pub fn first_frame(&self) -> usize {
+        self.output.first_frame
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn frames(&self) -> usize {
+        self.output.frames()
+    }
+
+    /// Joint positions, `frames x 22 x 3`, metres, Y up, the body facing +Z at calibration.
+    #[wasm_bindgen(getter)]
+    pub fn joints(&self) -> Float32Array {
+        let flat: Vec<f32> = self.output.joints.iter().flat_map(|p| p.to_array()).collect();
+        Float32Array::from(flat.as_slice())
+    }
+
+    /// The pelvis path, `frames x 3`.
+    #[wasm_bindgen(getter)]
+    pub fn root(&self) -> Float32Array {
+        let flat: Vec<f32> = self.output.joints.chunks(22).flat_map(|frame| frame[0].to_array()).collect();
+        Float32Array::from(flat.as_slice())
+    }
+
+    /// Part codes of the newest window captured (empty when none was).
+    #[wasm_bindgen(getter)]
+    pub fn codes(&self) -> Uint32Array {
+        Uint32Array::from(self.output.codes.as_slice())
+    }
+
+    /// Windows captured in this call.
+    #[wasm_bindgen(getter)]
+    pub fn windows(&self) -> usize {
+        self.output.windows
+    }
+
+    #[wasm_bindgen(getter, js_name = encodeMs)]
+    pub fn encode_ms(&self) -> f64 {
+        self.output.encode_ms
+    }
+
+    #[wasm_bindgen(getter, js_name = optimiseMs)]
+    pub fn optimise_ms(&self) -> f64 {
+        self.output.optimise_ms
+    }
+
+    /// Why the newest optimisation stopped: "off" without optimisation, "" with no window.
+    #[wasm_bindgen(getter)]
+    pub fn stop(&self) -> String {
+        self.output.stop.clone()
+    }
+}
+
+#[wasm_bindgen]
+impl LiveSession {
+    /// One sample of a worn `slot` at `timestampMs` (any clock in ms, increasing per slot), in that
+    /// slot's format: `acceleration` 3 values, `orientation` 3, 4 or 9 by format.
+    pub fn push(&mut self, slot: &str, timestamp_ms: f64, acceleration: &[f32], orientation: &[f32]) -> Result<(), JsError> {
+        let slot = Slot::from_code(slot).map_err(js_error)?;
+        self.session.push(slot, timestamp_ms, acceleration, orientation).map_err(js_error)
+    }
+
+    /// Captures every complete window and returns the frames that are final.
+    pub fn step(&mut self) -> Result<SessionFrames, JsError> {
+        let output = self.session.step(&self.model, Some(&self.refiner)).map_err(js_error)?;
+        Ok(SessionFrames { output })
+    }
+
+    /// The end of a recording: every frame still held.
+    pub fn finish(&mut self) -> Result<SessionFrames, JsError> {
+        let output = self.session.finish(&self.model, Some(&self.refiner)).map_err(js_error)?;
+        Ok(SessionFrames { output })
+    }
+
+    /// Heading reset: the wearer stood still, arms hanging, facing forward for the last `seconds`;
+    /// `facingDegrees` is the compass heading they faced, if known (else the first device's).
+    #[wasm_bindgen(js_name = calibrateStanding)]
+    pub fn calibrate_standing(&mut self, seconds: f64, facing_degrees: Option<f32>) -> Result<(), JsError> {
+        self.session.calibrate(Pose::Standing, seconds, facing_degrees).map_err(js_error)
+    }
+
+    /// As `calibrateStanding`, with the arms held out in a T-pose.
+    #[wasm_bindgen(js_name = calibrateTPose)]
+    pub fn calibrate_t_pose(&mut self, seconds: f64, facing_degrees: Option<f32>) -> Result<(), JsError> {
+        self.session.calibrate(Pose::TPose, seconds, facing_degrees).map_err(js_error)
+    }
+
+    /// Sample counts, rates, gaps and windows so far.
+    pub fn status(&self) -> Result<SessionStatusJs, JsError> {
+        let serializer = serde_wasm_bindgen::Serializer::json_compatible();
+        let value = serde::Serialize::serialize(&self.session.status(), &serializer).map_err(|e| JsError::new(&e.to_string()))?;
+        Ok(value.into())
+    }
+}
+
+/// Orientation for a device that gives only accelerometer and gyroscope (a complementary
+/// filter; the heading is relative to the first sample). Feed its quaternions to a session with
+/// `orientation: "quaternion-xyzw"`.
+#[wasm_bindgen(js_name = OrientationFilter)]
+pub struct WebOrientationFilter {
+    filter: crate::sensors::orientation_filter::OrientationFilter,
+}
+
+#[wasm_bindgen(js_class = OrientationFilter)]
+impl WebOrientationFilter {
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> WebOrientationFilter {
+        Self { filter: Default::default() }
+    }
+
+    /// `acceleration` with gravity (m/s^2) and `rotationRate` (rad/s), both `[x, y, z]` in the
+    /// device frame; returns the device-to-earth quaternion `[x, y, z, w]`.
+    pub fn update(&mut self, timestamp_ms: f64, acceleration: &[f32], rotation_rate: &[f32]) -> Result<Float32Array, JsError> {
+        if acceleration.len() != 3 || rotation_rate.len() != 3 {
+            return Err(JsError::new("acceleration and rotationRate each take 3 values"));
+        }
+        let rotation = self
+            .filter
+            .update(timestamp_ms, glam::Vec3::from_slice(acceleration), glam::Vec3::from_slice(rotation_rate))
+            .map_err(js_error)?;
+        Ok(Float32Array::from(rotation.to_array().as_slice()))
+    }
+}
+
+impl Default for WebOrientationFilter {
+    fn default() -> Self {
+        Self::new()
+    }
 }

@@ -11,7 +11,7 @@ use ego4o::motion::window::MOTION_FPS;
 use ego4o::motion::JointSequence;
 use ego4o::optimisation::energy::{SensorTargets, sensor_terms};
 use ego4o::optimisation::kinematics::joints_from_features;
-use ego4o::optimisation::{OptimiseOptions, Refiner, Stop, residuals};
+use ego4o::optimisation::{EnergyWeights, OptimiseOptions, Refiner, Stop, residuals};
 use ego4o::sensors::calibration::Calibration;
 use ego4o::sensors::slot::parse_configuration;
 use ego4o::sensors::virtual_imu::{VirtualImuOptions, synthesise_window};
@@ -76,8 +76,7 @@ fn perturbed_capture(bundle: &VqVaeBundle, reference: &Reference, configuration:
     let tokens = reference.tokens;
     // Shift every part's code sequence by two tokens: a plausible but wrong start.
     let codes: Vec<u32> = reference.codes.chunks(tokens).flat_map(|part| (0..tokens).map(move |t| part[(t + 2) % tokens])).collect();
-    let joints = bundle.decode_joints(&codes, tokens).unwrap();
-    (Capture { codes, joints }, window)
+    (Capture::from_codes(bundle, codes, tokens).unwrap(), window)
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -86,7 +85,10 @@ fn optimisation_lowers_the_energy_and_the_orientation_residual() {
     let (capture, window) = perturbed_capture(&bundle, &reference, "LW+RW+H");
     let calibration = Calibration::default();
     let refiner = Refiner::new(&bundle);
-    let options = OptimiseOptions { iterations: 10, ..OptimiseOptions::default() };
+    // The paper's energy alone: the default latent anchor would hold the (deliberately wrong)
+    // start back.
+    let weights = EnergyWeights { latent_anchor: 0.0, ..EnergyWeights::default() };
+    let options = OptimiseOptions { iterations: 10, weights, ..OptimiseOptions::default() };
     let refinement = refiner.refine(&capture, &window, &calibration, &options).unwrap();
     assert!(matches!(refinement.stop, Stop::IterationBudget | Stop::Converged), "{:?}", refinement.stop);
     assert!(refinement.energy_after < 0.8 * refinement.energy_before, "{} -> {}", refinement.energy_before, refinement.energy_after);
@@ -106,7 +108,7 @@ fn degenerate_input_ends_cleanly() {
     // result and a reason.
     let still = JointSequence::new(MOTION_FPS, (0..64).flat_map(|_| rest_pose()).collect()).unwrap();
     let window = synthesise_window(&still, &parse_configuration("H").unwrap(), VirtualImuOptions::default()).unwrap();
-    let capture = Capture { codes: reference.codes.clone(), joints: bundle.decode_joints(&reference.codes, reference.tokens).unwrap() };
+    let capture = Capture::from_codes(&bundle, reference.codes.clone(), reference.tokens).unwrap();
     let refinement = refiner.refine(&capture, &window, &calibration, &options).unwrap();
     assert!(refinement.energy_after.is_finite() && refinement.joints.frames() == 64);
 
@@ -117,8 +119,15 @@ fn degenerate_input_ends_cleanly() {
     assert!(message.contains("slot H") && message.contains("frame 3"), "{message}");
 
     // Codes that do not fill the codebooks are refused.
-    let short = Capture { codes: reference.codes[..5].to_vec(), joints: capture.joints.clone() };
+    let short = Capture { codes: reference.codes[..5].to_vec(), ..capture.clone() };
     assert!(refiner.refine(&short, &window, &calibration, &options).is_err());
+
+    // So is a latent of the wrong size or with a NaN in it.
+    let cut = Capture { latent: capture.latent[1..].to_vec(), ..capture.clone() };
+    assert!(refiner.refine(&cut, &window, &calibration, &options).unwrap_err().to_string().contains("latent"));
+    let mut poisoned = capture.clone();
+    poisoned.latent[7] = f32::NAN;
+    assert!(refiner.refine(&poisoned, &window, &calibration, &options).unwrap_err().to_string().contains("finite"));
 
     // A time budget of zero stops after the first call with the encoder's or a better result.
     let timed = OptimiseOptions { iterations: 1000, time_budget_ms: Some(0.0), ..OptimiseOptions::default() };

@@ -8,32 +8,13 @@ use ego4o::sensors::calibration::Calibration;
 use ego4o::sensors::{ImuWindow, Slot};
 use wasm_bindgen_test::wasm_bindgen_test;
 
-const ENCODER: &[u8] = include_bytes!("../weights/encoder-cpu.bin");
-const PRIOR: &[u8] = include_bytes!("../weights/vqvae-part_aware-cpu.bin");
-const REFERENCE: &str = include_str!("fixtures/capture-reference.json");
+mod common;
 
-#[derive(serde::Deserialize)]
-struct Reference {
-    fps: f32,
-    slots: String,
-    acceleration: Vec<f32>,
-    orientation: Vec<f32>,
-    codes: Vec<u32>,
-    joints: Vec<f32>,
-    refined_iterations: usize,
-    refined_energy: f64,
-    refined_joints: Vec<f32>,
-}
+use common::{ENCODER, PRIOR, reference};
 
 fn worst_difference(a: &[f32], b: &[f32]) -> f32 {
     assert_eq!(a.len(), b.len());
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max)
-}
-
-fn reference() -> (Reference, ImuWindow) {
-    let reference: Reference = serde_json::from_str(REFERENCE).unwrap();
-    let window = ImuWindow::from_flat(reference.fps, &reference.slots, &reference.acceleration, &reference.orientation).unwrap();
-    (reference, window)
 }
 
 #[wasm_bindgen_test(unsupported = test)]

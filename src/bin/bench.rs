@@ -6,7 +6,6 @@
 //! without test-time optimisation, native and wasm (Node) in one run, package size, peak memory.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::Instant;
 
 use burn::module::Module;
@@ -15,6 +14,7 @@ use burn::prelude::*;
 use clap::{Parser, Subcommand};
 use ego4o::evaluation::report::{table, write_report};
 use ego4o::evaluation::timing::{Latency, latency};
+use ego4o::evaluation::wasm_bench::time_in_node;
 use ego4o::models::capture::CaptureModel;
 use ego4o::models::vqvae::{VqVae, VqVaeBundle};
 use ego4o::optimisation::{OptimiseOptions, Refiner};
@@ -101,18 +101,6 @@ struct Fixture {
     orientation: Vec<f32>,
 }
 
-#[derive(serde::Deserialize)]
-struct WasmTimings {
-    window_ms: Vec<f64>,
-    window_optim_ms: Vec<f64>,
-    peak_rss_bytes: u64,
-    wasm_bytes: u64,
-    wasm_bytes_gzip: u64,
-    weights_bytes: u64,
-    weights_bytes_gzip: u64,
-    node: String,
-}
-
 fn side_json(plain: &Latency, optimised: &Latency, peak: Option<u64>) -> serde_json::Value {
     json!({
         "window_ms_median": plain.median_ms,
@@ -140,17 +128,7 @@ fn capture(runs: usize, optimised_runs: usize, iterations: usize, reports: &Path
         refiner.refine(&capture, &window, &Calibration::default(), &options).expect("refine");
     });
     println!("native: {:.1} ms per window, {:.1} ms optimised", native_plain.median_ms, native_optimised.median_ms);
-    let status = Command::new("scripts/build-wasm").status()?;
-    if !status.success() {
-        return Err("scripts/build-wasm failed".into());
-    }
-    let output = Command::new("node")
-        .args(["scripts/bench-wasm.cjs", &runs.to_string(), &optimised_runs.to_string(), &iterations.to_string()])
-        .output()?;
-    if !output.status.success() {
-        return Err(format!("node scripts/bench-wasm.cjs failed: {}", String::from_utf8_lossy(&output.stderr)).into());
-    }
-    let wasm: WasmTimings = serde_json::from_slice(&output.stdout)?;
+    let wasm = time_in_node(runs, optimised_runs, iterations)?;
     let (wasm_plain, wasm_optimised) = (latency(wasm.window_ms).ok_or("no wasm runs")?, latency(wasm.window_optim_ms).ok_or("no wasm runs")?);
     println!("wasm: {:.1} ms per window, {:.1} ms optimised", wasm_plain.median_ms, wasm_optimised.median_ms);
     let machine = machine();

@@ -8,12 +8,14 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Parser, Subcommand};
 use ego4o::evaluation::capture::{CaptureEvaluation, CaptureScores, Capturer, Method, evaluate_capture, sensor_count};
 use ego4o::evaluation::timing::latency;
+use ego4o::evaluation::wasm_bench::time_in_node;
+use ego4o::optimisation::energy::EnergyWeights;
 use ego4o::optimisation::{OptimiseOptions, Refiner};
 use ego4o::sensors::calibration::Calibration;
 use ego4o::evaluation::plot::grouped_bars;
 use ego4o::evaluation::report::{table, write_report};
 use ego4o::evaluation::vqvae::{ReconstructionScores, score_reconstruction};
-use ego4o::models::capture::CaptureModel;
+use ego4o::models::capture::{CaptureModel, CodeSelection};
 use ego4o::models::imuposer::ImuPoserBundle;
 use ego4o::models::mean_pose::MeanPose;
 use ego4o::models::vqvae::VqVaeBundle;
@@ -93,9 +95,12 @@ enum Report {
         /// L-BFGS iterations of the optimised rows (the library's default unless given).
         #[arg(long)]
         iterations: Option<usize>,
-        /// Score only the first this many test windows (quick checks; reports say so).
+        /// Score this many test windows spread evenly over the split (quick checks; reports say so).
         #[arg(long)]
-        limit: Option<usize>,
+        windows: Option<usize>,
+        /// Optimised captures timed in wasm under Node for `timing.optim.wasm` (0 skips the build).
+        #[arg(long, default_value_t = 10)]
+        wasm_runs: usize,
         #[arg(long, default_value = "reports")]
         reports: PathBuf,
         #[arg(long, default_value = "capture")]
@@ -107,9 +112,13 @@ enum Report {
         weights: CaptureWeights,
         #[arg(long, value_delimiter = ',', default_value = "5,10,20,40")]
         budgets: Vec<usize>,
-        /// Test windows scored at each budget (all 24 configurations each).
-        #[arg(long, default_value_t = 24)]
-        limit: usize,
+        /// Test windows, spread evenly over the split, scored at each budget (all 24
+        /// configurations each).
+        #[arg(long, default_value_t = 32)]
+        windows: usize,
+        /// Latent-anchor weights tried at the default budget: the ablation of that extra term.
+        #[arg(long, value_delimiter = ',', default_value = "0,10,1000")]
+        anchors: Vec<f64>,
         #[command(flatten)]
         source: Source,
         #[arg(long, default_value_t = 2025)]
@@ -173,12 +182,15 @@ impl Source {
     }
 
     /// [`Self::test_windows`], only the first `limit` when given (the description says so).
-    fn limited_test_windows(&self, limit: Option<usize>) -> Result<(WindowSet, String), Box<dyn std::error::Error>> {
+    /// The test windows, or `count` of them spread evenly over the split (so a quick run sees
+    /// every kind of motion, not the first clips only).
+    fn spread_test_windows(&self, count: Option<usize>) -> Result<(WindowSet, String), Box<dyn std::error::Error>> {
         let (mut test, mut source) = self.test_windows()?;
         println!("{} test windows ({} clips too short)", test.windows.len(), test.skipped.len());
-        if let Some(limit) = limit.filter(|&l| l < test.windows.len()) {
-            test.windows.truncate(limit);
-            source += &format!(" (first {limit} windows only)");
+        if let Some(count) = count.filter(|&c| c > 0 && c < test.windows.len()) {
+            let total = test.windows.len();
+            test.windows = (0..count).map(|i| test.windows[i * total / count].clone()).collect();
+            source += &format!(" ({count} of its {total} windows, evenly spread)");
         }
         Ok((test, source))
     }
@@ -303,16 +315,27 @@ struct CaptureArgs {
     imuposer: PathBuf,
     seed: u64,
     optimise: OptimiseOptions,
-    limit: Option<usize>,
+    windows: Option<usize>,
+    wasm_runs: usize,
     reports: PathBuf,
     name: String,
 }
 
-struct ExpectedCapture<'a>(&'a CaptureModel);
+/// Ego4o-IMU decoded the other way than it was trained for: the selection's ablation row.
+struct OtherSelection<'a>(&'a CaptureModel, CodeSelection);
 
-impl Capturer for ExpectedCapture<'_> {
+impl<'a> OtherSelection<'a> {
+    fn of(model: &'a CaptureModel) -> (&'static str, Self) {
+        match model.config.selection {
+            CodeSelection::Argmax => ("ego4o_imu_expected", Self(model, CodeSelection::Expected)),
+            CodeSelection::Expected => ("ego4o_imu_argmax", Self(model, CodeSelection::Argmax)),
+        }
+    }
+}
+
+impl Capturer for OtherSelection<'_> {
     fn capture_joints(&self, windows: &[ImuWindow]) -> ego4o::Result<Vec<JointSequence>> {
-        Ok(self.0.capture_with(windows, ego4o::models::capture::CodeSelection::Expected)?.into_iter().map(|c| c.joints).collect())
+        Ok(self.0.capture_with(windows, self.1)?.into_iter().map(|c| c.joints).collect())
     }
 }
 
@@ -378,15 +401,16 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
     let train_joints = train_set.windows.iter().map(|w| recover_joints(w, MOTION_FPS)).collect::<ego4o::Result<Vec<_>>>()?;
     let mean_pose = MeanPose::fit(&train_joints)?;
     drop((train_set, train_joints));
-    let (test, source_name) = source.limited_test_windows(args.limit)?;
+    let (test, source_name) = source.spread_test_windows(args.windows)?;
     let (truth, signals) = sensed(&test.windows)?;
     let optimised = OptimisedCapture::new(&ego4o, args.optimise);
+    let (other_key, other_selection) = OtherSelection::of(&ego4o);
     let methods = [
         Method { key: "mean_pose", capturer: &mean_pose, reads_sensors: false },
         Method { key: "imuposer", capturer: &imuposer, reads_sensors: true },
         Method { key: "ego4o_imu", capturer: &ego4o, reads_sensors: true },
         Method { key: "ego4o_imu_optim", capturer: &optimised, reads_sensors: true },
-        Method { key: "ego4o_imu_expected", capturer: &ExpectedCapture(&ego4o), reads_sensors: true },
+        Method { key: other_key, capturer: &other_selection, reads_sensors: true },
     ];
     let noise = NoiseModel::consumer_devices();
     let started = std::time::Instant::now();
@@ -405,6 +429,11 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
     };
     let ratio = find(&average, "ego4o_imu").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
     let ratio_noisy = find(&average, "ego4o_imu_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
+    // One core in Node on the fixture window, encoder included, at the rows' budget.
+    let wasm_optimised = match args.wasm_runs {
+        0 => None,
+        runs => latency(time_in_node(1, runs, args.optimise.iterations)?.window_optim_ms),
+    };
     let report = json!({
         "source": source_name,
         "windows": test.windows.len(),
@@ -433,6 +462,13 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
                     "window_ms_p95": l.p95_ms,
                     "windows": l.runs,
                     "threads": 2,
+                })),
+                "wasm": wasm_optimised.map(|l| json!({
+                    "window_ms_median": l.median_ms,
+                    "window_ms_p95": l.p95_ms,
+                    "windows": l.runs,
+                    "threads": 1,
+                    "encoder_included": true,
                 })),
             },
         },
@@ -570,80 +606,106 @@ fn capture_reference(weights: &CaptureWeights, source: Source, out: &Path) -> Re
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     match Cli::parse().report {
         Report::Vqvae { part_aware, holistic, source, reports, name } => vqvae_report(&part_aware, &holistic, source, &reports, &name),
-        Report::Capture { weights, imuposer, source, seed, iterations, limit, reports, name } => {
+        Report::Capture { weights, imuposer, source, seed, iterations, windows, wasm_runs, reports, name } => {
             let mut optimise = OptimiseOptions::default();
             optimise.iterations = iterations.unwrap_or(optimise.iterations);
-            capture_report(CaptureArgs { weights, imuposer, seed, optimise, limit, reports, name }, source)
+            capture_report(CaptureArgs { weights, imuposer, seed, optimise, windows, wasm_runs, reports, name }, source)
         }
-        Report::OptimBudget { weights, budgets, limit, source, seed, reports, name } => {
-            budget_report(&weights, &budgets, limit, source, seed, &reports, &name)
+        Report::OptimBudget { weights, budgets, anchors, windows, source, seed, reports, name } => {
+            budget_report(&weights, BudgetSweep { budgets, anchors, windows }, source, seed, &reports, &name)
         }
         Report::CaptureReference { weights, source, out } => capture_reference(&weights, source, &out),
         Report::DecodeReference { weights, source, out } => decode_reference(&weights, source, &out),
     }
 }
 
+/// What `optim-budget` tries.
+struct BudgetSweep {
+    budgets: Vec<usize>,
+    anchors: Vec<f64>,
+    windows: usize,
+}
+
 fn budget_report(
     weights: &CaptureWeights,
-    budgets: &[usize],
-    limit: usize,
+    sweep: BudgetSweep,
     source: Source,
     seed: u64,
     reports: &Path,
     name: &str,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let ego4o = weights.load()?;
-    let (test, source_name) = source.limited_test_windows(Some(limit))?;
+    let (test, source_name) = source.spread_test_windows(Some(sweep.windows))?;
     let (truth, signals) = sensed(&test.windows)?;
     let noise = NoiseModel::consumer_devices();
     let plain = evaluate_capture(&[Method { key: "ego4o_imu", capturer: &ego4o, reads_sensors: true }], &truth, &signals, &noise, seed)?;
     let plain_average = plain.average_where(|_| true);
+    let default = OptimiseOptions::default();
+    let budgets = sweep.budgets.iter().map(|&iterations| OptimiseOptions { iterations, ..default });
+    let anchored = sweep.anchors.iter().map(|&latent_anchor| OptimiseOptions {
+        weights: EnergyWeights { latent_anchor, ..default.weights },
+        ..default
+    });
     let mut rows = Vec::new();
-    for &iterations in budgets {
-        let options = OptimiseOptions { iterations, ..OptimiseOptions::default() };
+    for options in budgets.chain(anchored) {
         let optimised = OptimisedCapture::new(&ego4o, options);
         let method = [Method { key: "ego4o_imu_optim", capturer: &optimised, reads_sensors: true }];
         let average = evaluate_capture(&method, &truth, &signals, &noise, seed)?.average_where(|_| true);
         let timing = optimised.latency().ok_or("no window was optimised")?;
-        println!("{iterations} iterations: MPJPE {:.1} mm, {:.0} ms per window", average[0].1.mpjpe_mm, timing.median_ms);
-        rows.push((iterations, average, timing));
+        println!(
+            "{} iterations, anchor {}: MPJPE {:.1} mm, {:.0} ms per window",
+            options.iterations,
+            options.weights.latent_anchor,
+            average[0].1.mpjpe_mm,
+            timing.median_ms
+        );
+        rows.push((options, average, timing));
     }
     let report = json!({
         "source": source_name,
         "windows": test.windows.len(),
         "threads": 2,
+        "default_iterations": default.iterations,
         "plain": methods_json(&plain_average),
-        "budgets": rows.iter().map(|(iterations, average, timing)| json!({
-            "iterations": iterations,
+        "budgets": rows.iter().map(|(options, average, timing)| json!({
+            "iterations": options.iterations,
+            "latent_anchor": options.weights.latent_anchor,
             "scores": methods_json(average),
             "window_ms_median": timing.median_ms,
             "window_ms_p95": timing.p95_ms,
         })).collect::<Vec<_>>(),
     });
-    let mut table_rows = vec![vec![
-        "0 (encoder only)".to_string(),
-        format!("{:.1}", plain_average[0].1.mpjpe_mm),
-        format!("{:.1}", plain_average[1].1.mpjpe_mm),
-        format!("{:.1}", plain_average[0].1.orientation_residual),
-        format!("{:.3}", plain_average[0].1.jitter_km_s3),
-        "-".into(),
-    ]];
-    for (iterations, average, timing) in &rows {
-        table_rows.push(vec![
-            iterations.to_string(),
+    let scores_cells = |average: &[(String, CaptureScores)]| {
+        vec![
             format!("{:.1}", average[0].1.mpjpe_mm),
             format!("{:.1}", average[1].1.mpjpe_mm),
             format!("{:.1}", average[0].1.orientation_residual),
+            format!("{:.2}", average[0].1.acceleration_residual),
             format!("{:.3}", average[0].1.jitter_km_s3),
-            format!("{:.0} / {:.0}", timing.median_ms, timing.p95_ms),
-        ]);
+        ]
+    };
+    let mut plain_row = vec!["0 (encoder only)".to_string(), "-".into()];
+    plain_row.extend(scores_cells(&plain_average));
+    plain_row.push("-".into());
+    let mut table_rows = vec![plain_row];
+    for (options, average, timing) in &rows {
+        let mut row = vec![options.iterations.to_string(), options.weights.latent_anchor.to_string()];
+        row.extend(scores_cells(average));
+        row.push(format!("{:.0} / {:.0}", timing.median_ms, timing.p95_ms));
+        table_rows.push(row);
     }
     let markdown = format!(
         "# Test-time optimisation budget\n\nGenerated by `cargo run --release --features native --bin eval -- optim-budget`.\n\
          {} windows from {source_name}, each on all 24 configurations; two refiner threads share the machine,\n\
-         so a window's time is that of one core under a parallel neighbour.\n\n{}",
+         so a window's time is that of one core under a parallel neighbour. The library's default is {} iterations\n\
+         with a latent anchor of {}; the rows at that budget with other anchors are the term's ablation.\n\n{}",
         test.windows.len(),
-        table(&["L-BFGS iterations", "MPJPE clean", "MPJPE noisy", "orientation residual (deg)", "jitter (km/s^3)", "ms per window (median / p95)"], &table_rows),
+        default.iterations,
+        default.weights.latent_anchor,
+        table(
+            &["L-BFGS iterations", "latent anchor", "MPJPE clean", "MPJPE noisy", "orientation residual (deg)", "acceleration residual (m/s^2)", "jitter (km/s^3)", "ms per window (median / p95)"],
+            &table_rows
+        ),
     );
     write_report(reports, name, &report, &markdown)?;
     println!("wrote {}", reports.join(format!("{name}.json")).display());

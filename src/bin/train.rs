@@ -7,6 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use ego4o::models::capture::CodeSelection;
 use ego4o::models::encoder::EncoderConfig;
 use ego4o::models::imuposer::ImuPoserConfig;
 use ego4o::models::vqvae::{Variant, VqVaeBundle, VqVaeConfig};
@@ -80,6 +81,33 @@ impl Run {
     }
 }
 
+/// The encoder's loss and how its codes reach the decoder.
+#[derive(Args)]
+struct EncoderLoss {
+    /// lambda: weight of the reconstruction against the code classification.
+    #[arg(long, default_value_t = 0.5)]
+    reconstruction_weight: f64,
+    /// Extra weight on joint positions within the reconstruction.
+    #[arg(long, default_value_t = 0.0)]
+    position_weight: f64,
+    #[arg(long, value_enum, default_value = "argmax")]
+    selection: SelectionArg,
+    /// Leave out the Gumbel noise (soft selection then trains the expected code exactly).
+    #[arg(long)]
+    no_gumbel_noise: bool,
+    #[arg(long, default_value_t = 3e-4)]
+    learning_rate: f64,
+    /// Start from these encoder weights (a fine-tune) instead of a fresh initialisation.
+    #[arg(long)]
+    init: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SelectionArg {
+    Argmax,
+    Expected,
+}
+
 #[derive(Subcommand)]
 enum Model {
     /// The VQ-VAE motion prior (defaults: 6,000 steps, seed 7).
@@ -93,6 +121,8 @@ enum Model {
     Encoder {
         #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
         prior: PathBuf,
+        #[command(flatten)]
+        loss: EncoderLoss,
         #[command(flatten)]
         run: Run,
     },
@@ -173,24 +203,31 @@ fn train_vqvae(variant: VariantArg, run: Run, command: &str) -> Result<(), Box<d
     write_weights(&out, &bundle.to_bytes()?, &record)
 }
 
-fn train_encoder(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
+fn train_encoder(prior: PathBuf, loss: EncoderLoss, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
     let prior_bytes = std::fs::read(&prior).map_err(|e| format!("{}: {e}", prior.display()))?;
     let bundle = VqVaeBundle::from_bytes(&prior_bytes)?;
     let codebook_size = bundle.config.codebook_size;
-    let model = match run.size.as_str() {
+    let mut model = match run.size.as_str() {
         "cpu" => EncoderConfig::cpu(codebook_size),
         "paper" => EncoderConfig::paper(codebook_size),
         other => return Err(format!("unknown size '{other}' (cpu, paper)").into()),
+    };
+    model.selection = match loss.selection {
+        SelectionArg::Argmax => CodeSelection::Argmax,
+        SelectionArg::Expected => CodeSelection::Expected,
     };
     let config = EncoderTrainConfig {
         model,
         size: run.size.clone(),
         steps: run.steps.unwrap_or(4000),
         batch: run.batch,
-        learning_rate: 3e-4,
+        learning_rate: loss.learning_rate,
         warmup_steps: 200,
-        reconstruction_weight: 0.5,
+        reconstruction_weight: loss.reconstruction_weight,
+        position_weight: loss.position_weight,
+        init_from: loss.init.map(|p| p.display().to_string()),
         gumbel_tau: 1.0,
+        gumbel_noise: !loss.no_gumbel_noise,
         noisy_fraction: 0.5,
         noise: NoiseModel::consumer_devices(),
         seed: run.seed.unwrap_or(11),
@@ -214,7 +251,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     match Cli::parse().model {
         Model::Vqvae { variant, run } => train_vqvae(variant, run, &command),
-        Model::Encoder { prior, run } => train_encoder(prior, run, &command),
+        Model::Encoder { prior, loss, run } => train_encoder(prior, loss, run, &command),
         Model::Imuposer { prior, run } => train_imuposer(prior, run, &command),
     }
 }

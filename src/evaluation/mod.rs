@@ -8,3 +8,5 @@ pub mod timing;
 pub mod report;
 #[cfg(feature = "native")]
 pub mod vqvae;
+#[cfg(feature = "native")]
+pub mod wasm_bench;

@@ -6,6 +6,7 @@ use burn::tensor::activation::softmax;
 use serde::{Deserialize, Serialize};
 
 use super::encoder::input::token_inputs;
+pub use super::encoder::config::CodeSelection;
 use super::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
 use super::vqvae::VqVaeBundle;
 use super::weights;
@@ -20,22 +21,29 @@ struct Header {
     config: EncoderConfig,
 }
 
-/// How the decoder's input is made from the encoder's code logits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CodeSelection {
-    /// The most likely code of each part and token (the paper's selection at test time).
-    Argmax,
-    /// The probability-weighted mean of each codebook's codes: the latent that hedges between
-    /// codes the sensors cannot tell apart.
-    Expected,
-}
-
 /// What capture returns for one window.
 #[derive(Clone, Debug)]
 pub struct Capture {
     /// `codes[part * tokens + token]`, parts in [`crate::motion::representation::BodyPart::ALL`] order.
     pub codes: Vec<u32>,
+    /// The decoder's input that gave `joints`, `[latent_dim, tokens]` row-major: where test-time
+    /// optimisation starts.
+    pub latent: Vec<f32>,
     pub joints: JointSequence,
+}
+
+impl Capture {
+    /// The capture that decodes exactly `codes` (each part's codebook entries as the latent).
+    pub fn from_codes(prior: &VqVaeBundle, codes: Vec<u32>, tokens: usize) -> Result<Self> {
+        let indices = prior.model.code_indices(&codes, tokens, &prior.device)?;
+        let latent = prior.model.latent_from_codes(&indices, 1);
+        let joints = prior.decode_latent_joints(latent.clone())?.remove(0);
+        Ok(Self { codes, latent: float_values(latent)?, joints })
+    }
+}
+
+fn float_values<const D: usize>(tensor: Tensor<D>) -> Result<Vec<f32>> {
+    tensor.into_data().convert::<f32>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))
 }
 
 /// The sensor encoder with the VQ-VAE it was trained against.
@@ -69,9 +77,10 @@ impl CaptureModel {
         Ok(Self { config: header.config, encoder, prior, device })
     }
 
-    /// Codes and joints for each window (1 to 3 worn slots each).
+    /// Codes and joints for each window (1 to 3 worn slots each), decoded the way the encoder
+    /// was trained to be.
     pub fn capture(&self, windows: &[ImuWindow]) -> Result<Vec<Capture>> {
-        self.capture_with(windows, CodeSelection::Argmax)
+        self.capture_with(windows, self.config.selection)
     }
 
     /// [`Self::capture`] with a choice of how the decoder's input is made; the codes are the
@@ -111,10 +120,16 @@ impl CaptureModel {
                     .collect()
             })
             .collect();
-        let joints = match selection {
-            CodeSelection::Argmax => codes.iter().map(|c| self.prior.decode_joints(c, tokens)).collect::<Result<Vec<_>>>()?,
+        let latent = match selection {
+            CodeSelection::Argmax => {
+                let indices: Vec<Tensor<1, Int>> = per_part
+                    .into_iter()
+                    .map(|codes| Tensor::from_data(TensorData::new(codes, [batch * tokens]), &self.device))
+                    .collect();
+                self.prior.model.latent_from_codes(&indices, batch)
+            }
             CodeSelection::Expected => {
-                let latent = logits
+                let parts = logits
                     .into_iter()
                     .zip(&self.prior.model.codebooks)
                     .map(|(logits, book)| {
@@ -123,9 +138,17 @@ impl CaptureModel {
                         weights.matmul(book.codes.val()).reshape([b, t, book.dim()]).swap_dims(1, 2)
                     })
                     .collect();
-                self.prior.decode_latent_joints(Tensor::cat(latent, 1))?
+                Tensor::cat(parts, 1)
             }
         };
-        Ok(codes.into_iter().zip(joints).map(|(codes, joints)| Capture { codes, joints }).collect())
+        let joints = self.prior.decode_latent_joints(latent.clone())?;
+        let per_window = float_values(latent)?;
+        let size = per_window.len() / batch;
+        Ok(codes
+            .into_iter()
+            .zip(joints)
+            .zip(per_window.chunks_exact(size))
+            .map(|((codes, joints), latent)| Capture { codes, latent: latent.to_vec(), joints })
+            .collect())
     }
 }

@@ -21,14 +21,15 @@ pub struct EnergyWeights {
     pub acceleration: f64,
     /// lambda_r of the paper (1).
     pub orientation: f64,
-    /// An extra: squared distance of the latent from the encoder's selected codes, per element,
-    /// keeping the result near the codebooks the decoder was trained on.
+    /// An extra: mean squared distance of the latent from the encoder's, keeping the result near
+    /// the codebooks the decoder was trained on. Without it the sensed limbs are fitted at the
+    /// others' expense and the error rises after a few iterations (`reports/optim-budget.md`).
     pub latent_anchor: f64,
 }
 
 impl Default for EnergyWeights {
     fn default() -> Self {
-        Self { acceleration: 0.01, orientation: 1.0, latent_anchor: 0.0 }
+        Self { acceleration: 0.01, orientation: 1.0, latent_anchor: 100.0 }
     }
 }
 

@@ -1,5 +1,5 @@
 //! Test-time optimisation: the decoder's input latent (the concatenated part features), started
-//! at the encoder's selected codes, is the only parameter; the frozen decoder and the
+//! at the encoder's latent, is the only parameter; the frozen decoder and the
 //! differentiable recovery give joints, and L-BFGS with a strong Wolfe line search lowers the
 //! sensor energy within an iteration and an optional time budget.
 
@@ -130,8 +130,14 @@ impl Refiner {
             return Err(Error::Codes(format!("{} codes do not fill {books} codebooks", capture.codes.len())));
         }
         let tokens = capture.codes.len() / books;
-        let indices = self.decoder.code_indices(&capture.codes, tokens, &self.device)?;
-        let anchor = self.decoder.latent_from_codes(&indices, 1).detach();
+        let channels: usize = self.decoder.codebooks.iter().map(|book| book.dim()).sum();
+        if capture.latent.len() != channels * tokens || capture.latent.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Codes(format!(
+                "the capture's latent has {} values; {channels} channels x {tokens} tokens, all finite, are needed",
+                capture.latent.len()
+            )));
+        }
+        let anchor = Tensor::<3>::from_data(TensorData::new(capture.latent.clone(), [1, channels, tokens]), &self.device);
         let evaluations = Cell::new(0usize);
         let energy_of = |latent: Latent| {
             evaluations.set(evaluations.get() + 1);

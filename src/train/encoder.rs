@@ -10,6 +10,7 @@ use burn::module::Module;
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
+use burn::tensor::activation::softmax;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -18,13 +19,13 @@ use super::checkpoint::{Checkpoint, LoopState, learning_rate};
 use super::dataset::WindowSet;
 use super::record::TrainRecord;
 use crate::evaluation::capture::rotating_configuration_mpjpe;
-use crate::models::capture::CaptureModel;
+use crate::models::capture::{CaptureModel, CodeSelection};
 use crate::models::encoder::gumbel::gumbel_softmax;
 use crate::models::encoder::input::token_inputs;
 use crate::models::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
 use crate::models::vqvae::VqVaeBundle;
 use crate::motion::JointSequence;
-use crate::motion::representation::{FEATURE_DIM, Features};
+use crate::motion::representation::{FEATURE_DIM, Features, RIC_START, ROT_START};
 use crate::sensors::noise::NoiseModel;
 use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use crate::sensors::ImuWindow;
@@ -41,13 +42,28 @@ pub struct EncoderTrainConfig {
     pub warmup_steps: usize,
     /// lambda of the paper's loss: weight of the L1 reconstruction of normalised features.
     pub reconstruction_weight: f64,
+    /// Extra weight on the joint-position features within the reconstruction (the baseline's
+    /// loss, so both learn the same target).
+    #[serde(default)]
+    pub position_weight: f64,
+    /// Encoder weights to start from instead of a fresh initialisation (a fine-tune).
+    #[serde(default)]
+    pub init_from: Option<String>,
     pub gumbel_tau: f64,
+    /// Gumbel noise on the logits before selection. Off, soft selection trains exactly the
+    /// expected code that [`CodeSelection::Expected`] decodes at test time.
+    #[serde(default = "gumbel_noise_on")]
+    pub gumbel_noise: bool,
     /// Share of training samples given the noise model.
     pub noisy_fraction: f32,
     pub noise: NoiseModel,
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
+}
+
+fn gumbel_noise_on() -> bool {
+    true
 }
 
 /// Windows with their joints, clean virtual signals of all five slots and target codes.
@@ -141,7 +157,18 @@ pub fn train(
     device.seed(config.seed);
     let decoder_prior = prior.model.clone().to_device(&device).no_grad();
     let codebooks: Vec<Tensor<2>> = decoder_prior.codebooks.iter().map(|b| b.codes.val().detach()).collect();
-    let mut encoder = SensorEncoder::new(&config.model, &device);
+    let mut encoder = match &config.init_from {
+        Some(path) => {
+            let bytes = std::fs::read(path).map_err(|e| Error::from(e).in_file(Path::new(path)))?;
+            let start = CaptureModel::from_bytes(&bytes, prior_bytes)?;
+            if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
+                return Err(Error::Model(format!("{path} has another encoder size than this run")));
+            }
+            start.encoder.to_device(&device).train()
+        }
+        None => SensorEncoder::new(&config.model, &device),
+    };
+    let hard_selection = config.model.selection == CodeSelection::Argmax;
     let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
     let mut state = LoopState::default();
     if checkpoint.exists() {
@@ -162,12 +189,19 @@ pub fn train(
         for ((part_logits, target), codebook) in logits.into_iter().zip(batch.targets).zip(&codebooks) {
             let [b, t, k] = part_logits.dims();
             classification.push(cross_entropy.forward(part_logits.clone().reshape([b * t, k]), target).reshape([1]));
-            let weights = gumbel_softmax(part_logits, config.gumbel_tau, true).reshape([b * t, k]);
+            let weights = match config.gumbel_noise {
+                true => gumbel_softmax(part_logits, config.gumbel_tau, hard_selection),
+                false => softmax(part_logits.div_scalar(config.gumbel_tau), 2),
+            }
+            .reshape([b * t, k]);
             let d = codebook.dims()[1];
             selected.push(weights.matmul(codebook.clone()).reshape([b, t, d]).swap_dims(1, 2));
         }
         let classification = Tensor::cat(classification, 0).mean();
-        let reconstruction = (decoder_prior.decode(Tensor::cat(selected, 1)) - batch.features).abs().mean();
+        let error = (decoder_prior.decode(Tensor::cat(selected, 1)) - batch.features).abs();
+        let [b, frames, _] = error.dims();
+        let positions = error.clone().slice([0..b, 0..frames, RIC_START..ROT_START]).mean();
+        let reconstruction = error.mean() + positions.mul_scalar(config.position_weight);
         let loss = classification.clone() + reconstruction.clone().mul_scalar(config.reconstruction_weight);
         let loss_value = loss.clone().into_scalar::<f32>();
         if !loss_value.is_finite() {

@@ -20,6 +20,22 @@ pub struct EncoderConfig {
     pub tokens: usize,
     /// Codes in each part codebook of the VQ-VAE this encoder targets.
     pub codebook_size: usize,
+    /// How the decoder's input is made from the code logits, in training and at inference.
+    #[serde(default)]
+    pub selection: CodeSelection,
+}
+
+/// How the decoder's input is made from the encoder's code logits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CodeSelection {
+    /// The most likely code of each part and token (the paper's selection at test time); trained
+    /// through straight-through hard Gumbel-softmax.
+    #[default]
+    Argmax,
+    /// The probability-weighted mean of each codebook's codes: the latent that hedges between
+    /// codes the sensors cannot tell apart; trained through soft Gumbel-softmax.
+    Expected,
 }
 
 impl EncoderConfig {
@@ -36,6 +52,7 @@ impl EncoderConfig {
             frames_per_token: 4,
             tokens: 16,
             codebook_size,
+            selection: CodeSelection::Argmax,
         }
     }
 
@@ -52,6 +69,7 @@ impl EncoderConfig {
             frames_per_token: 4,
             tokens: 16,
             codebook_size,
+            selection: CodeSelection::Argmax,
         }
     }
 

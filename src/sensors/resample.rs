@@ -1,0 +1,143 @@
+//! Resampling one device's timestamped samples onto the motion's frame times: events jitter and
+//! drop, so frames are interpolated on timestamps (linear for acceleration, slerp for
+//! orientation), never counted from events; a hole longer than the allowed gap is reported, not
+//! bridged.
+
+use std::collections::VecDeque;
+
+use glam::{Quat, Vec3};
+
+use crate::{Error, Result};
+
+/// A sample already in the model's world (see [`super::stream::StreamFormat::convert`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldSample {
+    pub time_ms: f64,
+    pub acceleration: Vec3,
+    pub orientation: Quat,
+}
+
+/// What one device says at a frame time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AtTime {
+    Sample(WorldSample),
+    /// No sample yet at or after the time: wait for more.
+    NotYet,
+    /// The samples around the time are further apart than the allowed gap.
+    Gap { from_ms: f64, to_ms: f64 },
+}
+
+/// One device's recent samples, oldest first.
+#[derive(Clone, Debug, Default)]
+pub struct SampleBuffer {
+    samples: VecDeque<WorldSample>,
+}
+
+impl SampleBuffer {
+    /// Appends a sample, refusing one that is not later than the last.
+    pub fn push(&mut self, sample: WorldSample) -> Result<()> {
+        if !sample.time_ms.is_finite() {
+            return Err(Error::Stream(format!("timestamp {} is not a number of milliseconds", sample.time_ms)));
+        }
+        if let Some(last) = self.samples.back().filter(|last| sample.time_ms <= last.time_ms) {
+            return Err(Error::Stream(format!(
+                "timestamp {} ms is not after the previous sample's {} ms; give samples in time order",
+                sample.time_ms, last.time_ms
+            )));
+        }
+        self.samples.push_back(sample);
+        Ok(())
+    }
+
+    pub fn last_time_ms(&self) -> Option<f64> {
+        self.samples.back().map(|s| s.time_ms)
+    }
+
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// Drops samples older than `time_ms`, keeping the one just before it for interpolation.
+    pub fn forget_before(&mut self, time_ms: f64) {
+        while self.samples.len() > 1 && self.samples[1].time_ms <= time_ms {
+            self.samples.pop_front();
+        }
+    }
+
+    /// Samples at or after `since_ms`.
+    pub fn since(&self, since_ms: f64) -> impl Iterator<Item = &WorldSample> {
+        self.samples.iter().filter(move |s| s.time_ms >= since_ms)
+    }
+
+    pub fn clear(&mut self) {
+        self.samples.clear();
+    }
+
+    /// The device's reading at `time_ms`, interpolated between the samples around it.
+    pub fn at(&self, time_ms: f64, max_gap_ms: f64) -> AtTime {
+        let Some(after) = self.samples.iter().position(|s| s.time_ms >= time_ms) else {
+            return AtTime::NotYet;
+        };
+        let next = self.samples[after];
+        if after == 0 {
+            // Before the first sample: usable only if it is within half a gap.
+            return match next.time_ms - time_ms <= max_gap_ms / 2.0 {
+                true => AtTime::Sample(WorldSample { time_ms, ..next }),
+                false => AtTime::Gap { from_ms: time_ms, to_ms: next.time_ms },
+            };
+        }
+        let previous = self.samples[after - 1];
+        let span = next.time_ms - previous.time_ms;
+        if span > max_gap_ms {
+            return AtTime::Gap { from_ms: previous.time_ms, to_ms: next.time_ms };
+        }
+        let t = ((time_ms - previous.time_ms) / span) as f32;
+        AtTime::Sample(WorldSample {
+            time_ms,
+            acceleration: previous.acceleration.lerp(next.acceleration, t),
+            orientation: previous.orientation.slerp(next.orientation, t),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
+
+    fn sample(time_ms: f64, x: f32, angle: f32) -> WorldSample {
+        WorldSample { time_ms, acceleration: Vec3::new(x, 0.0, 0.0), orientation: Quat::from_rotation_y(angle) }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn jittered_samples_interpolate_on_their_timestamps() {
+        let mut buffer = SampleBuffer::default();
+        // A ramp sampled at irregular times: x = t / 100, angle = t / 1000.
+        for t in [0.0, 9.0, 23.0, 31.0, 48.0, 52.0, 71.0] {
+            buffer.push(sample(t, t as f32 / 100.0, t as f32 / 1000.0)).unwrap();
+        }
+        for t in [5.0, 25.0, 50.0, 70.0] {
+            let AtTime::Sample(s) = buffer.at(t, 100.0) else { panic!("no sample at {t}") };
+            assert!((s.acceleration.x - t as f32 / 100.0).abs() < 1e-5);
+            assert!((s.orientation.angle_between(Quat::IDENTITY) - t as f32 / 1000.0).abs() < 1e-4);
+        }
+        assert_eq!(buffer.at(80.0, 100.0), AtTime::NotYet);
+        buffer.forget_before(50.0);
+        assert_eq!(buffer.len(), 3, "keeps the sample before 50 ms for interpolation");
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn gaps_and_disorder_are_reported() {
+        let mut buffer = SampleBuffer::default();
+        buffer.push(sample(0.0, 0.0, 0.0)).unwrap();
+        buffer.push(sample(900.0, 1.0, 0.0)).unwrap();
+        assert_eq!(buffer.at(450.0, 300.0), AtTime::Gap { from_ms: 0.0, to_ms: 900.0 });
+        let message = buffer.push(sample(800.0, 0.0, 0.0)).unwrap_err().to_string();
+        assert!(message.contains("not after the previous"), "{message}");
+        assert!(buffer.push(sample(f64::NAN, 0.0, 0.0)).is_err());
+    }
+}

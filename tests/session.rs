@@ -1,0 +1,234 @@
+//! The streaming session: samples as a phone page would deliver them (device frame, gravity in,
+//! jittered 100 Hz timestamps) give the motion the model captures from the same window, calibration
+//! undoes a device's mounting and the compass heading, the output is continuous across windows,
+//! and bad samples get clear errors. Natively and in wasm under Node.
+
+use ego4o::models::capture::CaptureModel;
+use ego4o::sensors::ImuWindow;
+use ego4o::sensors::Slot;
+use ego4o::sensors::stream::{GRAVITY, OrientationFormat, StreamFormat, earth_to_world};
+use ego4o::session::{CaptureSession, Pose, SessionOptions, SessionOutput};
+use glam::{Mat3, Quat, Vec3};
+use wasm_bindgen_test::wasm_bindgen_test;
+
+mod common;
+
+use common::{ENCODER, PRIOR, reference};
+
+/// The fixture's window played forwards, backwards and forwards again (a valid motion: positions,
+/// accelerations and orientations all read the same backwards), 190 frames at 20 fps.
+fn long_window() -> ImuWindow {
+    let (_, window) = reference();
+    let order: Vec<usize> = (0..64).chain((1..63).rev()).chain(0..64).collect();
+    let mut long = window.clone();
+    long.frames = order.len();
+    for (signal, original) in long.signals.iter_mut().zip(&window.signals) {
+        if let (Some(signal), Some(original)) = (signal, original) {
+            signal.acceleration = order.iter().map(|&f| original.acceleration[f]).collect();
+            signal.orientation = order.iter().map(|&f| original.orientation[f]).collect();
+        }
+    }
+    long
+}
+
+/// How each device is worn and where the world's north is.
+#[derive(Clone, Copy)]
+struct Wearing {
+    /// Device = bone * mounting.
+    mounting: [Mat3; 5],
+    /// The body's world turned by this about Y in the earth-derived world.
+    turn: Quat,
+}
+
+const PLAIN: Wearing = Wearing { mounting: [Mat3::IDENTITY; 5], turn: Quat::IDENTITY };
+
+fn phone_format() -> StreamFormat {
+    StreamFormat { includes_gravity: true, orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() }
+}
+
+/// One sample of `slot` as the device reports it: acceleration with gravity in the device frame,
+/// device-to-earth quaternion `[x, y, z, w]`.
+fn device_sample(bone: Mat3, acceleration: Vec3, mounting: Mat3, turn: Quat) -> ([f32; 3], [f32; 4]) {
+    let device_to_world = Mat3::from_quat(turn) * bone * mounting;
+    let felt = device_to_world.transpose() * (Mat3::from_quat(turn) * acceleration + Vec3::Y * GRAVITY);
+    let device_to_earth = earth_to_world().inverse() * Quat::from_mat3(&device_to_world);
+    (felt.to_array(), device_to_earth.normalize().to_array())
+}
+
+/// Pushes `window` at about 100 Hz with jittered timestamps from `start_ms`, interpolating the
+/// 20 fps signals, and steps the session every 50 samples; returns everything given out.
+fn stream(session: &mut CaptureSession, model: &CaptureModel, window: &ImuWindow, wearing: Wearing, start_ms: f64) -> Vec<SessionOutput> {
+    let duration_ms = (window.frames - 1) as f64 * 50.0;
+    let mut outputs = Vec::new();
+    let mut sample = 0;
+    loop {
+        let jitter = [0.0, 2.5, -1.5, 3.0, -2.0][sample % 5];
+        let t = sample as f64 * 10.0 + jitter;
+        if t > duration_ms {
+            break;
+        }
+        let position = (t / 50.0).max(0.0);
+        let (frame, fraction) = (position.floor() as usize, (position.fract()) as f32);
+        let next = (frame + 1).min(window.frames - 1);
+        for slot in window.slots() {
+            let signal = window.signals[slot.index()].as_ref().unwrap();
+            let acceleration = signal.acceleration[frame].lerp(signal.acceleration[next], fraction);
+            let (a, b) = (Quat::from_mat3(&signal.orientation[frame]), Quat::from_mat3(&signal.orientation[next]));
+            let bone = Mat3::from_quat(a.slerp(b, fraction));
+            let (felt, quaternion) = device_sample(bone, acceleration, wearing.mounting[slot.index()], wearing.turn);
+            session.push(slot, start_ms + t.max(0.0), &felt, &quaternion).unwrap();
+        }
+        sample += 1;
+        if sample % 50 == 0 {
+            outputs.push(session.step(model, None).unwrap());
+        }
+    }
+    outputs.push(session.finish(model, None).unwrap());
+    outputs
+}
+
+fn joints_of(outputs: &[SessionOutput]) -> Vec<Vec3> {
+    let mut joints = Vec::new();
+    for output in outputs {
+        assert_eq!(output.first_frame * 22, joints.len(), "frames are given out in order, none twice");
+        joints.extend_from_slice(&output.joints);
+    }
+    joints
+}
+
+fn phone_session(slots: &str) -> CaptureSession {
+    CaptureSession::new(slots, [phone_format(); 5], SessionOptions::default()).unwrap()
+}
+
+/// Mean distance between root-relative poses, metres.
+fn pose_difference(a: &[Vec3], b: &[Vec3]) -> f32 {
+    let frames = a.len().min(b.len()) / 22;
+    let mut total = 0.0;
+    for f in 0..frames {
+        for j in 0..22 {
+            total += ((a[f * 22 + j] - a[f * 22]) - (b[f * 22 + j] - b[f * 22])).length();
+        }
+    }
+    total / (frames * 22) as f32
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_device_stream_gives_the_captured_motion_continuously() {
+    let model = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
+    let window = long_window();
+    let mut session = phone_session(&window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+"));
+    let outputs = stream(&mut session, &model, &window, PLAIN, 1_700_000_000_000.0);
+    let joints = joints_of(&outputs);
+    let status = session.status();
+    assert_eq!(joints.len(), status.frames_resampled * 22, "every resampled frame is given out");
+    assert!(status.frames_resampled >= 185, "{} frames", status.frames_resampled);
+    // A window every 16 frames, and one more over the recording's last frames.
+    assert_eq!(status.windows, 2 + (status.frames_resampled - 64) / 16);
+    assert!(status.rate_hz[0] > 90.0 && status.rate_hz[0] < 110.0, "{:?}", status.rate_hz);
+
+    // The first window's frames are what the model captures from the same window directly.
+    let direct = model.capture(&[window_prefix(&window)]).unwrap().remove(0).joints;
+    let difference = pose_difference(&joints[..32 * 22], &direct.positions()[..32 * 22]);
+    assert!(difference < 0.03, "session and direct capture differ by {difference} m on average");
+
+    // Continuous: no frame-to-frame jump of the root or of a pose beyond walking pace.
+    for f in 1..joints.len() / 22 {
+        let step = (joints[f * 22] - joints[(f - 1) * 22]).length();
+        assert!(step < 0.2, "the root jumps {step} m at frame {f}");
+        let change = pose_difference(&joints[f * 22..(f + 1) * 22], &joints[(f - 1) * 22..f * 22]);
+        assert!(change < 0.1, "the pose jumps {change} m at frame {f}");
+    }
+}
+
+fn window_prefix(window: &ImuWindow) -> ImuWindow {
+    let mut prefix = window.clone();
+    prefix.frames = 64;
+    for signal in prefix.signals.iter_mut().flatten() {
+        signal.acceleration.truncate(64);
+        signal.orientation.truncate(64);
+    }
+    prefix
+}
+
+/// Two seconds standing still, arms hanging, as the devices of `wearing` report it.
+fn stand(session: &mut CaptureSession, slots: &[Slot], wearing: Wearing, start_ms: f64) {
+    for i in 0..200 {
+        for &slot in slots {
+            let child = slot.bone().1;
+            let bone = match slot {
+                Slot::LeftWrist | Slot::RightWrist => {
+                    Mat3::from_quat(ego4o::motion::representation::rotation_between(ego4o::motion::skeleton::rest_direction(child), Vec3::NEG_Y))
+                }
+                _ => Mat3::IDENTITY,
+            };
+            let (felt, quaternion) = device_sample(bone, Vec3::ZERO, wearing.mounting[slot.index()], wearing.turn);
+            session.push(slot, start_ms + i as f64 * 10.0, &felt, &quaternion).unwrap();
+        }
+    }
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn calibration_undoes_the_mounting_and_the_compass_heading() {
+    let model = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
+    let window = long_window();
+    let slots = window.slots();
+    let name = slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+    let facing_deg = 30.0f32;
+    let direction = Vec3::new(facing_deg.to_radians().sin(), 0.0, -facing_deg.to_radians().cos());
+    let worn = Wearing {
+        mounting: std::array::from_fn(|i| Mat3::from_axis_angle(Vec3::new(1.0, 0.5, i as f32).normalize(), (40.0 + 10.0 * i as f32).to_radians())),
+        turn: Quat::from_rotation_y(direction.x.atan2(direction.z)),
+    };
+    let run = |wearing: Wearing, facing: f32| {
+        let mut session = phone_session(&name);
+        stand(&mut session, &slots, wearing, 0.0);
+        session.calibrate(Pose::Standing, 1.0, Some(facing)).unwrap();
+        joints_of(&stream(&mut session, &model, &window, wearing, 2000.0))
+    };
+    // Plain devices with the body facing the world's +Z (south, heading 180) against mounted
+    // devices on a body facing 30 degrees.
+    let (plain, rotated) = (run(PLAIN, 180.0), run(worn, facing_deg));
+    assert_eq!(plain.len(), rotated.len());
+    let distances: Vec<f32> = plain.iter().zip(&rotated).map(|(a, b)| (*a - *b).length()).collect();
+    let worst = distances.iter().fold(0.0f32, |a, &b| a.max(b));
+    let mean = distances.iter().sum::<f32>() / distances.len() as f32;
+    // The same motion up to float rounding through the rotations (and the model after them).
+    assert!(mean < 2e-3 && worst < 3e-2, "calibrated capture differs by {mean} m on average, {worst} m at worst");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn bad_samples_get_clear_errors_and_lose_nothing() {
+    let mut session = phone_session("LP+LW");
+    let sample = ([0.0, 0.0, GRAVITY], [0.0, 0.0, 0.0, 1.0]);
+    session.push(Slot::LeftHip, 100.0, &sample.0, &sample.1).unwrap();
+    let error = |result: ego4o::Result<()>| result.unwrap_err().to_string();
+
+    assert!(error(session.push(Slot::LeftHip, 90.0, &sample.0, &sample.1)).contains("not after the previous"));
+    assert!(error(session.push(Slot::LeftHip, 110.0, &[f32::NAN, 0.0, 0.0], &sample.1)).contains("NaN"));
+    assert!(error(session.push(Slot::RightWrist, 110.0, &sample.0, &sample.1)).contains("slot RW is not worn"));
+    assert!(error(session.push(Slot::LeftHip, 110.0, &sample.0[..2], &sample.1)).contains("3 values"));
+    assert!(error(session.push(Slot::LeftHip, 110.0, &sample.0, &sample.1[..3])).contains("4 values"));
+    // None of the refused samples was kept: the next good one still follows the first.
+    session.push(Slot::LeftHip, 110.0, &sample.0, &sample.1).unwrap();
+    assert_eq!(session.status().samples, vec![2, 0]);
+
+    assert!(CaptureSession::new("", [StreamFormat::default(); 5], SessionOptions::default()).is_err());
+    assert!(CaptureSession::new("LP+LK", [StreamFormat::default(); 5], SessionOptions::default()).unwrap_err().to_string().contains("unknown sensor slot 'LK'"));
+    let options = SessionOptions { hop_frames: 0, ..SessionOptions::default() };
+    assert!(CaptureSession::new("LP", [StreamFormat::default(); 5], options).unwrap_err().to_string().contains("hopFrames"));
+
+    // Calibrating with samples in g declared as m/s^2 says so.
+    let mut in_g = phone_session("LP");
+    for i in 0..100 {
+        in_g.push(Slot::LeftHip, i as f64 * 10.0, &[0.0, 0.0, 1.0], &[0.0, 0.0, 0.0, 1.0]).unwrap();
+    }
+    let message = in_g.calibrate(Pose::Standing, 1.0, None).unwrap_err().to_string();
+    assert!(message.contains("unit"), "{message}");
+    // Gravity left in while declared removed says so too.
+    let mut gravity = CaptureSession::new("LP", [StreamFormat { orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() }; 5], SessionOptions::default()).unwrap();
+    for i in 0..100 {
+        gravity.push(Slot::LeftHip, i as f64 * 10.0, &[0.0, 0.0, GRAVITY], &[0.0, 0.0, 0.0, 1.0]).unwrap();
+    }
+    let message = gravity.calibrate(Pose::Standing, 1.0, None).unwrap_err().to_string();
+    assert!(message.contains("includesGravity true"), "{message}");
+}
