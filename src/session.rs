@@ -80,6 +80,12 @@ pub struct OptimiseConfig {
 }
 
 impl SessionConfig {
+    /// The options from JSON, refusing unknown names (a misspelt option would otherwise be
+    /// silently ignored).
+    pub fn from_json(text: &str) -> Result<Self> {
+        serde_json::from_str(text).map_err(|e| Error::Stream(format!("session options: {e}")))
+    }
+
     pub fn start(&self) -> Result<CaptureSession> {
         let mut formats = [self.format; 5];
         for (code, format) in &self.formats {
@@ -111,6 +117,8 @@ pub enum Pose {
     Standing,
     /// The rest T-pose: arms out to the sides.
     TPose,
+    /// Seated upright facing forward, thighs level, hands on the thighs.
+    Seated,
 }
 
 /// Frames given out by one [`CaptureSession::step`].
@@ -188,8 +196,10 @@ pub struct CaptureSession {
 /// the rotation from the bone's rest direction).
 fn pose_bone(slot: Slot, pose: Pose) -> Mat3 {
     let child = slot.bone().1;
+    let along = |direction: Vec3| Mat3::from_quat(rotation_between(rest_direction(child), direction));
     match (pose, slot) {
-        (Pose::Standing, Slot::LeftWrist | Slot::RightWrist) => Mat3::from_quat(rotation_between(rest_direction(child), Vec3::NEG_Y)),
+        (Pose::Standing, Slot::LeftWrist | Slot::RightWrist) => along(Vec3::NEG_Y),
+        (Pose::Seated, Slot::LeftWrist | Slot::RightWrist | Slot::LeftHip | Slot::RightHip) => along(Vec3::Z),
         _ => Mat3::IDENTITY,
     }
 }

@@ -125,8 +125,12 @@ impl MotionCapture {
     /// A streaming session over live samples (see `SessionOptions` in the type definitions).
     #[wasm_bindgen(js_name = startSession)]
     pub fn start_session(&self, options: SessionOptionsJs) -> Result<LiveSession, JsError> {
-        let config: SessionConfig = serde_wasm_bindgen::from_value(options.into())
-            .map_err(|e| JsError::new(&format!("session options: {e}")))?;
+        // Through JSON so misspelt option names are refused rather than ignored.
+        let text = js_sys::JSON::stringify(&options.into())
+            .ok()
+            .and_then(|text| text.as_string())
+            .ok_or_else(|| JsError::new("session options: give a plain object such as { slots: \"LP+LW\" }"))?;
+        let config = SessionConfig::from_json(&text).map_err(js_error)?;
         Ok(LiveSession { session: config.start().map_err(js_error)?, model: self.model.clone(), refiner: self.refiner.clone() })
     }
 
@@ -321,6 +325,12 @@ impl LiveSession {
     #[wasm_bindgen(js_name = calibrateTPose)]
     pub fn calibrate_t_pose(&mut self, seconds: f64, facing_degrees: Option<f32>) -> Result<(), JsError> {
         self.session.calibrate(Pose::TPose, seconds, facing_degrees).map_err(js_error)
+    }
+
+    /// As `calibrateStanding`, seated upright with the thighs level and the hands on them.
+    #[wasm_bindgen(js_name = calibrateSeated)]
+    pub fn calibrate_seated(&mut self, seconds: f64, facing_degrees: Option<f32>) -> Result<(), JsError> {
+        self.session.calibrate(Pose::Seated, seconds, facing_degrees).map_err(js_error)
     }
 
     /// Sample counts, rates, gaps and windows so far.

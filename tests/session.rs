@@ -7,7 +7,7 @@ use ego4o::models::capture::CaptureModel;
 use ego4o::sensors::ImuWindow;
 use ego4o::sensors::Slot;
 use ego4o::sensors::stream::{GRAVITY, OrientationFormat, StreamFormat, earth_to_world};
-use ego4o::session::{CaptureSession, Pose, SessionOptions, SessionOutput};
+use ego4o::session::{CaptureSession, Pose, SessionConfig, SessionOptions, SessionOutput};
 use glam::{Mat3, Quat, Vec3};
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -203,7 +203,7 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     session.push(Slot::LeftHip, 100.0, &sample.0, &sample.1).unwrap();
     let error = |result: ego4o::Result<()>| result.unwrap_err().to_string();
 
-    assert!(error(session.push(Slot::LeftHip, 90.0, &sample.0, &sample.1)).contains("not after the previous"));
+    assert!(error(session.push(Slot::LeftHip, 90.0, &sample.0, &sample.1)).contains("before the previous"));
     assert!(error(session.push(Slot::LeftHip, 110.0, &[f32::NAN, 0.0, 0.0], &sample.1)).contains("NaN"));
     assert!(error(session.push(Slot::RightWrist, 110.0, &sample.0, &sample.1)).contains("slot RW is not worn"));
     assert!(error(session.push(Slot::LeftHip, 110.0, &sample.0[..2], &sample.1)).contains("3 values"));
@@ -214,6 +214,14 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
 
     assert!(CaptureSession::new("", [StreamFormat::default(); 5], SessionOptions::default()).is_err());
     assert!(CaptureSession::new("LP+LK", [StreamFormat::default(); 5], SessionOptions::default()).unwrap_err().to_string().contains("unknown sensor slot 'LK'"));
+    // Options as a page writes them: misspelt names and values are refused, not ignored.
+    let config = SessionConfig::from_json(r#"{"slots": "LP+LW", "format": {"includesGravity": true}, "formats": {"LW": {"accelerationUnit": "g"}}, "optimise": {"iterations": 5}}"#).unwrap();
+    assert_eq!(config.start().unwrap().slots(), &[Slot::LeftHip, Slot::LeftWrist]);
+    assert!(SessionConfig::from_json(r#"{"slots": "LP", "hopFrame": 8}"#).unwrap_err().to_string().contains("unknown field `hopFrame`"));
+    assert!(SessionConfig::from_json(r#"{"slots": "LP", "format": {"unit": "g"}}"#).unwrap_err().to_string().contains("unknown field `unit`"));
+    assert!(SessionConfig::from_json(r#"{"slots": "LP", "format": {"accelerationUnit": "G"}}"#).unwrap_err().to_string().contains("unknown variant `G`"));
+    let unknown_slot = SessionConfig::from_json(r#"{"slots": "LP", "formats": {"XX": {}}}"#).unwrap().start();
+    assert!(unknown_slot.unwrap_err().to_string().contains("unknown sensor slot 'XX'"));
     let options = SessionOptions { hop_frames: 0, ..SessionOptions::default() };
     assert!(CaptureSession::new("LP", [StreamFormat::default(); 5], options).unwrap_err().to_string().contains("hopFrames"));
 

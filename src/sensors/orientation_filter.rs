@@ -36,8 +36,8 @@ impl OrientationFilter {
             (self.orientation, self.last_ms) = (Some(start), time_ms);
             return Ok(start);
         };
-        if time_ms <= self.last_ms {
-            return Err(Error::Stream(format!("timestamp {time_ms} ms is not after {} ms", self.last_ms)));
+        if time_ms < self.last_ms {
+            return Err(Error::Stream(format!("timestamp {time_ms} ms is before {} ms", self.last_ms)));
         }
         let dt = ((time_ms - self.last_ms) / 1000.0).min(0.5) as f32;
         self.last_ms = time_ms;

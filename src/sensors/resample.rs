@@ -34,19 +34,27 @@ pub struct SampleBuffer {
 }
 
 impl SampleBuffer {
-    /// Appends a sample, refusing one that is not later than the last.
+    /// Appends a sample, refusing one earlier than the last. One with the same timestamp (devices
+    /// deliver batches stamped alike) is averaged into the last.
     pub fn push(&mut self, sample: WorldSample) -> Result<()> {
         if !sample.time_ms.is_finite() {
             return Err(Error::Stream(format!("timestamp {} is not a number of milliseconds", sample.time_ms)));
         }
-        if let Some(last) = self.samples.back().filter(|last| sample.time_ms <= last.time_ms) {
-            return Err(Error::Stream(format!(
-                "timestamp {} ms is not after the previous sample's {} ms; give samples in time order",
+        match self.samples.back_mut() {
+            Some(last) if sample.time_ms < last.time_ms => Err(Error::Stream(format!(
+                "timestamp {} ms is before the previous sample's {} ms; give samples in time order",
                 sample.time_ms, last.time_ms
-            )));
+            ))),
+            Some(last) if sample.time_ms == last.time_ms => {
+                last.acceleration = last.acceleration.lerp(sample.acceleration, 0.5);
+                last.orientation = last.orientation.slerp(sample.orientation, 0.5);
+                Ok(())
+            }
+            _ => {
+                self.samples.push_back(sample);
+                Ok(())
+            }
         }
-        self.samples.push_back(sample);
-        Ok(())
     }
 
     pub fn last_time_ms(&self) -> Option<f64> {
@@ -137,7 +145,13 @@ mod tests {
         buffer.push(sample(900.0, 1.0, 0.0)).unwrap();
         assert_eq!(buffer.at(450.0, 300.0), AtTime::Gap { from_ms: 0.0, to_ms: 900.0 });
         let message = buffer.push(sample(800.0, 0.0, 0.0)).unwrap_err().to_string();
-        assert!(message.contains("not after the previous"), "{message}");
+        assert!(message.contains("before the previous"), "{message}");
+        // A batch stamped alike is averaged, not refused.
+        buffer.push(sample(900.0, 3.0, 0.0)).unwrap();
+        assert_eq!(buffer.len(), 2);
+        assert_eq!(buffer.last_time_ms(), Some(900.0));
+        let AtTime::Sample(last) = buffer.at(900.0, 1000.0) else { panic!("no sample at 900 ms") };
+        assert!((last.acceleration.x - 2.0).abs() < 1e-6);
         assert!(buffer.push(sample(f64::NAN, 0.0, 0.0)).is_err());
     }
 }

@@ -65,7 +65,7 @@ impl OrientationFormat {
 
 /// The conventions of one device's samples.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", default)]
+#[serde(rename_all = "camelCase", default, deny_unknown_fields)]
 pub struct StreamFormat {
     pub acceleration_unit: AccelerationUnit,
     pub acceleration_frame: AccelerationFrame,

@@ -1,0 +1,108 @@
+// Replays real phone + watch recordings (sp-sw-har: a phone in a trouser pocket and a smartwatch,
+// accelerometer with gravity and gyroscope at about 100 Hz, UNIX ms timestamps) through the wasm
+// package's session API with their real timestamps: orientation from OrientationFilter, a seated
+// calibration over the opening SEATED segment (every execution starts seated), then the whole sequence.
+// Checks that each yields a full-body motion covering the recording with no errors, and that bad
+// input throws the documented errors. Usage: node tests/node/replay-sp-sw-har.cjs (after
+// scripts/build-wasm and scripts/unpack-data). The phone is taken to be in the right pocket and
+// the watch on the left wrist (the data does not say which).
+const fs = require("fs");
+const path = require("path");
+const assert = require("assert");
+
+const root = path.join(__dirname, "..", "..");
+const { MotionCapture, OrientationFilter } = require(path.join(root, "pkg/node/ego4o.js"));
+const data = path.join(root, "data/sp-sw-har/DATA");
+const executions = ["s01_01", "s05_03", "s10_02", "s16_04", "s23_01"];
+
+function readDevice(file) {
+  const [header, ...lines] = fs.readFileSync(file, "utf8").trim().split("\n");
+  assert.strictEqual(header, "x_acc,y_acc,z_acc,x_gyro,y_gyro,z_gyro,timestamp,label");
+  return lines.map((line) => {
+    const f = line.split(",");
+    return { t: Number(f[6]), acc: f.slice(0, 3).map(Number), gyro: f.slice(3, 6).map(Number), label: f[7] };
+  });
+}
+
+const capture = new MotionCapture(
+  fs.readFileSync(path.join(root, "weights/encoder-cpu.bin")),
+  fs.readFileSync(path.join(root, "weights/vqvae-part_aware-cpu.bin")));
+const options = { slots: "RP+LW", format: { includesGravity: true, orientation: "quaternion-xyzw" } };
+
+const summary = [];
+for (const execution of executions) {
+  const subject = execution.slice(0, 3);
+  const devices = { RP: readDevice(path.join(data, subject, `${execution}_sp.csv`)), LW: readDevice(path.join(data, subject, `${execution}_sw.csv`)) };
+  const events = Object.entries(devices)
+    .flatMap(([slot, rows]) => rows.map((row) => ({ slot, ...row })))
+    .sort((a, b) => a.t - b.t);
+  const start = Math.max(devices.RP[0].t, devices.LW[0].t);
+  const end = Math.min(devices.RP.at(-1).t, devices.LW.at(-1).t);
+  const filters = { RP: new OrientationFilter(), LW: new OrientationFilter() };
+  const session = capture.startSession(options);
+  const frames = [];
+  const labels = [];
+  let calibrated = false;
+  let calibratedAt = start;
+  let pushed = 0;
+  for (const event of events) {
+    const quaternion = filters[event.slot].update(event.t, event.acc, event.gyro);
+    if (event.t < start || event.t > end) continue;
+    if (!calibrated && event.label !== "SEATED") {
+      // The end of the opening seated segment: calibrate over its last second (or all of it).
+      const seated = (event.t - start) / 1000;
+      assert.ok(seated >= 0.3, `${execution} starts seated (${seated} s)`);
+      session.calibrateSeated(Math.min(1.0, seated - 0.05));
+      calibrated = true;
+      calibratedAt = event.t;
+    }
+    session.push(event.slot, event.t, event.acc, quaternion);
+    labels.push([event.t, event.label]);
+    if (++pushed % 50 === 0) frames.push(session.step());
+  }
+  frames.push(session.finish());
+  const joints = frames.flatMap((out) => Array.from(out.joints));
+  const count = joints.length / 66;
+  const seconds = (end - calibratedAt) / 1000;
+  assert.ok(joints.every(Number.isFinite), `${execution}: every joint is finite`);
+  assert.ok(count >= 0.9 * seconds * 20, `${execution}: ${count} frames for ${seconds.toFixed(1)} s`);
+  // Frames arrive in order with none missing.
+  let next = 0;
+  for (const out of frames) {
+    if (out.frames === 0) continue;
+    assert.strictEqual(out.firstFrame, next, `${execution}: frames in order`);
+    next += out.frames;
+  }
+  // Pelvis height above the lowest foot, per label: seated lower than walking.
+  const status = session.status();
+  const labelAt = (frame) => {
+    const t = labels[0][0] + frame * 50;
+    let label = labels[0][1];
+    for (const [time, name] of labels) { if (time > t) break; label = name; }
+    return label;
+  };
+  const heights = {};
+  for (let f = 0; f < count; f++) {
+    const y = (j) => joints[f * 66 + j * 3 + 1];
+    const label = labelAt(f);
+    (heights[label] ??= []).push(y(0) - Math.min(y(10), y(11)));
+  }
+  const meanHeight = Object.fromEntries(Object.entries(heights).map(([k, v]) => [k, +(v.reduce((a, b) => a + b, 0) / v.length).toFixed(3)]));
+  summary.push({ execution, seconds: +seconds.toFixed(1), frames: count, windows: status.windows, gaps: status.gaps, rateHz: status.rateHz.map((r) => +r.toFixed(1)), pelvisHeightByLabel: meanHeight });
+}
+
+// Bad input: each throws the documented error, and the session keeps working after it.
+const session = capture.startSession(options);
+const throwsWith = (action, text) => assert.throws(action, (e) => e instanceof Error && e.message.includes(text), text);
+session.push("RP", 1000, [0, 9.8, 0], [0, 0, 0, 1]);
+throwsWith(() => session.push("RP", 990, [0, 9.8, 0], [0, 0, 0, 1]), "before the previous");
+throwsWith(() => session.push("RP", 1010, [NaN, 9.8, 0], [0, 0, 0, 1]), "NaN");
+throwsWith(() => session.push("LK", 1010, [0, 9.8, 0], [0, 0, 0, 1]), "unknown sensor slot 'LK'");
+throwsWith(() => session.push("H", 1010, [0, 9.8, 0], [0, 0, 0, 1]), "slot H is not worn");
+throwsWith(() => session.push("RP", 1010, [0, 9.8], [0, 0, 0, 1]), "3 values");
+throwsWith(() => capture.startSession({ slots: "" }), "unknown sensor slot ''");
+throwsWith(() => capture.startSession({ slots: "RP", hopFrame: 8 }), "unknown field");
+session.push("RP", 1010, [0, 9.8, 0], [0, 0, 0, 1]);
+assert.deepStrictEqual(session.status().samples, [2, 0]);
+
+console.log(JSON.stringify({ replayed: summary }, null, 1));
