@@ -178,8 +178,8 @@ pub struct CaptureSession {
     facing: Quat,
     /// Time of frame 0, once every worn slot has a sample.
     origin_ms: Option<f64>,
-    next_frame: usize,
-    /// Resampled frames from absolute index `frames_start`.
+    /// Resampled frames from absolute index `frames_start`; where they end is the next frame to
+    /// resample.
     frames: VecDeque<Frame>,
     frames_start: usize,
     next_window: usize,
@@ -237,7 +237,6 @@ impl CaptureSession {
             calibrated: false,
             facing: Quat::IDENTITY,
             origin_ms: None,
-            next_frame: 0,
             frames: VecDeque::new(),
             frames_start: 0,
             next_window: 0,
@@ -330,7 +329,6 @@ impl CaptureSession {
     /// Forgets the motion so far (not the samples or the calibration).
     fn restart(&mut self) {
         self.origin_ms = None;
-        self.next_frame = 0;
         self.frames.clear();
         self.frames_start = 0;
         self.next_window = 0;
@@ -348,15 +346,14 @@ impl CaptureSession {
                 .iter()
                 .map(|s| {
                     let buffer = &self.buffers[s.index()];
-                    let first = buffer.since(f64::MIN).next().map(|s| s.time_ms);
-                    match (first, buffer.last_time_ms()) {
+                    match (buffer.first_time_ms(), buffer.last_time_ms()) {
                         (Some(first), Some(last)) if last > first => (buffer.len() - 1) as f64 * 1000.0 / (last - first),
                         _ => 0.0,
                     }
                 })
                 .collect(),
             last_sample_ms: self.slots.iter().map(|s| self.buffers[s.index()].last_time_ms()).collect(),
-            frames_resampled: self.next_frame,
+            frames_resampled: self.frames_end(),
             frames_given_out: self.next_emit,
             windows: self.windows,
             gaps: self.gaps,
@@ -430,12 +427,12 @@ impl CaptureSession {
     fn resample(&mut self, output: &mut SessionOutput) {
         let frame_ms = 1000.0 / MOTION_FPS as f64;
         if self.origin_ms.is_none() {
-            let firsts: Option<Vec<f64>> = self.slots.iter().map(|s| self.buffers[s.index()].since(f64::MIN).next().map(|s| s.time_ms)).collect();
+            let firsts: Option<Vec<f64>> = self.slots.iter().map(|s| self.buffers[s.index()].first_time_ms()).collect();
             self.origin_ms = firsts.map(|f| f.into_iter().fold(f64::MIN, f64::max));
         }
         let Some(origin) = self.origin_ms else { return };
         'frames: loop {
-            let time = origin + self.next_frame as f64 * frame_ms;
+            let time = origin + self.frames_end() as f64 * frame_ms;
             let mut frame = Vec::with_capacity(self.slots.len());
             for &slot in &self.slots {
                 match self.buffers[slot.index()].at(time, self.options.max_gap_ms) {
@@ -445,20 +442,17 @@ impl CaptureSession {
                         // new run of windows after it.
                         self.gaps += 1;
                         self.emit(usize::MAX, output);
+                        let after = self.frames_end() + 1;
                         self.frames.clear();
-                        self.next_frame += 1;
-                        self.frames_start = self.next_frame;
-                        self.next_window = self.next_frame;
-                        self.next_emit = self.next_frame;
+                        (self.frames_start, self.next_window, self.next_emit) = (after, after, after);
                         continue 'frames;
                     }
                     AtTime::Sample(sample) => frame.push((self.facing * sample.acceleration, self.facing * sample.orientation)),
                 }
             }
             self.frames.push_back(frame);
-            self.next_frame += 1;
         }
-        let keep_from = origin + self.next_frame as f64 * frame_ms - CALIBRATION_MEMORY_MS;
+        let keep_from = origin + self.frames_end() as f64 * frame_ms - CALIBRATION_MEMORY_MS;
         for slot in &self.slots {
             self.buffers[slot.index()].forget_before(keep_from);
         }

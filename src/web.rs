@@ -9,7 +9,7 @@ use wasm_bindgen::prelude::*;
 use crate::clock::now_ms;
 use crate::models::capture::CaptureModel;
 use crate::models::vqvae::VqVaeBundle;
-use crate::motion::skeleton::JOINT_NAMES;
+use crate::motion::skeleton::{JOINT_COUNT, JOINT_NAMES};
 use crate::motion::window::MOTION_FPS;
 use crate::optimisation::{OptimiseOptions, Refiner};
 use crate::sensors::calibration::Calibration;
@@ -260,7 +260,7 @@ impl SessionFrames {
     /// The pelvis path, `frames x 3`.
     #[wasm_bindgen(getter)]
     pub fn root(&self) -> Float32Array {
-        let flat: Vec<f32> = self.output.joints.chunks(22).flat_map(|frame| frame[0].to_array()).collect();
+        let flat: Vec<f32> = self.output.joints.chunks(JOINT_COUNT).flat_map(|frame| frame[0].to_array()).collect();
         Float32Array::from(flat.as_slice())
     }
 

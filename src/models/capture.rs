@@ -5,6 +5,7 @@ use burn::prelude::*;
 use burn::tensor::activation::softmax;
 use serde::{Deserialize, Serialize};
 
+use super::encoder::gumbel::mix_codes;
 use super::encoder::input::token_inputs;
 pub use super::encoder::config::CodeSelection;
 use super::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
@@ -132,11 +133,7 @@ impl CaptureModel {
                 let parts = logits
                     .into_iter()
                     .zip(&self.prior.model.codebooks)
-                    .map(|(logits, book)| {
-                        let [b, t, k] = logits.dims();
-                        let weights = softmax(logits, 2).reshape([b * t, k]);
-                        weights.matmul(book.codes.val()).reshape([b, t, book.dim()]).swap_dims(1, 2)
-                    })
+                    .map(|(logits, book)| mix_codes(softmax(logits, 2), book.codes.val()))
                     .collect();
                 Tensor::cat(parts, 1)
             }

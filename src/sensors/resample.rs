@@ -57,6 +57,10 @@ impl SampleBuffer {
         }
     }
 
+    pub fn first_time_ms(&self) -> Option<f64> {
+        self.samples.front().map(|s| s.time_ms)
+    }
+
     pub fn last_time_ms(&self) -> Option<f64> {
         self.samples.back().map(|s| s.time_ms)
     }

@@ -16,16 +16,17 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{Checkpoint, LoopState, learning_rate};
+use super::loss::{feature_loss, finite_value};
 use super::dataset::WindowSet;
 use super::record::TrainRecord;
 use crate::evaluation::capture::rotating_configuration_mpjpe;
 use crate::models::capture::{CaptureModel, CodeSelection};
-use crate::models::encoder::gumbel::gumbel_softmax;
+use crate::models::encoder::gumbel::{gumbel_softmax, mix_codes};
 use crate::models::encoder::input::token_inputs;
 use crate::models::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
 use crate::models::vqvae::VqVaeBundle;
 use crate::motion::JointSequence;
-use crate::motion::representation::{FEATURE_DIM, Features, RIC_START, ROT_START};
+use crate::motion::representation::{FEATURE_DIM, Features};
 use crate::sensors::noise::NoiseModel;
 use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use crate::sensors::ImuWindow;
@@ -192,21 +193,13 @@ pub fn train(
             let weights = match config.gumbel_noise {
                 true => gumbel_softmax(part_logits, config.gumbel_tau, hard_selection),
                 false => softmax(part_logits.div_scalar(config.gumbel_tau), 2),
-            }
-            .reshape([b * t, k]);
-            let d = codebook.dims()[1];
-            selected.push(weights.matmul(codebook.clone()).reshape([b, t, d]).swap_dims(1, 2));
+            };
+            selected.push(mix_codes(weights, codebook.clone()));
         }
         let classification = Tensor::cat(classification, 0).mean();
-        let error = (decoder_prior.decode(Tensor::cat(selected, 1)) - batch.features).abs();
-        let [b, frames, _] = error.dims();
-        let positions = error.clone().slice([0..b, 0..frames, RIC_START..ROT_START]).mean();
-        let reconstruction = error.mean() + positions.mul_scalar(config.position_weight);
+        let reconstruction = feature_loss(decoder_prior.decode(Tensor::cat(selected, 1)), batch.features, config.position_weight);
         let loss = classification.clone() + reconstruction.clone().mul_scalar(config.reconstruction_weight);
-        let loss_value = loss.clone().into_scalar::<f32>();
-        if !loss_value.is_finite() {
-            return Err(Error::Model(format!("loss became {loss_value} at step {step}")));
-        }
+        let loss_value = finite_value(&loss, step)?;
         let grads = GradientsParams::from_grads(loss.backward(), &encoder);
         let rate = learning_rate(config.learning_rate, config.warmup_steps, config.steps, step);
         encoder = optimizer.step(rate, encoder, grads);

@@ -12,15 +12,16 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{Checkpoint, LoopState, learning_rate};
+use super::loss::{feature_loss, finite_value};
 use super::encoder::EncoderData;
 use super::record::TrainRecord;
 use crate::evaluation::capture::rotating_configuration_mpjpe;
 use crate::models::imuposer::{FRAME_INPUTS, ImuPoser, ImuPoserBundle, ImuPoserConfig, frame_inputs};
 use crate::motion::normalise::Normaliser;
-use crate::motion::representation::{FEATURE_DIM, RIC_START, ROT_START};
+use crate::motion::representation::FEATURE_DIM;
 use crate::sensors::noise::NoiseModel;
 use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
-use crate::{Error, Result};
+use crate::Result;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ImuPoserTrainConfig {
@@ -76,13 +77,8 @@ pub fn train(
         normaliser.normalise(&mut targets);
         let inputs = Tensor::<3>::from_data(TensorData::new(inputs, [config.batch, frames, FRAME_INPUTS]), &device);
         let targets = Tensor::<3>::from_data(TensorData::new(targets, [config.batch, frames, FEATURE_DIM]), &device);
-        let error = (model.forward(inputs) - targets).abs();
-        let positions = error.clone().slice([0..config.batch, 0..frames, RIC_START..ROT_START]).mean();
-        let loss = error.mean() + positions.mul_scalar(config.position_weight);
-        let loss_value = loss.clone().into_scalar::<f32>();
-        if !loss_value.is_finite() {
-            return Err(Error::Model(format!("loss became {loss_value} at step {step}")));
-        }
+        let loss = feature_loss(model.forward(inputs), targets, config.position_weight);
+        let loss_value = finite_value(&loss, step)?;
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optimizer.step(learning_rate(config.learning_rate, config.warmup_steps, config.steps, step), model, grads);
         state.step += 1;

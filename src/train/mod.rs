@@ -6,5 +6,6 @@ pub mod codebook_ema;
 pub mod dataset;
 pub mod encoder;
 pub mod imuposer;
+pub mod loss;
 pub mod record;
 pub mod vqvae;

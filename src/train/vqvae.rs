@@ -14,12 +14,13 @@ use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{Checkpoint, learning_rate};
 use super::codebook_ema::CodebookEma;
+use super::loss::{feature_loss, finite_value};
 use super::dataset::WindowSet;
 use super::record::TrainRecord;
 use crate::evaluation::vqvae::score_reconstruction;
 use crate::models::vqvae::{VqVae, VqVaeBundle, VqVaeConfig};
 use crate::motion::normalise::Normaliser;
-use crate::motion::representation::{FEATURE_DIM, RIC_START, ROT_START};
+use crate::motion::representation::FEATURE_DIM;
 use crate::motion::window::WINDOW_FRAMES;
 use crate::{Error, Result};
 
@@ -110,16 +111,8 @@ pub fn train(
         let picks: Vec<usize> = (0..config.batch).map(|_| rng.random_range(0..train_set.windows.len())).collect();
         let input = batch_tensor(train_set, &normaliser, &picks, &device);
         let output = model.forward(input.clone());
-        let error = (output.reconstruction - input).abs();
-        let [b, t, _] = error.dims();
-        let positions = error.clone().slice([0..b, 0..t, RIC_START..ROT_START]).mean();
-        let loss = error.mean()
-            + positions.mul_scalar(config.position_weight)
-            + output.commitment.mul_scalar(config.commitment);
-        let loss_value: f32 = loss.clone().into_scalar::<f32>();
-        if !loss_value.is_finite() {
-            return Err(Error::Model(format!("loss became {loss_value} at step {step}")));
-        }
+        let loss = feature_loss(output.reconstruction, input, config.position_weight) + output.commitment.mul_scalar(config.commitment);
+        let loss_value = finite_value(&loss, step)?;
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         let rate = learning_rate(config.learning_rate, config.warmup_steps, config.steps, step);
         model = optimizer.step(rate, model, grads);

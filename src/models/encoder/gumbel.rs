@@ -1,4 +1,5 @@
-//! Gumbel-softmax selection of codes (Jang et al.): a differentiable one-hot over a codebook.
+//! Selecting codes: Gumbel-softmax (Jang et al.), a differentiable one-hot over a codebook, and
+//! the decoder input a set of selection weights makes.
 
 use burn::prelude::*;
 use burn::tensor::Distribution;
@@ -18,4 +19,12 @@ pub fn gumbel_softmax(logits: Tensor<3>, tau: f64, hard: bool) -> Tensor<3> {
     let chosen = soft.clone().argmax(2).reshape([batch * tokens]);
     let one_hot: Tensor<2> = chosen.one_hot(codes).float();
     one_hot.reshape([batch, tokens, codes]) - soft.clone().detach() + soft
+}
+
+/// The decoder's input for one part, `[batch, code_dim, tokens]`, from selection weights
+/// `[batch, tokens, codebook_size]` over `codebook` `[codebook_size, code_dim]`.
+pub fn mix_codes(weights: Tensor<3>, codebook: Tensor<2>) -> Tensor<3> {
+    let [batch, tokens, codes] = weights.dims();
+    let dim = codebook.dims()[1];
+    weights.reshape([batch * tokens, codes]).matmul(codebook).reshape([batch, tokens, dim]).swap_dims(1, 2)
 }
