@@ -15,6 +15,8 @@ pub mod models;
 pub mod motion;
 pub mod optimisation;
 pub mod sensors;
+#[cfg(feature = "serve")]
+pub mod server;
 pub mod session;
 #[cfg(feature = "native")]
 pub mod train;

@@ -113,11 +113,18 @@ impl CapturedWindow {
 
 #[wasm_bindgen]
 impl MotionCapture {
-    /// Loads the sensor encoder (`weights/encoder-cpu.bin`) and the VQ-VAE it was trained
-    /// against (`weights/vqvae-part_aware-cpu.bin`).
+    /// With no arguments, the shipped model embedded in the package (f16 copies of
+    /// `weights/encoder-cpu.bin` and `weights/vqvae-part_aware-cpu.bin`); or the bytes of a sensor
+    /// encoder's weight file and of the VQ-VAE it was trained against, for a page that hosts or
+    /// caches its own.
     #[wasm_bindgen(constructor)]
-    pub fn new(encoder: &[u8], prior: &[u8]) -> Result<MotionCapture, JsError> {
-        let model = CaptureModel::from_bytes(encoder, prior).map_err(js_error)?;
+    pub fn new(encoder: Option<Vec<u8>>, prior: Option<Vec<u8>>) -> Result<MotionCapture, JsError> {
+        let model = match (encoder, prior) {
+            (Some(encoder), Some(prior)) => CaptureModel::from_bytes(&encoder, &prior),
+            (None, None) => embedded_model(),
+            _ => return Err(JsError::new("give both the encoder and the VQ-VAE weight bytes, or neither for the embedded model")),
+        }
+        .map_err(js_error)?;
         let refiner = Rc::new(Refiner::new(&model.prior));
         Ok(Self { model: Rc::new(model), refiner })
     }
@@ -158,6 +165,18 @@ impl MotionCapture {
             stop: refined.stop.name().into(),
         })
     }
+}
+
+#[cfg(feature = "embedded-weights")]
+fn embedded_model() -> crate::Result<CaptureModel> {
+    static ENCODER: &[u8] = include_bytes!("../weights/encoder-cpu.f16.bin");
+    static PRIOR: &[u8] = include_bytes!("../weights/vqvae-part_aware-cpu.f16.bin");
+    CaptureModel::from_bytes(ENCODER, PRIOR)
+}
+
+#[cfg(not(feature = "embedded-weights"))]
+fn embedded_model() -> crate::Result<CaptureModel> {
+    Err(crate::Error::Model("this build embeds no weights (feature `embedded-weights`): pass the encoder and VQ-VAE weight bytes".into()))
 }
 
 /// The 22 SMPL joint names in output order.

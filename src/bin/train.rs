@@ -3,11 +3,13 @@
 //! `cargo run --release --features native --bin train -- vqvae --variant part-aware`
 //! `cargo run --release --features native --bin train -- encoder`
 //! `cargo run --release --features native --bin train -- imuposer`
+//! `cargo run --release --features native --bin train -- half-precision` (f16 copies for the npm package)
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use ego4o::models::capture::CodeSelection;
+use ego4o::models::capture::{CaptureModel, CodeSelection};
+use ego4o::models::weights::Precision;
 use ego4o::models::encoder::EncoderConfig;
 use ego4o::models::imuposer::ImuPoserConfig;
 use ego4o::models::vqvae::{Variant, VqVaeBundle, VqVaeConfig};
@@ -133,6 +135,14 @@ enum Model {
         #[command(flatten)]
         run: Run,
     },
+    /// No training: f16 copies of a trained encoder and its VQ-VAE (`<name>.f16.bin`, with a
+    /// `.json` naming the source), which the npm package embeds.
+    HalfPrecision {
+        #[arg(long, default_value = "weights/encoder-cpu.bin")]
+        encoder: PathBuf,
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        prior: PathBuf,
+    },
 }
 
 fn train_imuposer(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
@@ -163,6 +173,26 @@ fn train_imuposer(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn
     let record = TrainRecord::new(config.clone(), command, data, &train_set);
     let (bytes, record) = imuposer::train(&config, bundle.normaliser.clone(), &train_data, &validation_data, &run_dir, record)?;
     write_weights(&out, &bytes, &record)
+}
+
+fn half_precision(encoder: &Path, prior: &Path, command: &str) -> Result<(), Box<dyn std::error::Error>> {
+    let read = |path: &Path| std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()));
+    let model = CaptureModel::from_bytes(&read(encoder)?, &read(prior)?)?;
+    let copies = [
+        (encoder, model.encoder_bytes(Precision::Half)?),
+        (prior, model.prior.to_bytes_with(Precision::Half)?),
+    ];
+    for (source, bytes) in copies {
+        let record = serde_json::json!({
+            "precision": "f16",
+            "source": source.display().to_string(),
+            "source_sha256": format!("{:x}", <sha2::Sha256 as sha2::Digest>::digest(read(source)?)),
+            "command": command,
+            "data_and_licence": "as the source's .json: trained on Bandai-Namco-Research-Motiondataset (CC BY-NC 4.0)",
+        });
+        write_weights(&source.with_extension("f16.bin"), &bytes, &record)?;
+    }
+    Ok(())
 }
 
 fn write_weights(out: &Path, bytes: &[u8], record: &impl serde::Serialize) -> Result<(), Box<dyn std::error::Error>> {
@@ -253,5 +283,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Model::Vqvae { variant, run } => train_vqvae(variant, run, &command),
         Model::Encoder { prior, loss, run } => train_encoder(prior, loss, run, &command),
         Model::Imuposer { prior, run } => train_imuposer(prior, run, &command),
+        Model::HalfPrecision { encoder, prior } => half_precision(&encoder, &prior, &command),
     }
 }

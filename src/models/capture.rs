@@ -10,7 +10,7 @@ use super::encoder::input::token_inputs;
 pub use super::encoder::config::CodeSelection;
 use super::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
 use super::vqvae::VqVaeBundle;
-use super::weights;
+use super::weights::{self, Precision};
 use crate::motion::JointSequence;
 use crate::sensors::ImuWindow;
 use crate::{Error, Result};
@@ -62,8 +62,8 @@ impl CaptureModel {
         Self { config, encoder: encoder.valid().to_device(&device), prior, device }
     }
 
-    pub fn encoder_bytes(&self) -> Result<Vec<u8>> {
-        weights::pack(MAGIC, &Header { config: self.config.clone() }, self.encoder.clone())
+    pub fn encoder_bytes(&self, precision: Precision) -> Result<Vec<u8>> {
+        weights::pack(MAGIC, &Header { config: self.config.clone() }, self.encoder.clone(), precision)
     }
 
     /// From the encoder's and the VQ-VAE's weight files.

@@ -3,18 +3,42 @@
 //! needs), then the burnpack record. [`Bundle`] is that file for the models whose outputs are
 //! normalised feature frames.
 
-use burn::module::Module;
+use burn::module::{Module, ModuleMapper, Param};
 use burn::prelude::Device;
 use burn::store::ModuleRecord;
-use burn::tensor::Bytes;
+use burn::tensor::{Bytes, DType, Tensor};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::motion::normalise::Normaliser;
 use crate::{Error, Result};
 
-pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M) -> Result<Vec<u8>> {
+/// How a weight file stores its floats. Loading takes either: values are cast to the model's f32.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// f32, as trained.
+    Full,
+    /// f16: half the bytes, for the npm package (the change in output is measured by
+    /// `eval half-precision`).
+    Half,
+}
+
+/// Casts every float parameter to one dtype.
+struct CastFloats(DType);
+
+impl ModuleMapper for CastFloats {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let dtype = self.0;
+        param.map(|tensor| tensor.cast(dtype))
+    }
+}
+
+pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M, precision: Precision) -> Result<Vec<u8>> {
     let header = serde_json::to_vec(header).map_err(|e| Error::Model(e.to_string()))?;
+    let module = match precision {
+        Precision::Full => module,
+        Precision::Half => module.map(&mut CastFloats(DType::F16)),
+    };
     let record = module
         .into_record()
         .into_bytes()
@@ -42,10 +66,10 @@ pub fn unpack<H: DeserializeOwned>(magic: &[u8; 8], bytes: &[u8]) -> Result<(H, 
     Ok((header, record))
 }
 
-/// Loads `record` into `module`, naming what does not fit.
+/// Loads `record` into `module` (casting f16 files to the module's f32), naming what does not fit.
 pub fn load<M: Module>(module: M, record: ModuleRecord) -> Result<M> {
     module
-        .try_load_record(record)
+        .try_load_record(record.cast_to_module_dtype())
         .map_err(|e| Error::Model(format!("weights do not fit the config: {e:?}")))
 }
 
@@ -79,8 +103,12 @@ impl<M: BundledModel> Bundle<M> {
     }
 
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        self.to_bytes_with(Precision::Full)
+    }
+
+    pub fn to_bytes_with(&self, precision: Precision) -> Result<Vec<u8>> {
         let header = BundleHeader { config: self.config.clone(), normaliser: self.normaliser.clone() };
-        pack(M::MAGIC, &header, self.model.clone())
+        pack(M::MAGIC, &header, self.model.clone(), precision)
     }
 
     pub fn from_bytes(bytes: &[u8]) -> Result<Self> {

@@ -25,6 +25,7 @@ use crate::models::encoder::gumbel::{gumbel_softmax, mix_codes};
 use crate::models::encoder::input::token_inputs;
 use crate::models::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
 use crate::models::vqvae::VqVaeBundle;
+use crate::models::weights::Precision;
 use crate::motion::JointSequence;
 use crate::motion::representation::{FEATURE_DIM, Features};
 use crate::sensors::noise::NoiseModel;
@@ -220,7 +221,7 @@ pub fn train(
         if state.step % config.checkpoint_every == 0 || done {
             state.seconds = started.elapsed().as_secs_f64();
             let model = CaptureModel::new(config.model.clone(), encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?);
-            checkpoint.save(&model.encoder_bytes()?, &optimizer, &state)?;
+            checkpoint.save(&model.encoder_bytes(Precision::Full)?, &optimizer, &state)?;
         }
     }
     let model = CaptureModel::new(config.model.clone(), encoder, prior);
@@ -230,5 +231,5 @@ pub fn train(
     record.steps_done = state.step;
     record.seconds = started.elapsed().as_secs_f64();
     record.validation = state.validation;
-    Ok((model.encoder_bytes()?, record))
+    Ok((model.encoder_bytes(Precision::Full)?, record))
 }

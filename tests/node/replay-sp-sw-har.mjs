@@ -3,15 +3,16 @@
 // package's session API with their real timestamps: orientation from OrientationFilter, a seated
 // calibration over the opening SEATED segment (every execution starts seated), then the whole sequence.
 // Checks that each yields a full-body motion covering the recording with no errors, and that bad
-// input throws the documented errors. Usage: node tests/node/replay-sp-sw-har.cjs (after
+// input throws the documented errors. Usage: node tests/node/replay-sp-sw-har.mjs (after
 // scripts/build-wasm and scripts/unpack-data). The phone is taken to be in the right pocket and
 // the watch on the left wrist (the data does not say which).
-const fs = require("fs");
-const path = require("path");
-const assert = require("assert");
+import fs from "node:fs";
+import path from "node:path";
+import assert from "node:assert";
+import { fileURLToPath } from "node:url";
+import { MotionCapture, OrientationFilter } from "../../pkg/node.js";
 
-const root = path.join(__dirname, "..", "..");
-const { MotionCapture, OrientationFilter } = require(path.join(root, "pkg/node/ego4o.js"));
+const root = path.join(path.dirname(fileURLToPath(import.meta.url)), "..", "..");
 const data = path.join(root, "data/sp-sw-har/DATA");
 const executions = ["s01_01", "s05_03", "s10_02", "s16_04", "s23_01"];
 
@@ -24,6 +25,7 @@ function readDevice(file) {
   });
 }
 
+// The weight files passed in, as a page hosting its own would (the pack test uses the embedded ones).
 const capture = new MotionCapture(
   fs.readFileSync(path.join(root, "weights/encoder-cpu.bin")),
   fs.readFileSync(path.join(root, "weights/vqvae-part_aware-cpu.bin")));

@@ -1,0 +1,57 @@
+// Turns wasm-pack's web-target output in pkg/ into the npm package: a Node entry that loads the
+// wasm from disk (the web entry fetches it beside itself), package.json with exports for both,
+// and the licence of the weights inside the wasm.
+import fs from "node:fs";
+
+const pkg = new URL("../pkg/", import.meta.url);
+const generated = JSON.parse(fs.readFileSync(new URL("package.json", pkg), "utf8"));
+
+fs.writeFileSync(new URL("node.js", pkg), `// Node entry: the same module as ego4o.js, compiled from the bytes on disk at import.
+import { readFileSync } from "node:fs";
+import { initSync } from "./ego4o.js";
+
+const exports = initSync({ module: readFileSync(new URL("./ego4o_bg.wasm", import.meta.url)) });
+
+export * from "./ego4o.js";
+
+/** Already done at import in Node; kept so the same code runs in pages and in Node. */
+export default async function init() {
+  return exports;
+}
+`);
+
+fs.writeFileSync(new URL("LICENSE-WEIGHTS.md", pkg), `# Licences
+
+- The code (the JavaScript and the WebAssembly compiled from the ego4o crate): MIT OR Apache-2.0.
+- The model weights embedded in \`ego4o_bg.wasm\` were trained on the Bandai-Namco-Research-Motiondataset
+  1 and 2 (https://github.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset), licensed
+  CC BY-NC 4.0 (https://creativecommons.org/licenses/by-nc/4.0/). The weights inherit that licence:
+  attribution, non-commercial use only. A commercial product needs weights trained on data that allows it
+  (pass them to \`new MotionCapture(encoderBytes, priorBytes)\`).
+`);
+
+const files = ["ego4o_bg.wasm", "ego4o.js", "ego4o.d.ts", "ego4o_bg.wasm.d.ts", "node.js", "README.md", "LICENSE-WEIGHTS.md"];
+for (const name of files) {
+  if (!fs.existsSync(new URL(name, pkg))) throw new Error(`pkg/${name} is missing: did wasm-pack build?`);
+}
+const manifest = {
+  name: generated.name,
+  version: generated.version,
+  description: generated.description,
+  license: "(MIT OR Apache-2.0) AND CC-BY-NC-4.0",
+  type: "module",
+  files,
+  main: "./node.js",
+  browser: "./ego4o.js",
+  types: "./ego4o.d.ts",
+  exports: {
+    ".": { types: "./ego4o.d.ts", node: "./node.js", default: "./ego4o.js" },
+    "./ego4o_bg.wasm": "./ego4o_bg.wasm",
+    "./package.json": "./package.json",
+  },
+  sideEffects: ["./node.js"],
+  engines: { node: ">=18" },
+  keywords: ["motion-capture", "imu", "pose-estimation", "webassembly", "smpl"],
+};
+fs.writeFileSync(new URL("package.json", pkg), JSON.stringify(manifest, null, 2) + "\n");
+console.log(`pkg/: ${manifest.name}@${manifest.version}, ${files.length} files`);

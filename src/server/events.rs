@@ -1,0 +1,54 @@
+//! `GET /api/events/{id}`: a session's messages as server-sent events, `id:` the sequence number.
+
+use std::convert::Infallible;
+use std::time::Duration;
+
+use axum::extract::rejection::PathRejection;
+use axum::extract::{Path, State};
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use futures_util::stream;
+
+use super::AppState;
+use super::error::ApiError;
+use super::sessions::Delivery;
+
+/// A comment this often keeps proxies and phones from closing a quiet stream.
+const KEEP_ALIVE: Duration = Duration::from_secs(15);
+
+pub async fn events(
+    State(state): State<AppState>,
+    id: Result<Path<String>, PathRejection>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let Path(id) = id?;
+    let after = last_event_id(&headers)?;
+    let subscription = state.relay.subscribe(&id, after).ok_or_else(|| ApiError::unknown_session(&id))?;
+    let events = stream::unfold(subscription, |mut subscription| async move {
+        let delivery = subscription.next().await?;
+        Some((Ok::<_, Infallible>(event(delivery)), subscription))
+    });
+    Ok(Sse::new(events).keep_alive(KeepAlive::new().interval(KEEP_ALIVE)).into_response())
+}
+
+fn event(delivery: Delivery) -> Event {
+    match delivery {
+        Delivery::Message(message) => Event::default().id(message.seq.to_string()).data(&*message.data),
+        Delivery::Lagged { skipped } => Event::default().event("lagged").data(format!("{{\"skipped\":{skipped}}}")),
+    }
+}
+
+/// The sequence number a reconnecting `EventSource` last saw; absent or empty means none.
+fn last_event_id(headers: &HeaderMap) -> Result<Option<u64>, ApiError> {
+    let Some(value) = headers.get("last-event-id") else {
+        return Ok(None);
+    };
+    let text = value.to_str().unwrap_or_default().trim();
+    if text.is_empty() {
+        return Ok(None);
+    }
+    text.parse().map(Some).map_err(|_| {
+        ApiError::new(StatusCode::BAD_REQUEST, "Last-Event-ID must be a sequence number (a non-negative integer)")
+    })
+}
