@@ -1,5 +1,6 @@
 //! The only `wasm_bindgen` surface: thin wrappers that take bytes and typed arrays from JS and
-//! return typed arrays or a `JsError`. Nothing here fetches; the page hands over the weights.
+//! return typed arrays or a `JsError`. Nothing here fetches: the weights are the ones embedded in
+//! the package (feature `embedded-weights`) or bytes the page hands over.
 
 use std::rc::Rc;
 

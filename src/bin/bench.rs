@@ -186,7 +186,7 @@ fn capture(runs: usize, optimised_runs: usize, iterations: usize, reports: &Path
 // NdArray is deprecated in burn 0.22; it is measured here because the design card names it.
 #[allow(deprecated)]
 fn backends(weights: &Path, runs: usize, reports: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let bytes = std::fs::read(weights).map_err(|e| format!("{}: {e}", weights.display()))?;
+    let bytes = ego4o::read_file(weights)?;
     let mut rows = Vec::new();
     let mut results = serde_json::Map::new();
     for (name, device) in [("flex", Device::flex()), ("ndarray", Device::ndarray())] {

@@ -29,6 +29,7 @@ use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use ego4o::sensors::virtual_imu::sensed_window;
 use ego4o::sensors::ImuWindow;
 use ego4o::train::dataset::{WindowSet, bandai_split, folder_files, load_windows};
+use ego4o::read_file;
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use serde_json::json;
@@ -213,7 +214,7 @@ impl Source {
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
-    Ok(std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?)
+    Ok(read_file(path)?)
 }
 
 fn vqvae_report(part_aware: &Path, holistic: &Path, source: Source, reports: &Path, name: &str) -> Result<(), Box<dyn std::error::Error>> {

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ego4o::models::capture::{CaptureModel, CodeSelection};
 use ego4o::models::weights::Precision;
+use ego4o::read_file;
 use ego4o::models::encoder::EncoderConfig;
 use ego4o::models::imuposer::ImuPoserConfig;
 use ego4o::models::vqvae::{Variant, VqVaeBundle, VqVaeConfig};
@@ -146,7 +147,7 @@ enum Model {
 }
 
 fn train_imuposer(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
-    let bundle = VqVaeBundle::from_bytes(&std::fs::read(&prior).map_err(|e| format!("{}: {e}", prior.display()))?)?;
+    let bundle = VqVaeBundle::from_bytes(&read_file(&prior)?)?;
     let model = match run.size.as_str() {
         "cpu" => ImuPoserConfig::cpu(),
         "paper" => ImuPoserConfig::paper(),
@@ -176,8 +177,7 @@ fn train_imuposer(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn
 }
 
 fn half_precision(encoder: &Path, prior: &Path, command: &str) -> Result<(), Box<dyn std::error::Error>> {
-    let read = |path: &Path| std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()));
-    let model = CaptureModel::from_bytes(&read(encoder)?, &read(prior)?)?;
+    let model = CaptureModel::from_bytes(&read_file(encoder)?, &read_file(prior)?)?;
     let copies = [
         (encoder, model.encoder_bytes(Precision::Half)?),
         (prior, model.prior.to_bytes_with(Precision::Half)?),
@@ -186,7 +186,7 @@ fn half_precision(encoder: &Path, prior: &Path, command: &str) -> Result<(), Box
         let record = serde_json::json!({
             "precision": "f16",
             "source": source.display().to_string(),
-            "source_sha256": format!("{:x}", <sha2::Sha256 as sha2::Digest>::digest(read(source)?)),
+            "source_sha256": format!("{:x}", <sha2::Sha256 as sha2::Digest>::digest(read_file(source)?)),
             "command": command,
             "data_and_licence": "as the source's .json: trained on Bandai-Namco-Research-Motiondataset (CC BY-NC 4.0)",
         });
@@ -234,7 +234,7 @@ fn train_vqvae(variant: VariantArg, run: Run, command: &str) -> Result<(), Box<d
 }
 
 fn train_encoder(prior: PathBuf, loss: EncoderLoss, run: Run, command: &str) -> Result<(), Box<dyn std::error::Error>> {
-    let prior_bytes = std::fs::read(&prior).map_err(|e| format!("{}: {e}", prior.display()))?;
+    let prior_bytes = read_file(&prior)?;
     let bundle = VqVaeBundle::from_bytes(&prior_bytes)?;
     let codebook_size = bundle.config.codebook_size;
     let mut model = match run.size.as_str() {

@@ -8,7 +8,7 @@ use burn::tensor::Bytes;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::{Error, Result};
+use crate::{Error, Result, read_file};
 
 /// Where a training loop stands: what a checkpoint needs besides the model and optimizer.
 #[derive(Debug, Default, Serialize, Deserialize)]
@@ -54,8 +54,8 @@ impl Checkpoint {
 
     /// The saved model bytes, the optimizer loaded into `optimizer`, and the loop state.
     pub fn load<S: DeserializeOwned>(&self, optimizer: ModuleOptimizer) -> Result<(Vec<u8>, ModuleOptimizer, S)> {
-        let model = std::fs::read(&self.model).map_err(|e| Error::from(e).in_file(&self.model))?;
-        let bytes = std::fs::read(&self.optimizer).map_err(|e| Error::from(e).in_file(&self.optimizer))?;
+        let model = read_file(&self.model)?;
+        let bytes = read_file(&self.optimizer)?;
         let optimizer = optimizer
             .from_bytes(Bytes::from_bytes_vec(bytes))
             .map_err(|e| Error::Model(format!("optimizer checkpoint: {e:?}")))?;

@@ -10,7 +10,7 @@ use crate::motion::npy::load_joints;
 use crate::motion::representation::Features;
 use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES, windows};
 use crate::motion::JointSequence;
-use crate::{Error, Result};
+use crate::{Error, Result, read_file};
 
 /// Windows of one split with what was skipped and a hash of the source files.
 #[derive(Debug, Default)]
@@ -77,7 +77,7 @@ pub fn load_windows(files: &[(String, PathBuf)], hop: usize, mirror: bool) -> Re
                 scope.spawn(move || {
                     part.iter()
                         .map(|(name, path)| {
-                            let bytes = std::fs::read(path).map_err(|e| Error::from(e).in_file(path))?;
+                            let bytes = read_file(path)?;
                             let joints = load_motion(path)?;
                             let mut cut = match windows(&joints, WINDOW_FRAMES, hop) {
                                 Ok(cut) => cut,

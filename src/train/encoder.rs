@@ -32,7 +32,7 @@ use crate::sensors::noise::NoiseModel;
 use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use crate::sensors::ImuWindow;
 use crate::sensors::virtual_imu::sensed_window;
-use crate::{Error, Result};
+use crate::{Error, Result, read_file};
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EncoderTrainConfig {
@@ -161,7 +161,7 @@ pub fn train(
     let codebooks: Vec<Tensor<2>> = decoder_prior.codebooks.iter().map(|b| b.codes.val().detach()).collect();
     let mut encoder = match &config.init_from {
         Some(path) => {
-            let bytes = std::fs::read(path).map_err(|e| Error::from(e).in_file(Path::new(path)))?;
+            let bytes = read_file(path)?;
             let start = CaptureModel::from_bytes(&bytes, prior_bytes)?;
             if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
                 return Err(Error::Model(format!("{path} has another encoder size than this run")));

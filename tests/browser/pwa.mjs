@@ -23,6 +23,7 @@ import os from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { writeReport, REPORT_JSON } from "./report.mjs";
+import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
 
 const root = fileURLToPath(new URL("../..", import.meta.url));
 const argv = process.argv.slice(2);
@@ -57,7 +58,7 @@ for (const [file, how] of [
   [path.join(root, "pkg/ego4o.js"), "scripts/build-wasm"],
   [path.join(root, "pkg/ego4o_bg.wasm"), "scripts/build-wasm"],
   [path.join(root, "www/vendor/three/three.module.js"), "scripts/build-www"],
-  [path.join(DATA, EXECUTION.slice(0, 3), `${EXECUTION}_sp.csv`), "scripts/unpack-data"],
+  [spSwHarFile(DATA, EXECUTION, "sp"), "scripts/unpack-data"],
 ]) if (!existsSync(file)) missing(`${path.relative(root, file) || file} is missing (${how})`);
 
 // ---------------------------------------------------------------------------------------------
@@ -108,23 +109,25 @@ async function stopServer(server) {
 // delivery batches of the phone's OS; the sensors sampled at a steady ~100 Hz).
 
 function readDevice(file) {
-  const [header, ...lines] = readFileSync(file, "utf8").trim().split("\n");
-  if (header !== "x_acc,y_acc,z_acc,x_gyro,y_gyro,z_gyro,timestamp,label") missing(`${file}: unexpected header`);
-  const rows = lines.map((l) => l.split(","));
-  const t = rows.map((f) => Number(f[6]));
+  let rows;
+  try {
+    rows = readSpSwHar(file);
+  } catch (error) {
+    missing(error.message);
+  }
+  const t = rows.map((row) => row.t);
   return {
-    acc: rows.map((f) => f.slice(0, 3).map(Number)),
-    gyro: rows.map((f) => f.slice(3, 6).map(Number)),
+    acc: rows.map((row) => row.acc),
+    gyro: rows.map((row) => row.gyro),
     dt: (t.at(-1) - t[0]) / (t.length - 1),
     span: t.at(-1) - t[0],
   };
 }
 
-const subject = EXECUTION.slice(0, 3);
 const recording = {
   name: `sp-sw-har ${EXECUTION}`,
-  phone: readDevice(path.join(DATA, subject, `${EXECUTION}_sp.csv`)),
-  watch: readDevice(path.join(DATA, subject, `${EXECUTION}_sw.csv`)),
+  phone: readDevice(spSwHarFile(DATA, EXECUTION, "sp")),
+  watch: readDevice(spSwHarFile(DATA, EXECUTION, "sw")),
 };
 recording.seconds = Math.min(recording.phone.span, recording.watch.span) / 1000;
 

@@ -11,19 +11,11 @@ import path from "node:path";
 import assert from "node:assert";
 import { fileURLToPath } from "node:url";
 import { MotionCapture, OrientationFilter } from "../../pkg/node.js";
+import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
 
 const root = path.join(path.dirname(fileURLToPath(import.meta.url)), "..", "..");
 const data = path.join(root, "data/sp-sw-har/DATA");
 const executions = ["s01_01", "s05_03", "s10_02", "s16_04", "s23_01"];
-
-function readDevice(file) {
-  const [header, ...lines] = fs.readFileSync(file, "utf8").trim().split("\n");
-  assert.strictEqual(header, "x_acc,y_acc,z_acc,x_gyro,y_gyro,z_gyro,timestamp,label");
-  return lines.map((line) => {
-    const f = line.split(",");
-    return { t: Number(f[6]), acc: f.slice(0, 3).map(Number), gyro: f.slice(3, 6).map(Number), label: f[7] };
-  });
-}
 
 // The weight files passed in, as a page hosting its own would (the pack test uses the embedded ones).
 const capture = new MotionCapture(
@@ -33,8 +25,7 @@ const options = { slots: "RP+LW", format: { includesGravity: true, orientation: 
 
 const summary = [];
 for (const execution of executions) {
-  const subject = execution.slice(0, 3);
-  const devices = { RP: readDevice(path.join(data, subject, `${execution}_sp.csv`)), LW: readDevice(path.join(data, subject, `${execution}_sw.csv`)) };
+  const devices = { RP: readSpSwHar(spSwHarFile(data, execution, "sp")), LW: readSpSwHar(spSwHarFile(data, execution, "sw")) };
   const events = Object.entries(devices)
     .flatMap(([slot, rows]) => rows.map((row) => ({ slot, ...row })))
     .sort((a, b) => a.t - b.t);

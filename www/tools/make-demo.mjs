@@ -3,30 +3,28 @@
 // rad/s at about 100 Hz, UNIX ms; Matey-Sanz et al., Data in Brief 2023, CC BY 4.0), with the
 // seated calibration tests/node/replay-sp-sw-har.mjs uses (the last second of the opening SEATED
 // segment). Usage: node www/tools/make-demo.mjs [data/sp-sw-har/DATA] [s01_01]
-import { readFileSync, writeFileSync, mkdirSync, existsSync } from "node:fs";
+import { writeFileSync, mkdirSync, existsSync } from "node:fs";
 import { fileURLToPath } from "node:url";
 import path from "node:path";
+import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
 
 const root = fileURLToPath(new URL("../..", import.meta.url));
 const data = process.argv[2] ?? path.join(root, "data/sp-sw-har/DATA");
 const execution = process.argv[3] ?? "s01_01";
 const out = path.join(root, "www/demo/demo.json");
-const subject = execution.slice(0, 3);
-const file = (device) => path.join(data, subject, `${execution}_${device}.csv`);
+const file = (device) => spSwHarFile(data, execution, device);
 if (!existsSync(file("sp"))) {
   console.log(`no ${file("sp")}: demo recording not made (run scripts/unpack-data for it)`);
   process.exit(0);
 }
 
 function read(device) {
-  const [header, ...lines] = readFileSync(file(device), "utf8").trim().split("\n");
-  if (header !== "x_acc,y_acc,z_acc,x_gyro,y_gyro,z_gyro,timestamp,label") throw new Error(`${file(device)}: unexpected header ${header}`);
-  const rows = lines.map((line) => line.split(","));
+  const rows = readSpSwHar(file(device));
   return {
-    t: rows.map((f) => Number(f[6])),
-    acc: rows.flatMap((f) => f.slice(0, 3).map((v) => +Number(v).toFixed(4))),
-    gyro: rows.flatMap((f) => f.slice(3, 6).map((v) => +Number(v).toFixed(5))),
-    label: rows.map((f) => f[7]),
+    t: rows.map((row) => row.t),
+    acc: rows.flatMap((row) => row.acc.map((v) => +v.toFixed(4))),
+    gyro: rows.flatMap((row) => row.gyro.map((v) => +v.toFixed(5))),
+    label: rows.map((row) => row.label),
   };
 }
 
