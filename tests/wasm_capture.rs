@@ -1,8 +1,11 @@
 //! Capture with the shipped encoder and prior gives the native reference (written by
 //! `eval capture-reference`) to 1e-4, and test-time optimisation gives the native refined joints,
-//! natively and in wasm under Node; bad sensor input is a clear error.
+//! natively and in wasm under Node; the decoder tuned with the encoder travels in its file; bad
+//! sensor input is a clear error.
 
 use ego4o::models::capture::CaptureModel;
+use ego4o::models::vqvae::VqVaeBundle;
+use ego4o::models::weights::Precision;
 use ego4o::optimisation::{OptimiseOptions, Refiner};
 use ego4o::sensors::calibration::Calibration;
 use ego4o::sensors::{ImuWindow, Slot};
@@ -42,6 +45,25 @@ fn refinement_matches_the_native_reference() {
     assert!(relative <= 1e-2, "energy {} here, {} native", refined.energy_after, reference.refined_energy);
     let worst = worst_difference(&refined.joints.to_flat(), &reference.refined_joints);
     assert!(worst <= 1e-2, "worst difference {worst} m");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn the_tuned_decoder_travels_in_the_encoder_file() {
+    let (_, window) = reference();
+    let joints = |model: &CaptureModel| model.capture(std::slice::from_ref(&window)).unwrap().remove(0).joints.to_flat();
+    let shipped = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
+    assert!(shipped.has_tuned_decoder());
+    let reloaded = CaptureModel::from_bytes(&shipped.encoder_bytes(Precision::Full).unwrap(), PRIOR).unwrap();
+    assert_eq!(joints(&reloaded), joints(&shipped));
+    // The same encoder with the prior's own decoder: other joints, and a file without a decoder.
+    let frozen = CaptureModel::new(shipped.config.clone(), shipped.encoder.clone(), VqVaeBundle::from_bytes(PRIOR).unwrap(), None);
+    let apart = worst_difference(&joints(&frozen), &joints(&shipped));
+    assert!(apart > 1e-2, "the tuned decoder changed nothing ({apart} m)");
+    let frozen_file = frozen.encoder_bytes(Precision::Full).unwrap();
+    assert!(frozen_file.len() < ENCODER.len());
+    let reloaded = CaptureModel::from_bytes(&frozen_file, PRIOR).unwrap();
+    assert!(!reloaded.has_tuned_decoder());
+    assert_eq!(joints(&reloaded), joints(&frozen));
 }
 
 #[wasm_bindgen_test(unsupported = test)]

@@ -87,6 +87,9 @@ impl Run {
 /// The encoder's loss and how its codes reach the decoder.
 #[derive(Args)]
 struct EncoderLoss {
+    /// Weight of the code classification.
+    #[arg(long, default_value_t = 1.0)]
+    classification_weight: f64,
     /// lambda: weight of the reconstruction against the code classification.
     #[arg(long, default_value_t = 0.5)]
     reconstruction_weight: f64,
@@ -103,6 +106,10 @@ struct EncoderLoss {
     /// Start from these encoder weights (a fine-tune) instead of a fresh initialisation.
     #[arg(long)]
     init: Option<PathBuf>,
+    /// Fine-tune the decoder with the encoder (codebooks stay frozen); the encoder's weight
+    /// file then carries it.
+    #[arg(long)]
+    tune_decoder: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -177,10 +184,12 @@ fn train_imuposer(prior: PathBuf, run: Run, command: &str) -> Result<(), Box<dyn
 }
 
 fn half_precision(encoder: &Path, prior: &Path, command: &str) -> Result<(), Box<dyn std::error::Error>> {
-    let model = CaptureModel::from_bytes(&read_file(encoder)?, &read_file(prior)?)?;
+    let prior_bytes = read_file(prior)?;
+    let model = CaptureModel::from_bytes(&read_file(encoder)?, &prior_bytes)?;
+    // The prior as trained, not the capture model's copy (which may hold a tuned decoder).
     let copies = [
         (encoder, model.encoder_bytes(Precision::Half)?),
-        (prior, model.prior.to_bytes_with(Precision::Half)?),
+        (prior, VqVaeBundle::from_bytes(&prior_bytes)?.to_bytes_with(Precision::Half)?),
     ];
     for (source, bytes) in copies {
         let record = serde_json::json!({
@@ -253,9 +262,11 @@ fn train_encoder(prior: PathBuf, loss: EncoderLoss, run: Run, command: &str) -> 
         batch: run.batch,
         learning_rate: loss.learning_rate,
         warmup_steps: 200,
+        classification_weight: loss.classification_weight,
         reconstruction_weight: loss.reconstruction_weight,
         position_weight: loss.position_weight,
         init_from: loss.init.map(|p| p.display().to_string()),
+        tune_decoder: loss.tune_decoder,
         gumbel_tau: 1.0,
         gumbel_noise: !loss.no_gumbel_noise,
         noisy_fraction: 0.5,

@@ -1,4 +1,8 @@
-//! Motion capture: sensor encoder -> part codes -> the frozen VQ-VAE decoder -> joints.
+//! Motion capture: sensor encoder -> part codes -> the VQ-VAE decoder -> joints.
+//!
+//! The decoder is the prior's, frozen, as in the paper, unless the encoder's weight file carries
+//! one fine-tuned with it (`train encoder --tune-decoder`): then that one decodes, and the prior
+//! still gives the codebooks, so the codes mean what they meant.
 
 use burn::module::Module;
 use burn::prelude::*;
@@ -9,7 +13,7 @@ use super::encoder::gumbel::mix_codes;
 use super::encoder::input::token_inputs;
 pub use super::encoder::config::CodeSelection;
 use super::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
-use super::vqvae::VqVaeBundle;
+use super::vqvae::{MotionDecoder, VqVaeBundle};
 use super::weights::{self, Precision};
 use crate::motion::JointSequence;
 use crate::sensors::ImuWindow;
@@ -20,6 +24,16 @@ const MAGIC: &[u8; 8] = b"EGO4OEN1";
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Header {
     config: EncoderConfig,
+    /// The record is an [`EncoderWithDecoder`] rather than the encoder alone.
+    #[serde(default)]
+    tuned_decoder: bool,
+}
+
+/// The record of an encoder file that carries its fine-tuned decoder.
+#[derive(Module, Debug)]
+pub struct EncoderWithDecoder {
+    pub encoder: SensorEncoder,
+    pub decoder: MotionDecoder,
 }
 
 /// What capture returns for one window.
@@ -52,18 +66,38 @@ fn float_values<const D: usize>(tensor: Tensor<D>) -> Result<Vec<f32>> {
 pub struct CaptureModel {
     pub config: EncoderConfig,
     pub encoder: SensorEncoder,
+    /// The prior, its decoder replaced when the encoder file carries a tuned one.
     pub prior: VqVaeBundle,
+    tuned_decoder: bool,
     device: Device,
 }
 
 impl CaptureModel {
-    pub fn new(config: EncoderConfig, encoder: SensorEncoder, prior: VqVaeBundle) -> Self {
+    /// With the prior's own decoder, or `tuned_decoder` in its place.
+    pub fn new(config: EncoderConfig, encoder: SensorEncoder, mut prior: VqVaeBundle, tuned_decoder: Option<MotionDecoder>) -> Self {
         let device = Device::flex();
-        Self { config, encoder: encoder.valid().to_device(&device), prior, device }
+        let tuned = tuned_decoder.is_some();
+        if let Some(decoder) = tuned_decoder {
+            prior.model.decoder = decoder.valid().to_device(&device);
+        }
+        Self { config, encoder: encoder.valid().to_device(&device), prior, tuned_decoder: tuned, device }
     }
 
+    /// Whether decoding uses a decoder fine-tuned with the encoder rather than the prior's.
+    pub fn has_tuned_decoder(&self) -> bool {
+        self.tuned_decoder
+    }
+
+    /// The encoder's weight file (with the tuned decoder when there is one).
     pub fn encoder_bytes(&self, precision: Precision) -> Result<Vec<u8>> {
-        weights::pack(MAGIC, &Header { config: self.config.clone() }, self.encoder.clone(), precision)
+        let header = Header { config: self.config.clone(), tuned_decoder: self.tuned_decoder };
+        match self.tuned_decoder {
+            false => weights::pack(MAGIC, &header, self.encoder.clone(), precision),
+            true => {
+                let record = EncoderWithDecoder { encoder: self.encoder.clone(), decoder: self.prior.model.decoder.clone() };
+                weights::pack(MAGIC, &header, record, precision)
+            }
+        }
     }
 
     /// From the encoder's and the VQ-VAE's weight files.
@@ -74,8 +108,16 @@ impl CaptureModel {
             return Err(Error::Model("the encoder was trained for another VQ-VAE (codebook count or size differ)".into()));
         }
         let device = Device::flex();
-        let encoder = weights::load(SensorEncoder::new(&header.config, &device), record)?;
-        Ok(Self { config: header.config, encoder, prior, device })
+        let encoder = SensorEncoder::new(&header.config, &device);
+        let (encoder, tuned_decoder) = match header.tuned_decoder {
+            false => (weights::load(encoder, record)?, None),
+            true => {
+                let empty = EncoderWithDecoder { encoder, decoder: prior.model.decoder.clone() };
+                let loaded = weights::load(empty, record)?;
+                (loaded.encoder, Some(loaded.decoder))
+            }
+        };
+        Ok(Self::new(header.config, encoder, prior, tuned_decoder))
     }
 
     /// Codes and joints for each window (1 to 3 worn slots each), decoded the way the encoder

@@ -1,7 +1,8 @@
 //! Training the sensor encoder against the frozen part-aware VQ-VAE: code classification plus
 //! a weighted reconstruction through Gumbel-softmax selection and the frozen decoder, with each
 //! sample keeping one of the protocol's 24 sensor configurations and, for a share of samples,
-//! the noise model of real devices.
+//! the noise model of real devices. Optionally the decoder is fine-tuned alongside (the
+//! codebooks stay frozen), so it learns to decode the encoder's soft latents.
 
 use std::path::Path;
 use std::time::Instant;
@@ -20,7 +21,7 @@ use super::loss::{feature_loss, finite_value};
 use super::dataset::WindowSet;
 use super::record::TrainRecord;
 use crate::evaluation::capture::rotating_configuration_mpjpe;
-use crate::models::capture::{CaptureModel, CodeSelection};
+use crate::models::capture::{CaptureModel, CodeSelection, EncoderWithDecoder};
 use crate::models::encoder::gumbel::{gumbel_softmax, mix_codes};
 use crate::models::encoder::input::token_inputs;
 use crate::models::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
@@ -42,6 +43,9 @@ pub struct EncoderTrainConfig {
     pub batch: usize,
     pub learning_rate: f64,
     pub warmup_steps: usize,
+    /// Weight of the code classification (the paper's 1).
+    #[serde(default = "unit_weight")]
+    pub classification_weight: f64,
     /// lambda of the paper's loss: weight of the L1 reconstruction of normalised features.
     pub reconstruction_weight: f64,
     /// Extra weight on the joint-position features within the reconstruction (the baseline's
@@ -51,6 +55,9 @@ pub struct EncoderTrainConfig {
     /// Encoder weights to start from instead of a fresh initialisation (a fine-tune).
     #[serde(default)]
     pub init_from: Option<String>,
+    /// Train the decoder with the encoder (it then ships in the encoder's weight file).
+    #[serde(default)]
+    pub tune_decoder: bool,
     pub gumbel_tau: f64,
     /// Gumbel noise on the logits before selection. Off, soft selection trains exactly the
     /// expected code that [`CodeSelection::Expected`] decodes at test time.
@@ -66,6 +73,10 @@ pub struct EncoderTrainConfig {
 
 fn gumbel_noise_on() -> bool {
     true
+}
+
+fn unit_weight() -> f64 {
+    1.0
 }
 
 /// Windows with their joints, clean virtual signals of all five slots and target codes.
@@ -157,35 +168,52 @@ pub fn train(
     let checkpoint = Checkpoint::in_dir(run_dir)?;
     let device = Device::flex().autodiff();
     device.seed(config.seed);
-    let decoder_prior = prior.model.clone().to_device(&device).no_grad();
-    let codebooks: Vec<Tensor<2>> = decoder_prior.codebooks.iter().map(|b| b.codes.val().detach()).collect();
-    let mut encoder = match &config.init_from {
+    let codebooks: Vec<Tensor<2>> = prior.model.codebooks.iter().map(|b| b.codes.val().to_device(&device).detach()).collect();
+    // Encoder and decoder as one module so one optimizer (and one checkpoint) holds both; a
+    // frozen decoder has no gradients, so the optimizer leaves it as it is.
+    let trainable = |start: CaptureModel| {
+        let decoder = start.prior.model.decoder.to_device(&device);
+        let decoder = if config.tune_decoder { decoder.train() } else { decoder.no_grad() };
+        EncoderWithDecoder { encoder: start.encoder.to_device(&device).train(), decoder }
+    };
+    let mut network = match &config.init_from {
         Some(path) => {
-            let bytes = read_file(path)?;
-            let start = CaptureModel::from_bytes(&bytes, prior_bytes)?;
+            let start = CaptureModel::from_bytes(&read_file(path)?, prior_bytes)?;
             if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
                 return Err(Error::Model(format!("{path} has another encoder size than this run")));
             }
-            start.encoder.to_device(&device).train()
+            if start.has_tuned_decoder() && !config.tune_decoder {
+                return Err(Error::Model(format!("{path} carries a tuned decoder: keep tuning it (--tune-decoder)")));
+            }
+            trainable(start)
         }
-        None => SensorEncoder::new(&config.model, &device),
+        None => trainable(CaptureModel::new(
+            config.model.clone(),
+            SensorEncoder::new(&config.model, &device),
+            VqVaeBundle::from_bytes(prior_bytes)?,
+            None,
+        )),
     };
     let hard_selection = config.model.selection == CodeSelection::Argmax;
     let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
     let mut state = LoopState::default();
     if checkpoint.exists() {
         let (saved, loaded_optimizer, loaded_state) = checkpoint.load(optimizer)?;
-        encoder = CaptureModel::from_bytes(&saved, prior_bytes)?.encoder.to_device(&device).train();
+        network = trainable(CaptureModel::from_bytes(&saved, prior_bytes)?);
         (optimizer, state) = (loaded_optimizer, loaded_state);
         println!("resumed at step {}", state.step);
     }
+    let capture_model = |network: &EncoderWithDecoder| -> Result<CaptureModel> {
+        let tuned = config.tune_decoder.then(|| network.decoder.clone());
+        Ok(CaptureModel::new(config.model.clone(), network.encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?, tuned))
+    };
     let cross_entropy = CrossEntropyLossConfig::new().init(&device);
     let started = Instant::now() - std::time::Duration::from_secs_f64(state.seconds);
     while state.step < config.steps {
         let step = state.step;
         let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
         let batch = make_batch(config, &train_data, &prior, &mut rng, &device)?;
-        let logits = encoder.forward(batch.imu, batch.present);
+        let logits = network.encoder.forward(batch.imu, batch.present);
         let mut classification = Vec::new();
         let mut selected = Vec::new();
         for ((part_logits, target), codebook) in logits.into_iter().zip(batch.targets).zip(&codebooks) {
@@ -198,16 +226,18 @@ pub fn train(
             selected.push(mix_codes(weights, codebook.clone()));
         }
         let classification = Tensor::cat(classification, 0).mean();
-        let reconstruction = feature_loss(decoder_prior.decode(Tensor::cat(selected, 1)), batch.features, config.position_weight);
-        let loss = classification.clone() + reconstruction.clone().mul_scalar(config.reconstruction_weight);
+        let decoded = network.decoder.forward(Tensor::cat(selected, 1)).swap_dims(1, 2);
+        let reconstruction = feature_loss(decoded, batch.features, config.position_weight);
+        let loss = classification.clone().mul_scalar(config.classification_weight)
+            + reconstruction.clone().mul_scalar(config.reconstruction_weight);
         let loss_value = finite_value(&loss, step)?;
-        let grads = GradientsParams::from_grads(loss.backward(), &encoder);
+        let grads = GradientsParams::from_grads(loss.backward(), &network);
         let rate = learning_rate(config.learning_rate, config.warmup_steps, config.steps, step);
-        encoder = optimizer.step(rate, encoder, grads);
+        network = optimizer.step(rate, network, grads);
         state.step += 1;
         let done = state.step == config.steps;
         if state.step % config.validate_every == 0 || done {
-            let model = CaptureModel::new(config.model.clone(), encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?);
+            let model = capture_model(&network)?;
             let error_mm = rotating_configuration_mpjpe(&model, &validation_data.joints, &validation_data.signals)?;
             state.validation.push((state.step, error_mm));
             println!(
@@ -220,11 +250,11 @@ pub fn train(
         }
         if state.step % config.checkpoint_every == 0 || done {
             state.seconds = started.elapsed().as_secs_f64();
-            let model = CaptureModel::new(config.model.clone(), encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?);
+            let model = capture_model(&network)?;
             checkpoint.save(&model.encoder_bytes(Precision::Full)?, &optimizer, &state)?;
         }
     }
-    let model = CaptureModel::new(config.model.clone(), encoder, prior);
+    let model = capture_model(&network)?;
     let data = "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored, as virtual IMUs";
     let mut record = TrainRecord::new(config.clone(), command, data, train_set);
     record.prior = Some(prior_path.display().to_string());

@@ -15,7 +15,7 @@ use burn::prelude::*;
 
 pub use bundle::VqVaeBundle;
 pub use config::{Variant, VqVaeConfig};
-use decoder::MotionDecoder;
+pub use decoder::MotionDecoder;
 use encoder::{EncoderShape, MotionEncoder};
 use quantizer::Codebook;
 
@@ -25,7 +25,8 @@ use crate::motion::representation::{BodyPart, FEATURE_DIM};
 pub struct VqVae {
     encoders: Vec<MotionEncoder>,
     pub codebooks: Vec<Codebook>,
-    decoder: MotionDecoder,
+    /// Public so capture can swap in a decoder fine-tuned with its encoder.
+    pub decoder: MotionDecoder,
 }
 
 /// What the trainer needs from one forward pass.
