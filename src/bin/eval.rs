@@ -120,7 +120,7 @@ enum Report {
         #[arg(long, default_value_t = 32)]
         windows: usize,
         /// Latent-anchor weights tried at the default budget: the ablation of that extra term.
-        #[arg(long, value_delimiter = ',', default_value = "0,10,1000")]
+        #[arg(long, value_delimiter = ',', default_value = "0,100,10000")]
         anchors: Vec<f64>,
         #[command(flatten)]
         source: Source,

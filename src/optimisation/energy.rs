@@ -22,14 +22,16 @@ pub struct EnergyWeights {
     /// lambda_r of the paper (1).
     pub orientation: f64,
     /// An extra: mean squared distance of the latent from the encoder's, keeping the result near
-    /// the codebooks the decoder was trained on. Without it the sensed limbs are fitted at the
-    /// others' expense and the error rises after a few iterations (`reports/optim-budget.md`).
+    /// the latents the decoder was trained on. Without it the sensed limbs are fitted at the
+    /// others' expense and the error rises after a few iterations (`reports/optim-budget.md`);
+    /// 1,000 since the decoder is tuned to the encoder (100 before), whose latents are now the
+    /// better guess.
     pub latent_anchor: f64,
 }
 
 impl Default for EnergyWeights {
     fn default() -> Self {
-        Self { acceleration: 0.01, orientation: 1.0, latent_anchor: 100.0 }
+        Self { acceleration: 0.01, orientation: 1.0, latent_anchor: 1000.0 }
     }
 }
 
