@@ -64,7 +64,7 @@ struct CaptureWeights {
 
 impl CaptureWeights {
     fn load(&self) -> Result<CaptureModel, Box<dyn std::error::Error>> {
-        Ok(CaptureModel::from_bytes(&read(&self.encoder)?, &read(&self.prior)?)?)
+        Ok(CaptureModel::from_bytes(&read_file(&self.encoder)?, &read_file(&self.prior)?)?)
     }
 }
 
@@ -167,7 +167,7 @@ enum Report {
 }
 
 fn decode_reference(weights: &Path, source: Source, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let bundle = VqVaeBundle::from_bytes(&read(weights)?)?;
+    let bundle = VqVaeBundle::from_bytes(&read_file(weights)?)?;
     let (mut test, _) = source.test_windows()?;
     let window = test.windows.swap_remove(0);
     let tokens = WINDOW_FRAMES / bundle.config.downsampling();
@@ -213,16 +213,12 @@ impl Source {
     }
 }
 
-fn read(path: &Path) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
-    Ok(read_file(path)?)
-}
-
 fn vqvae_report(part_aware: &Path, holistic: &Path, source: Source, reports: &Path, name: &str) -> Result<(), Box<dyn std::error::Error>> {
     let (test, source) = source.test_windows()?;
     println!("{} test windows ({} clips too short)", test.windows.len(), test.skipped.len());
     let mut results = Vec::new();
     for (key, path) in [("part_aware", part_aware), ("holistic", holistic)] {
-        let bytes = read(path)?;
+        let bytes = read_file(path)?;
         let bundle = VqVaeBundle::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
         let started = std::time::Instant::now();
         let scores = score_reconstruction(&bundle, &test.windows)?;
@@ -302,7 +298,7 @@ fn sensed(windows: &[Features]) -> Result<(Vec<JointSequence>, Vec<ImuWindow>), 
 /// Size, training time and steps of a shipped model, from its `.json` record.
 fn model_facts(path: &Path, bytes: usize) -> Result<serde_json::Value, Box<dyn std::error::Error>> {
     let record_path = path.with_extension("json");
-    let record: serde_json::Value = serde_json::from_slice(&read(&record_path)?)?;
+    let record: serde_json::Value = serde_json::from_slice(&read_file(&record_path)?)?;
     Ok(json!({
         "weights": path.display().to_string(),
         "weights_bytes": bytes,
@@ -410,7 +406,7 @@ impl Capturer for OptimisedCapture<'_> {
 }
 
 fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::error::Error>> {
-    let (encoder_bytes, imuposer_bytes) = (read(&args.weights.encoder)?, read(&args.imuposer)?);
+    let (encoder_bytes, imuposer_bytes) = (read_file(&args.weights.encoder)?, read_file(&args.imuposer)?);
     let ego4o = args.weights.load()?;
     let imuposer = ImuPoserBundle::from_bytes(&imuposer_bytes)?;
     // The mean pose averages the same training windows the learned models saw.
@@ -588,10 +584,7 @@ fn capture_markdown(
     )
 }
 
-/// L-BFGS iterations of the reference's refined joints.
-const REFERENCE_ITERATIONS: usize = 10;
-
-/// The first test window's LW+RP signals with what native capture and refinement make of them.
+/// Ego4o-IMU with the f16 copies against the f32 weights on every test window and configuration.
 fn half_precision_report(full: &CaptureWeights, half: &CaptureWeights, source: Source, reports: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let models = [full.load()?, half.load()?];
     let (test, split) = source.test_windows()?;
@@ -641,6 +634,10 @@ fn half_precision_report(full: &CaptureWeights, half: &CaptureWeights, source: S
     Ok(())
 }
 
+/// L-BFGS iterations of the reference's refined joints.
+const REFERENCE_ITERATIONS: usize = 10;
+
+/// The first test window's LW+RP signals with what native capture and refinement make of them.
 fn capture_reference(weights: &CaptureWeights, source: Source, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let model = weights.load()?;
     let (test, _) = source.test_windows()?;

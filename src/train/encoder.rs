@@ -226,7 +226,7 @@ pub fn train(
             selected.push(mix_codes(weights, codebook.clone()));
         }
         let classification = Tensor::cat(classification, 0).mean();
-        let decoded = network.decoder.forward(Tensor::cat(selected, 1)).swap_dims(1, 2);
+        let decoded = network.decoder.decode_frames(Tensor::cat(selected, 1));
         let reconstruction = feature_loss(decoded, batch.features, config.position_weight);
         let loss = classification.clone().mul_scalar(config.classification_weight)
             + reconstruction.clone().mul_scalar(config.reconstruction_weight);

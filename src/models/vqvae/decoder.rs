@@ -62,4 +62,9 @@ impl MotionDecoder {
         }
         self.output.forward(relu(self.refine.forward(x)))
     }
+
+    /// [`Self::forward`] as frames: `[batch, tokens * 2^up_blocks, feature_dim]`.
+    pub fn decode_frames(&self, latent: Tensor<3>) -> Tensor<3> {
+        self.forward(latent).swap_dims(1, 2)
+    }
 }

@@ -154,7 +154,7 @@ impl VqVae {
 
     /// `[batch, latent_dim, tokens]` to normalised frames `[batch, frames, 263]`.
     pub fn decode(&self, latent: Tensor<3>) -> Tensor<3> {
-        self.decoder.forward(latent).swap_dims(1, 2)
+        self.decoder.decode_frames(latent)
     }
 
     /// Encode, quantise with a straight-through gradient, decode.
