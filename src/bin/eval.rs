@@ -51,6 +51,9 @@ struct Source {
     data: PathBuf,
     #[arg(long, default_value = "../shared/data/bandai-namco/split.tsv")]
     split: PathBuf,
+    /// Which rows of the split: `test`, or `val` to choose settings without looking at the test set.
+    #[arg(long, default_value = "test", value_parser = ["test", "val"])]
+    part: String,
 }
 
 /// The shipped capture model: the sensor encoder and the VQ-VAE it was trained against.
@@ -168,7 +171,7 @@ enum Report {
 
 fn decode_reference(weights: &Path, source: Source, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let bundle = VqVaeBundle::from_bytes(&read_file(weights)?)?;
-    let (mut test, _) = source.test_windows()?;
+    let (mut test, _) = source.scored_windows()?;
     let window = test.windows.swap_remove(0);
     let tokens = WINDOW_FRAMES / bundle.config.downsampling();
     let codes: Vec<u32> = bundle.encode_codes(&[window])?.remove(0).into_iter().flatten().collect();
@@ -189,21 +192,20 @@ fn scores_json(s: &ReconstructionScores) -> serde_json::Value {
 }
 
 impl Source {
-    /// Test windows (hop 64, no mirroring) and a description of where they came from.
-    fn test_windows(&self) -> Result<(WindowSet, String), Box<dyn std::error::Error>> {
+    /// The windows scored (hop 64, no mirroring) and a description of where they came from.
+    fn scored_windows(&self) -> Result<(WindowSet, String), Box<dyn std::error::Error>> {
         let (files, source) = match &self.folder {
             Some(folder) => (folder_files(folder)?, folder.display().to_string()),
-            None => (bandai_split(&self.data, &self.split, "test")?, "Bandai test split".to_string()),
+            None => (bandai_split(&self.data, &self.split, &self.part)?, format!("Bandai {} split", self.part)),
         };
         Ok((load_windows(&files, WINDOW_FRAMES, false)?, source))
     }
 
-    /// [`Self::test_windows`], only the first `limit` when given (the description says so).
-    /// The test windows, or `count` of them spread evenly over the split (so a quick run sees
-    /// every kind of motion, not the first clips only).
-    fn spread_test_windows(&self, count: Option<usize>) -> Result<(WindowSet, String), Box<dyn std::error::Error>> {
-        let (mut test, mut source) = self.test_windows()?;
-        println!("{} test windows ({} clips too short)", test.windows.len(), test.skipped.len());
+    /// [`Self::scored_windows`], or `count` of them spread evenly over the split (so a quick run
+    /// sees every kind of motion, not the first clips only; the description says so).
+    fn spread_windows(&self, count: Option<usize>) -> Result<(WindowSet, String), Box<dyn std::error::Error>> {
+        let (mut test, mut source) = self.scored_windows()?;
+        println!("{} windows from {source} ({} clips too short)", test.windows.len(), test.skipped.len());
         if let Some(count) = count.filter(|&c| c > 0 && c < test.windows.len()) {
             let total = test.windows.len();
             test.windows = (0..count).map(|i| test.windows[i * total / count].clone()).collect();
@@ -214,7 +216,7 @@ impl Source {
 }
 
 fn vqvae_report(part_aware: &Path, holistic: &Path, source: Source, reports: &Path, name: &str) -> Result<(), Box<dyn std::error::Error>> {
-    let (test, source) = source.test_windows()?;
+    let (test, source) = source.scored_windows()?;
     println!("{} test windows ({} clips too short)", test.windows.len(), test.skipped.len());
     let mut results = Vec::new();
     for (key, path) in [("part_aware", part_aware), ("holistic", holistic)] {
@@ -414,7 +416,7 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
     let train_joints = train_set.windows.iter().map(|w| recover_joints(w, MOTION_FPS)).collect::<ego4o::Result<Vec<_>>>()?;
     let mean_pose = MeanPose::fit(&train_joints)?;
     drop((train_set, train_joints));
-    let (test, source_name) = source.spread_test_windows(args.windows)?;
+    let (test, source_name) = source.spread_windows(args.windows)?;
     let (truth, signals) = sensed(&test.windows)?;
     let optimised = OptimisedCapture::new(&ego4o, args.optimise);
     let (other_key, other_selection) = OtherSelection::of(&ego4o);
@@ -587,7 +589,7 @@ fn capture_markdown(
 /// Ego4o-IMU with the f16 copies against the f32 weights on every test window and configuration.
 fn half_precision_report(full: &CaptureWeights, half: &CaptureWeights, source: Source, reports: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let models = [full.load()?, half.load()?];
-    let (test, split) = source.test_windows()?;
+    let (test, split) = source.scored_windows()?;
     let (truth, signals) = sensed(&test.windows)?;
     let mut rng = SmallRng::seed_from_u64(0);
     let (mut error_m, mut apart_m, mut largest_m, mut pairs) = ([0.0f64; 2], 0.0f64, 0.0f32, 0usize);
@@ -640,7 +642,7 @@ const REFERENCE_ITERATIONS: usize = 10;
 /// The first test window's LW+RP signals with what native capture and refinement make of them.
 fn capture_reference(weights: &CaptureWeights, source: Source, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let model = weights.load()?;
-    let (test, _) = source.test_windows()?;
+    let (test, _) = source.scored_windows()?;
     let (_, signals) = sensed_window(&test.windows[0])?;
     let kept = signals.keep(&parse_configuration("LW+RP")?, None, &mut SmallRng::seed_from_u64(0))?;
     // Through the flat form JS hands over, so native and wasm start from the same numbers.
@@ -702,7 +704,7 @@ fn budget_report(
     name: &str,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let ego4o = weights.load()?;
-    let (test, source_name) = source.spread_test_windows(Some(sweep.windows))?;
+    let (test, source_name) = source.spread_windows(Some(sweep.windows))?;
     let (truth, signals) = sensed(&test.windows)?;
     let noise = NoiseModel::consumer_devices();
     let plain = evaluate_capture(&[Method { key: "ego4o_imu", capturer: &ego4o, reads_sensors: true }], &truth, &signals, &noise, seed)?;
