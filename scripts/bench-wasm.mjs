@@ -3,27 +3,24 @@
 // JSON object on stdout. Usage: node scripts/bench-wasm.mjs <runs> <optimised runs> <iterations>
 import fs from "node:fs";
 import zlib from "node:zlib";
-import { MotionCapture } from "../pkg/node.js";
+import { fixtureCapture } from "./fixture-capture.mjs";
 
 const pkg = new URL("../pkg/", import.meta.url);
 const [runs, optimisedRuns, iterations] = process.argv.slice(2).map(Number);
-const fixture = JSON.parse(fs.readFileSync(new URL("../tests/fixtures/capture-reference.json", import.meta.url), "utf8"));
-const acceleration = Float32Array.from(fixture.acceleration);
-const orientation = Float32Array.from(fixture.orientation);
 
 let peakRss = 0;
 function time(count, budget) {
   const samples = [];
   for (let i = 0; i < count + 3; i++) {
     const started = performance.now();
-    capture.captureWindow(fixture.slots, acceleration, orientation, budget);
+    capture(budget);
     if (i >= 3) samples.push(performance.now() - started);
     peakRss = Math.max(peakRss, process.memoryUsage().rss);
   }
   return samples;
 }
 
-const capture = new MotionCapture();
+const capture = fixtureCapture();
 const plain = time(runs, 0);
 const optimised = time(optimisedRuns, iterations);
 // What an install downloads: the files package.json lists (the wasm holds the weights).

@@ -6,7 +6,7 @@
 import fs from "node:fs";
 import os from "node:os";
 import { Session } from "node:inspector/promises";
-import { MotionCapture } from "../pkg/node.js";
+import { fixtureCapture } from "./fixture-capture.mjs";
 
 // First match wins, so matrix multiplication is counted before anything else.
 const KINDS = [
@@ -51,11 +51,8 @@ function nativeShares(perfText) {
 }
 
 async function wasmShares(runs) {
-  const fixture = JSON.parse(fs.readFileSync(new URL("../tests/fixtures/capture-reference.json", import.meta.url), "utf8"));
-  const acceleration = Float32Array.from(fixture.acceleration);
-  const orientation = Float32Array.from(fixture.orientation);
-  const capture = new MotionCapture();
-  const once = () => capture.captureWindow(fixture.slots, acceleration, orientation, 0);
+  const capture = fixtureCapture();
+  const once = () => capture(0);
   for (let i = 0; i < 3; i++) once();
   const session = new Session();
   session.connect();
@@ -74,7 +71,8 @@ async function wasmShares(runs) {
 }
 
 const [perfFile, runsText] = process.argv.slice(2);
-const runs = Number(runsText ?? 400);
+const runs = Number(runsText);
+if (!perfFile || !(runs > 0)) throw new Error("usage: node scripts/profile-capture.mjs <perf report text> <runs>");
 const native = nativeShares(fs.readFileSync(perfFile, "utf8"));
 const wasm = await wasmShares(runs);
 const report = { machine: `${os.cpus()[0].model}`, node: process.version, runs, native, wasm };

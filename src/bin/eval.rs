@@ -198,14 +198,15 @@ impl Source {
             Some(folder) => (folder_files(folder)?, folder.display().to_string()),
             None => (bandai_split(&self.data, &self.split, &self.part)?, format!("Bandai {} split", self.part)),
         };
-        Ok((load_windows(&files, WINDOW_FRAMES, false)?, source))
+        let windows = load_windows(&files, WINDOW_FRAMES, false)?;
+        println!("{} windows from {source} ({} clips too short)", windows.windows.len(), windows.skipped.len());
+        Ok((windows, source))
     }
 
     /// [`Self::scored_windows`], or `count` of them spread evenly over the split (so a quick run
     /// sees every kind of motion, not the first clips only; the description says so).
     fn spread_windows(&self, count: Option<usize>) -> Result<(WindowSet, String), Box<dyn std::error::Error>> {
         let (mut test, mut source) = self.scored_windows()?;
-        println!("{} windows from {source} ({} clips too short)", test.windows.len(), test.skipped.len());
         if let Some(count) = count.filter(|&c| c > 0 && c < test.windows.len()) {
             let total = test.windows.len();
             test.windows = (0..count).map(|i| test.windows[i * total / count].clone()).collect();
@@ -217,7 +218,6 @@ impl Source {
 
 fn vqvae_report(part_aware: &Path, holistic: &Path, source: Source, reports: &Path, name: &str) -> Result<(), Box<dyn std::error::Error>> {
     let (test, source) = source.scored_windows()?;
-    println!("{} test windows ({} clips too short)", test.windows.len(), test.skipped.len());
     let mut results = Vec::new();
     for (key, path) in [("part_aware", part_aware), ("holistic", holistic)] {
         let bytes = read_file(path)?;
