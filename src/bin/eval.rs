@@ -313,6 +313,8 @@ fn model_facts(path: &Path, bytes: usize) -> Result<serde_json::Value, Box<dyn s
 fn scores_row(scores: &CaptureScores) -> serde_json::Value {
     json!({
         "mpjpe_mm": scores.mpjpe_mm,
+        "arms_mm": scores.arms_mm,
+        "legs_mm": scores.legs_mm,
         "pa_mpjpe_mm": scores.pa_mpjpe_mm,
         "root_mm": scores.root_mm,
         "jitter_km_s3": scores.jitter_km_s3,
@@ -538,6 +540,8 @@ fn capture_markdown(
             vec![
                 m.clone(),
                 format!("{:.1}", s.mpjpe_mm),
+                format!("{:.1}", s.arms_mm),
+                format!("{:.1}", s.legs_mm),
                 format!("{:.1}", s.pa_mpjpe_mm),
                 format!("{:.1}", s.root_mm),
                 format!("{:.3}", s.jitter_km_s3),
@@ -581,7 +585,7 @@ fn capture_markdown(
         comparison["configs_ego4o_below_mean_pose"],
         table(&header, &config_rows),
         table(&header, &count_rows),
-        table(&["method", "MPJPE", "PA-MPJPE", "root", "jitter (km/s^3)", "orientation residual (deg)", "acceleration residual (m/s^2)"], &average_rows),
+        table(&["method", "MPJPE", "arms", "legs", "PA-MPJPE", "root", "jitter (km/s^3)", "orientation residual (deg)", "acceleration residual (m/s^2)"], &average_rows),
         table(&["model", "weights (MB)", "training (min)", "steps"], &model_rows),
     )
 }

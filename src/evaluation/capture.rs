@@ -5,7 +5,7 @@ use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use serde::Serialize;
 
-use super::metrics::{jitter, mpjpe, pa_mpjpe, root_error};
+use super::metrics::{jitter, mpjpe, pa_mpjpe, per_joint_errors, root_error};
 use crate::Result;
 use crate::optimisation::residuals;
 use crate::sensors::calibration::Calibration;
@@ -13,6 +13,7 @@ use crate::models::capture::CaptureModel;
 use crate::models::imuposer::ImuPoserBundle;
 use crate::models::mean_pose::MeanPose;
 use crate::motion::JointSequence;
+use crate::motion::representation::BodyPart;
 use crate::sensors::ImuWindow;
 use crate::sensors::noise::NoiseModel;
 use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
@@ -44,6 +45,10 @@ impl Capturer for MeanPose {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct CaptureScores {
     pub mpjpe_mm: f64,
+    /// MPJPE over the joints of both arms' parts (shoulder to wrist), mm.
+    pub arms_mm: f64,
+    /// MPJPE over the joints of both legs' parts (hip to toe), mm.
+    pub legs_mm: f64,
     pub pa_mpjpe_mm: f64,
     pub root_mm: f64,
     pub jitter_km_s3: f64,
@@ -56,8 +61,15 @@ pub struct CaptureScores {
 impl CaptureScores {
     fn of(predicted: &JointSequence, truth: &JointSequence, sensed: &ImuWindow) -> Result<Self> {
         let residuals = residuals(predicted, sensed, &Calibration::default())?;
+        let joints = per_joint_errors(predicted, truth);
+        let over = |parts: [BodyPart; 2]| {
+            let chosen: Vec<usize> = parts.iter().flat_map(|p| p.joints().iter().copied()).collect();
+            chosen.iter().map(|&j| joints[j]).sum::<f64>() / chosen.len() as f64 * 1000.0
+        };
         Ok(Self {
             mpjpe_mm: mpjpe(predicted, truth) * 1000.0,
+            arms_mm: over([BodyPart::LeftArm, BodyPart::RightArm]),
+            legs_mm: over([BodyPart::LeftLeg, BodyPart::RightLeg]),
             pa_mpjpe_mm: pa_mpjpe(predicted, truth) * 1000.0,
             root_mm: root_error(predicted, truth) * 1000.0,
             jitter_km_s3: jitter(predicted),
@@ -69,6 +81,8 @@ impl CaptureScores {
     fn add(self, other: Self) -> Self {
         Self {
             mpjpe_mm: self.mpjpe_mm + other.mpjpe_mm,
+            arms_mm: self.arms_mm + other.arms_mm,
+            legs_mm: self.legs_mm + other.legs_mm,
             pa_mpjpe_mm: self.pa_mpjpe_mm + other.pa_mpjpe_mm,
             root_mm: self.root_mm + other.root_mm,
             jitter_km_s3: self.jitter_km_s3 + other.jitter_km_s3,
@@ -80,6 +94,8 @@ impl CaptureScores {
     fn scaled(self, factor: f64) -> Self {
         Self {
             mpjpe_mm: self.mpjpe_mm * factor,
+            arms_mm: self.arms_mm * factor,
+            legs_mm: self.legs_mm * factor,
             pa_mpjpe_mm: self.pa_mpjpe_mm * factor,
             root_mm: self.root_mm * factor,
             jitter_km_s3: self.jitter_km_s3 * factor,
