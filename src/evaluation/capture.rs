@@ -5,7 +5,7 @@ use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use serde::Serialize;
 
-use super::metrics::{jitter, mpjpe, pa_mpjpe, per_joint_errors, root_error};
+use super::metrics::{jitter, mean_over, pa_mpjpe, per_joint_errors, root_error};
 use crate::Result;
 use crate::optimisation::residuals;
 use crate::sensors::calibration::Calibration;
@@ -14,6 +14,7 @@ use crate::models::imuposer::ImuPoserBundle;
 use crate::models::mean_pose::MeanPose;
 use crate::motion::JointSequence;
 use crate::motion::representation::BodyPart;
+use crate::motion::skeleton::JOINT_COUNT;
 use crate::sensors::ImuWindow;
 use crate::sensors::noise::NoiseModel;
 use crate::sensors::slot::{CONFIGURATIONS, parse_configuration};
@@ -62,12 +63,9 @@ impl CaptureScores {
     fn of(predicted: &JointSequence, truth: &JointSequence, sensed: &ImuWindow) -> Result<Self> {
         let residuals = residuals(predicted, sensed, &Calibration::default())?;
         let joints = per_joint_errors(predicted, truth);
-        let over = |parts: [BodyPart; 2]| {
-            let chosen: Vec<usize> = parts.iter().flat_map(|p| p.joints().iter().copied()).collect();
-            chosen.iter().map(|&j| joints[j]).sum::<f64>() / chosen.len() as f64 * 1000.0
-        };
+        let over = |parts: [BodyPart; 2]| mean_over(&joints, parts.iter().flat_map(|p| p.joints().iter().copied())) * 1000.0;
         Ok(Self {
-            mpjpe_mm: mpjpe(predicted, truth) * 1000.0,
+            mpjpe_mm: mean_over(&joints, 0..JOINT_COUNT) * 1000.0,
             arms_mm: over([BodyPart::LeftArm, BodyPart::RightArm]),
             legs_mm: over([BodyPart::LeftLeg, BodyPart::RightLeg]),
             pa_mpjpe_mm: pa_mpjpe(predicted, truth) * 1000.0,

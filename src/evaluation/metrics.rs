@@ -23,7 +23,13 @@ fn mean_frame_error(
 
 /// Mean joint distance after subtracting each frame's pelvis from both poses, in metres.
 pub fn mpjpe(predicted: &JointSequence, truth: &JointSequence) -> f64 {
-    per_joint_errors(predicted, truth).iter().sum::<f64>() / JOINT_COUNT as f64
+    mean_over(&per_joint_errors(predicted, truth), 0..JOINT_COUNT)
+}
+
+/// The mean of [`per_joint_errors`] over some of the joints (a body part's, say), in metres.
+pub fn mean_over(errors: &[f64; JOINT_COUNT], joints: impl IntoIterator<Item = usize>) -> f64 {
+    let (sum, count) = joints.into_iter().fold((0.0, 0usize), |(sum, count), j| (sum + errors[j], count + 1));
+    sum / count as f64
 }
 
 /// Each joint's mean root-relative distance over the frames, in metres (0 for the pelvis).

@@ -5,10 +5,11 @@ use std::collections::HashSet;
 
 use serde::Serialize;
 
-use super::metrics::{mpjpe, pa_mpjpe, per_joint_errors, root_error};
+use super::metrics::{mean_over, pa_mpjpe, per_joint_errors, root_error};
 use crate::Result;
 use crate::models::vqvae::VqVaeBundle;
 use crate::motion::representation::{BodyPart, Features, recover_joints};
+use crate::motion::skeleton::JOINT_COUNT;
 use crate::motion::window::MOTION_FPS;
 
 #[derive(Clone, Debug, Serialize)]
@@ -36,13 +37,13 @@ pub fn score_reconstruction(bundle: &VqVaeBundle, windows: &[Features]) -> Resul
         }
         for (truth, recon) in chunk.iter().zip(&reconstructions) {
             let (truth, recon) = (recover_joints(truth, MOTION_FPS)?, recover_joints(recon, MOTION_FPS)?);
-            total += mpjpe(&recon, &truth);
-            total_pa += pa_mpjpe(&recon, &truth);
             let joints = per_joint_errors(&recon, &truth);
+            total += mean_over(&joints, 0..JOINT_COUNT);
+            total_pa += pa_mpjpe(&recon, &truth);
             for (p, part) in BodyPart::ALL.iter().enumerate() {
                 parts[p] += match part {
                     BodyPart::Root => root_error(&recon, &truth),
-                    _ => part.joints().iter().map(|&j| joints[j]).sum::<f64>() / part.joints().len() as f64,
+                    _ => mean_over(&joints, part.joints().iter().copied()),
                 };
             }
         }
