@@ -101,6 +101,12 @@ enum Report {
         /// L-BFGS iterations of the optimised rows (the library's default unless given).
         #[arg(long)]
         iterations: Option<usize>,
+        /// The optimised rows' lambda_a (the library's default unless given).
+        #[arg(long)]
+        acceleration_weight: Option<f64>,
+        /// The optimised rows' lambda_r (the library's default unless given).
+        #[arg(long)]
+        orientation_weight: Option<f64>,
         /// Score this many test windows spread evenly over the split (quick checks; reports say so).
         #[arg(long)]
         windows: Option<usize>,
@@ -446,6 +452,9 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
     };
     let ratio = find(&average, "ego4o_imu").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
     let ratio_noisy = find(&average, "ego4o_imu_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
+    // The paper's full method refines the encoder's latent; its "w/o optim" is the ablation.
+    let ratio_optim = find(&average, "ego4o_imu_optim").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
+    let ratio_optim_noisy = find(&average, "ego4o_imu_optim_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
     // One core in Node on the fixture window, encoder included, at the rows' budget.
     let wasm_optimised = match args.wasm_runs {
         0 => None,
@@ -468,6 +477,10 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
             "configs_ego4o_below_imuposer": below("ego4o_imu", "imuposer"),
             "configs_ego4o_below_imuposer_noisy": below("ego4o_imu_noisy", "imuposer_noisy"),
             "configs_ego4o_below_mean_pose": below("ego4o_imu", "mean_pose"),
+            "mpjpe_ratio_ego4o_optim_to_imuposer": ratio_optim,
+            "mpjpe_ratio_ego4o_optim_to_imuposer_noisy": ratio_optim_noisy,
+            "configs_ego4o_optim_below_imuposer": below("ego4o_imu_optim", "imuposer"),
+            "configs_ego4o_optim_below_imuposer_noisy": below("ego4o_imu_optim_noisy", "imuposer_noisy"),
             "configs_optim_below_plain": below("ego4o_imu_optim", "ego4o_imu"),
             "configs_optim_below_plain_noisy": below("ego4o_imu_optim_noisy", "ego4o_imu_noisy"),
         },
@@ -498,7 +511,7 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
         "Capture MPJPE per sensor configuration (clean virtual IMUs)",
         "mm",
         &evaluation.configs.iter().map(|(c, _)| c.clone()).collect::<Vec<_>>(),
-        &["mean_pose", "imuposer", "ego4o_imu"]
+        &["mean_pose", "imuposer", "ego4o_imu", "ego4o_imu_optim"]
             .map(|m| (m.to_string(), evaluation.configs.iter().map(|(c, _)| evaluation.scores(c, m).expect("scored").mpjpe_mm).collect())),
     );
     std::fs::create_dir_all(&args.reports)?;
@@ -511,6 +524,12 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
         find(&average, "imuposer").mpjpe_mm,
         find(&average, "ego4o_imu").mpjpe_mm,
         below("ego4o_imu", "imuposer")
+    );
+    println!(
+        "optimised: {:.1} mm (ratio {ratio_optim:.3}; noisy {ratio_optim_noisy:.3}); below IMUPoser on {} of 24 ({} noisy)",
+        find(&average, "ego4o_imu_optim").mpjpe_mm,
+        below("ego4o_imu_optim", "imuposer"),
+        below("ego4o_imu_optim_noisy", "imuposer_noisy")
     );
     Ok(())
 }
@@ -570,7 +589,9 @@ fn capture_markdown(
          `NoiseModel::consumer_devices()` (seed {}). The mean pose reads no sensor, so it has no noisy column.\n\
          Ground-truth jitter: {:.3} km/s^3.\n\n\
          Ego4o-IMU / IMUPoser average MPJPE: **{:.3}** clean, {:.3} noisy (the paper: 0.91); Ego4o-IMU is below\n\
-         IMUPoser on {} of 24 configurations clean ({} noisy) and below the mean pose on {} of 24.\n\n\
+         IMUPoser on {} of 24 configurations clean ({} noisy) and below the mean pose on {} of 24.\n\
+         With test-time optimisation (the paper's full method; {} L-BFGS iterations), `ego4o_imu_optim` / IMUPoser:\n\
+         **{:.3}** clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n\
          ## MPJPE (mm) per configuration\n\n{}\n![per-configuration MPJPE]({name}.svg)\n\n\
          ## By number of sensors (MPJPE, mm)\n\n{}\n## Averages over the 24 configurations\n\n{}\n\
          ## Models\n\n{}",
@@ -583,6 +604,11 @@ fn capture_markdown(
         comparison["configs_ego4o_below_imuposer"],
         comparison["configs_ego4o_below_imuposer_noisy"],
         comparison["configs_ego4o_below_mean_pose"],
+        report["optimisation"]["iterations"],
+        comparison["mpjpe_ratio_ego4o_optim_to_imuposer"].as_f64().unwrap_or(f64::NAN),
+        comparison["mpjpe_ratio_ego4o_optim_to_imuposer_noisy"].as_f64().unwrap_or(f64::NAN),
+        comparison["configs_ego4o_optim_below_imuposer"],
+        comparison["configs_ego4o_optim_below_imuposer_noisy"],
         table(&header, &config_rows),
         table(&header, &count_rows),
         table(&["method", "MPJPE", "arms", "legs", "PA-MPJPE", "root", "jitter (km/s^3)", "orientation residual (deg)", "acceleration residual (m/s^2)"], &average_rows),
@@ -675,9 +701,11 @@ fn capture_reference(weights: &CaptureWeights, source: Source, out: &Path) -> Re
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     match Cli::parse().report {
         Report::Vqvae { part_aware, holistic, source, reports, name } => vqvae_report(&part_aware, &holistic, source, &reports, &name),
-        Report::Capture { weights, imuposer, source, seed, iterations, windows, wasm_runs, reports, name } => {
+        Report::Capture { weights, imuposer, source, seed, iterations, acceleration_weight, orientation_weight, windows, wasm_runs, reports, name } => {
             let mut optimise = OptimiseOptions::default();
             optimise.iterations = iterations.unwrap_or(optimise.iterations);
+            optimise.weights.acceleration = acceleration_weight.unwrap_or(optimise.weights.acceleration);
+            optimise.weights.orientation = orientation_weight.unwrap_or(optimise.weights.orientation);
             capture_report(CaptureArgs { weights, imuposer, seed, optimise, windows, wasm_runs, reports, name }, source)
         }
         Report::OptimBudget { weights, budgets, anchors, windows, source, seed, reports, name } => {

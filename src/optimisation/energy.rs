@@ -17,7 +17,11 @@ use crate::{Error, Result};
 /// Weights of the energy's terms.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EnergyWeights {
-    /// lambda_a of the paper (0.01): accelerations are in m/s^2, so their squares are large.
+    /// lambda_a: 0.0001, a hundredth of the paper's 0.01. The decoder's motion is smoother than
+    /// a wrist's measured acceleration, so fitting that pulls the pose away from the truth: on
+    /// validation windows (`eval capture --part val --acceleration-weight A`) the optimised error
+    /// fell from 36.2 mm at 0.01 to 35.1 at 0.001 and 34.6 at 0.0001, where the wrist
+    /// configurations stopped getting worse; 0 scored the same.
     pub acceleration: f64,
     /// lambda_r of the paper (1).
     pub orientation: f64,
@@ -31,7 +35,7 @@ pub struct EnergyWeights {
 
 impl Default for EnergyWeights {
     fn default() -> Self {
-        Self { acceleration: 0.01, orientation: 1.0, latent_anchor: 1000.0 }
+        Self { acceleration: 0.0001, orientation: 1.0, latent_anchor: 1000.0 }
     }
 }
 
