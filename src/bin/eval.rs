@@ -431,8 +431,9 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
     let methods = [
         Method { key: "mean_pose", capturer: &mean_pose, reads_sensors: false },
         Method { key: "imuposer", capturer: &imuposer, reads_sensors: true },
-        Method { key: "ego4o_imu", capturer: &ego4o, reads_sensors: true },
-        Method { key: "ego4o_imu_optim", capturer: &optimised, reads_sensors: true },
+        // The paper's Ego4o-IMU refines the encoder's latent; its "w/o optim" is the ablation.
+        Method { key: "ego4o_imu_no_optim", capturer: &ego4o, reads_sensors: true },
+        Method { key: "ego4o_imu", capturer: &optimised, reads_sensors: true },
         Method { key: other_key, capturer: &other_selection, reads_sensors: true },
     ];
     let noise = NoiseModel::consumer_devices();
@@ -452,9 +453,8 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
     };
     let ratio = find(&average, "ego4o_imu").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
     let ratio_noisy = find(&average, "ego4o_imu_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
-    // The paper's full method refines the encoder's latent; its "w/o optim" is the ablation.
-    let ratio_optim = find(&average, "ego4o_imu_optim").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
-    let ratio_optim_noisy = find(&average, "ego4o_imu_optim_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
+    let ratio_no_optim = find(&average, "ego4o_imu_no_optim").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
+    let ratio_no_optim_noisy = find(&average, "ego4o_imu_no_optim_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
     // One core in Node on the fixture window, encoder included, at the rows' budget.
     let wasm_optimised = match args.wasm_runs {
         0 => None,
@@ -477,12 +477,12 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
             "configs_ego4o_below_imuposer": below("ego4o_imu", "imuposer"),
             "configs_ego4o_below_imuposer_noisy": below("ego4o_imu_noisy", "imuposer_noisy"),
             "configs_ego4o_below_mean_pose": below("ego4o_imu", "mean_pose"),
-            "mpjpe_ratio_ego4o_optim_to_imuposer": ratio_optim,
-            "mpjpe_ratio_ego4o_optim_to_imuposer_noisy": ratio_optim_noisy,
-            "configs_ego4o_optim_below_imuposer": below("ego4o_imu_optim", "imuposer"),
-            "configs_ego4o_optim_below_imuposer_noisy": below("ego4o_imu_optim_noisy", "imuposer_noisy"),
-            "configs_optim_below_plain": below("ego4o_imu_optim", "ego4o_imu"),
-            "configs_optim_below_plain_noisy": below("ego4o_imu_optim_noisy", "ego4o_imu_noisy"),
+            "mpjpe_ratio_no_optim_to_imuposer": ratio_no_optim,
+            "mpjpe_ratio_no_optim_to_imuposer_noisy": ratio_no_optim_noisy,
+            "configs_no_optim_below_imuposer": below("ego4o_imu_no_optim", "imuposer"),
+            "configs_no_optim_below_imuposer_noisy": below("ego4o_imu_no_optim_noisy", "imuposer_noisy"),
+            "configs_optim_below_no_optim": below("ego4o_imu", "ego4o_imu_no_optim"),
+            "configs_optim_below_no_optim_noisy": below("ego4o_imu_noisy", "ego4o_imu_no_optim_noisy"),
         },
         "optimisation": args.optimise,
         "timing": {
@@ -511,7 +511,7 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
         "Capture MPJPE per sensor configuration (clean virtual IMUs)",
         "mm",
         &evaluation.configs.iter().map(|(c, _)| c.clone()).collect::<Vec<_>>(),
-        &["mean_pose", "imuposer", "ego4o_imu", "ego4o_imu_optim"]
+        &["mean_pose", "imuposer", "ego4o_imu_no_optim", "ego4o_imu"]
             .map(|m| (m.to_string(), evaluation.configs.iter().map(|(c, _)| evaluation.scores(c, m).expect("scored").mpjpe_mm).collect())),
     );
     std::fs::create_dir_all(&args.reports)?;
@@ -526,10 +526,10 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
         below("ego4o_imu", "imuposer")
     );
     println!(
-        "optimised: {:.1} mm (ratio {ratio_optim:.3}; noisy {ratio_optim_noisy:.3}); below IMUPoser on {} of 24 ({} noisy)",
-        find(&average, "ego4o_imu_optim").mpjpe_mm,
-        below("ego4o_imu_optim", "imuposer"),
-        below("ego4o_imu_optim_noisy", "imuposer_noisy")
+        "without optimisation: {:.1} mm (ratio {ratio_no_optim:.3}; noisy {ratio_no_optim_noisy:.3}); below IMUPoser on {} of 24 ({} noisy)",
+        find(&average, "ego4o_imu_no_optim").mpjpe_mm,
+        below("ego4o_imu_no_optim", "imuposer"),
+        below("ego4o_imu_no_optim_noisy", "imuposer_noisy")
     );
     Ok(())
 }
@@ -588,10 +588,11 @@ fn capture_markdown(
          Each configuration keeps its slots of the window's virtual IMUs; `_noisy` columns pass them through\n\
          `NoiseModel::consumer_devices()` (seed {}). The mean pose reads no sensor, so it has no noisy column.\n\
          Ground-truth jitter: {:.3} km/s^3.\n\n\
+         `ego4o_imu` is the paper's Ego4o-IMU: encoder, decoder, then test-time optimisation ({} L-BFGS\n\
+         iterations); `ego4o_imu_no_optim` is its \"w/o optim\" ablation, the encoder and decoder alone.\n\n\
          Ego4o-IMU / IMUPoser average MPJPE: **{:.3}** clean, {:.3} noisy (the paper: 0.91); Ego4o-IMU is below\n\
          IMUPoser on {} of 24 configurations clean ({} noisy) and below the mean pose on {} of 24.\n\
-         With test-time optimisation (the paper's full method; {} L-BFGS iterations), `ego4o_imu_optim` / IMUPoser:\n\
-         **{:.3}** clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n\
+         Without optimisation: {:.3} clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n\
          ## MPJPE (mm) per configuration\n\n{}\n![per-configuration MPJPE]({name}.svg)\n\n\
          ## By number of sensors (MPJPE, mm)\n\n{}\n## Averages over the 24 configurations\n\n{}\n\
          ## Models\n\n{}",
@@ -599,16 +600,16 @@ fn capture_markdown(
         report["skipped_clips"],
         report["noise_seed"],
         evaluation.gt_jitter_km_s3,
+        report["optimisation"]["iterations"],
         comparison["mpjpe_ratio_ego4o_to_imuposer"].as_f64().unwrap_or(f64::NAN),
         comparison["mpjpe_ratio_ego4o_to_imuposer_noisy"].as_f64().unwrap_or(f64::NAN),
         comparison["configs_ego4o_below_imuposer"],
         comparison["configs_ego4o_below_imuposer_noisy"],
         comparison["configs_ego4o_below_mean_pose"],
-        report["optimisation"]["iterations"],
-        comparison["mpjpe_ratio_ego4o_optim_to_imuposer"].as_f64().unwrap_or(f64::NAN),
-        comparison["mpjpe_ratio_ego4o_optim_to_imuposer_noisy"].as_f64().unwrap_or(f64::NAN),
-        comparison["configs_ego4o_optim_below_imuposer"],
-        comparison["configs_ego4o_optim_below_imuposer_noisy"],
+        comparison["mpjpe_ratio_no_optim_to_imuposer"].as_f64().unwrap_or(f64::NAN),
+        comparison["mpjpe_ratio_no_optim_to_imuposer_noisy"].as_f64().unwrap_or(f64::NAN),
+        comparison["configs_no_optim_below_imuposer"],
+        comparison["configs_no_optim_below_imuposer_noisy"],
         table(&header, &config_rows),
         table(&header, &count_rows),
         table(&["method", "MPJPE", "arms", "legs", "PA-MPJPE", "root", "jitter (km/s^3)", "orientation residual (deg)", "acceleration residual (m/s^2)"], &average_rows),
@@ -649,7 +650,7 @@ fn half_precision_report(full: &CaptureWeights, half: &CaptureWeights, source: S
         "max_joint_difference_mm": largest_m as f64 * 1000.0,
     });
     let markdown = format!(
-        "# f16 weights (the npm package's) against f32\n\nGenerated by `cargo run --release --features native --bin eval -- half-precision`: Ego4o-IMU on {} test windows x {} configurations, clean virtual IMUs.\n\n{}\nThe two give joints {apart_mm:.3} mm apart on average, {:.2} mm at most.\n",
+        "# f16 weights (the npm package's) against f32\n\nGenerated by `cargo run --release --features native --bin eval -- half-precision`: the encoder and decoder (no optimisation) on {} test windows x {} configurations, clean virtual IMUs.\n\n{}\nThe two give joints {apart_mm:.3} mm apart on average, {:.2} mm at most.\n",
         truth.len(),
         CONFIGURATIONS.len(),
         table(
@@ -739,7 +740,7 @@ fn budget_report(
     let (test, source_name) = source.spread_windows(Some(sweep.windows))?;
     let (truth, signals) = sensed(&test.windows)?;
     let noise = NoiseModel::consumer_devices();
-    let plain = evaluate_capture(&[Method { key: "ego4o_imu", capturer: &ego4o, reads_sensors: true }], &truth, &signals, &noise, seed)?;
+    let plain = evaluate_capture(&[Method { key: "ego4o_imu_no_optim", capturer: &ego4o, reads_sensors: true }], &truth, &signals, &noise, seed)?;
     let plain_average = plain.average_where(|_| true);
     let default = OptimiseOptions::default();
     let budgets = sweep.budgets.iter().map(|&iterations| OptimiseOptions { iterations, ..default });
@@ -750,7 +751,7 @@ fn budget_report(
     let mut rows = Vec::new();
     for options in budgets.chain(anchored) {
         let optimised = OptimisedCapture::new(&ego4o, options);
-        let method = [Method { key: "ego4o_imu_optim", capturer: &optimised, reads_sensors: true }];
+        let method = [Method { key: "ego4o_imu", capturer: &optimised, reads_sensors: true }];
         let average = evaluate_capture(&method, &truth, &signals, &noise, seed)?.average_where(|_| true);
         let timing = optimised.latency().ok_or("no window was optimised")?;
         println!(
