@@ -451,10 +451,17 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
             .filter(|(c, _)| evaluation.scores(c, better).expect("scored").mpjpe_mm < evaluation.scores(c, worse).expect("scored").mpjpe_mm)
             .count()
     };
-    let ratio = find(&average, "ego4o_imu").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
-    let ratio_noisy = find(&average, "ego4o_imu_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
-    let ratio_no_optim = find(&average, "ego4o_imu_no_optim").mpjpe_mm / find(&average, "imuposer").mpjpe_mm;
-    let ratio_no_optim_noisy = find(&average, "ego4o_imu_no_optim_noisy").mpjpe_mm / find(&average, "imuposer_noisy").mpjpe_mm;
+    // A method against IMUPoser, clean and noisy: the average MPJPE ratio and the configurations below it.
+    let against_imuposer = |method: &str| {
+        let noisy = format!("{method}_noisy");
+        let ratio = |m: &str, baseline: &str| find(&average, m).mpjpe_mm / find(&average, baseline).mpjpe_mm;
+        (
+            [ratio(method, "imuposer"), ratio(&noisy, "imuposer_noisy")],
+            [below(method, "imuposer"), below(&noisy, "imuposer_noisy")],
+        )
+    };
+    let ([ratio, ratio_noisy], [configs_below, configs_below_noisy]) = against_imuposer("ego4o_imu");
+    let ([ratio_no_optim, ratio_no_optim_noisy], [no_optim_below, no_optim_below_noisy]) = against_imuposer("ego4o_imu_no_optim");
     // One core in Node on the fixture window, encoder included, at the rows' budget.
     let wasm_optimised = match args.wasm_runs {
         0 => None,
@@ -474,13 +481,13 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
         "comparison": {
             "mpjpe_ratio_ego4o_to_imuposer": ratio,
             "mpjpe_ratio_ego4o_to_imuposer_noisy": ratio_noisy,
-            "configs_ego4o_below_imuposer": below("ego4o_imu", "imuposer"),
-            "configs_ego4o_below_imuposer_noisy": below("ego4o_imu_noisy", "imuposer_noisy"),
+            "configs_ego4o_below_imuposer": configs_below,
+            "configs_ego4o_below_imuposer_noisy": configs_below_noisy,
             "configs_ego4o_below_mean_pose": below("ego4o_imu", "mean_pose"),
             "mpjpe_ratio_no_optim_to_imuposer": ratio_no_optim,
             "mpjpe_ratio_no_optim_to_imuposer_noisy": ratio_no_optim_noisy,
-            "configs_no_optim_below_imuposer": below("ego4o_imu_no_optim", "imuposer"),
-            "configs_no_optim_below_imuposer_noisy": below("ego4o_imu_no_optim_noisy", "imuposer_noisy"),
+            "configs_no_optim_below_imuposer": no_optim_below,
+            "configs_no_optim_below_imuposer_noisy": no_optim_below_noisy,
             "configs_optim_below_no_optim": below("ego4o_imu", "ego4o_imu_no_optim"),
             "configs_optim_below_no_optim_noisy": below("ego4o_imu_noisy", "ego4o_imu_no_optim_noisy"),
         },
@@ -519,17 +526,14 @@ fn capture_report(args: CaptureArgs, source: Source) -> Result<(), Box<dyn std::
     let markdown = capture_markdown(&args.name, &evaluation, &average, &by_count, &report, &source_name);
     write_report(&args.reports, &args.name, &report, &markdown)?;
     println!(
-        "average MPJPE: mean pose {:.1}, IMUPoser {:.1}, Ego4o-IMU {:.1} mm (ratio {ratio:.3}; noisy {ratio_noisy:.3}); Ego4o below IMUPoser on {} of 24",
+        "average MPJPE: mean pose {:.1}, IMUPoser {:.1}, Ego4o-IMU {:.1} mm (ratio {ratio:.3}; noisy {ratio_noisy:.3}); Ego4o below IMUPoser on {configs_below} of 24",
         find(&average, "mean_pose").mpjpe_mm,
         find(&average, "imuposer").mpjpe_mm,
         find(&average, "ego4o_imu").mpjpe_mm,
-        below("ego4o_imu", "imuposer")
     );
     println!(
-        "without optimisation: {:.1} mm (ratio {ratio_no_optim:.3}; noisy {ratio_no_optim_noisy:.3}); below IMUPoser on {} of 24 ({} noisy)",
+        "without optimisation: {:.1} mm (ratio {ratio_no_optim:.3}; noisy {ratio_no_optim_noisy:.3}); below IMUPoser on {no_optim_below} of 24 ({no_optim_below_noisy} noisy)",
         find(&average, "ego4o_imu_no_optim").mpjpe_mm,
-        below("ego4o_imu_no_optim", "imuposer"),
-        below("ego4o_imu_no_optim_noisy", "imuposer_noisy")
     );
     Ok(())
 }

@@ -19,9 +19,9 @@ use crate::{Error, Result};
 pub struct EnergyWeights {
     /// lambda_a: 0.0001, a hundredth of the paper's 0.01. The decoder's motion is smoother than
     /// a wrist's measured acceleration, so fitting that pulls the pose away from the truth: on
-    /// validation windows (`eval capture --part val --acceleration-weight A`) the optimised error
-    /// fell from 36.2 mm at 0.01 to 35.1 at 0.001 and 34.6 at 0.0001, where the wrist
-    /// configurations stopped getting worse; 0 scored the same.
+    /// 48 validation windows (`eval capture --part val --windows 48 --acceleration-weight A`) the
+    /// optimised error fell from 36.2 mm at 0.01 to 35.1 at 0.001 and 34.6 at 0.0001, where it
+    /// lowered the error on 17 of the 18 configurations with a wrist sensor; 0 scored the same.
     pub acceleration: f64,
     /// lambda_r of the paper (1).
     pub orientation: f64,
