@@ -4,8 +4,12 @@
 //! backends on the shipped VQ-VAE (decode latency, a training step).
 //! `cargo run --release --features native --bin bench -- capture`: capture of one window with and
 //! without test-time optimisation, native and wasm (Node) in one run, package size, peak memory.
+//! `cargo run --release --features native --bin bench -- roofline`: the matrix products of one
+//! window and the vector arithmetic's peak rate, native and wasm (Node) in one run: what bounds
+//! the wasm / native ratio.
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::time::Instant;
 
 use burn::module::Module;
@@ -16,12 +20,16 @@ use ego4o::evaluation::report::{table, write_report};
 use ego4o::evaluation::timing::{Latency, latency};
 use ego4o::evaluation::wasm_bench::time_in_node;
 use ego4o::models::capture::CaptureModel;
+use ego4o::models::encoder::config::CodeSelection;
+use ego4o::models::encoder::{EncoderConfig, MODALITY_TOKENS, PART_ROWS};
+use ego4o::models::vqvae::config::VqVaeConfig;
 use ego4o::models::vqvae::{VqVae, VqVaeBundle};
 use ego4o::optimisation::{OptimiseOptions, Refiner};
 use ego4o::sensors::ImuWindow;
 use ego4o::sensors::calibration::Calibration;
 use ego4o::motion::representation::FEATURE_DIM;
 use ego4o::motion::window::WINDOW_FRAMES;
+use ego4o_roofline::{self as roofline, Probe};
 use serde_json::json;
 
 #[derive(Parser)]
@@ -41,6 +49,15 @@ enum Bench {
         /// L-BFGS iterations of the optimised runs (the library's default unless given).
         #[arg(long)]
         iterations: Option<usize>,
+        #[arg(long, default_value = "reports")]
+        reports: PathBuf,
+    },
+    /// The window's matrix products through `gemm` and the peak vector arithmetic, native and wasm
+    /// (builds `tools/roofline` for wasm32 first).
+    Roofline {
+        /// Timed samples per shape and probe (the median is reported).
+        #[arg(long, default_value_t = 31)]
+        samples: usize,
         #[arg(long, default_value = "reports")]
         reports: PathBuf,
     },
@@ -83,6 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Bench::Capture { runs, optimised_runs, iterations, reports } => {
             capture(runs, optimised_runs, iterations.unwrap_or(OptimiseOptions::default().iterations), &reports)
         }
+        Bench::Roofline { samples, reports } => roofline(samples, &reports),
     }
 }
 
@@ -235,5 +253,189 @@ fn backends(weights: &Path, runs: usize, reports: &Path) -> Result<(), Box<dyn s
         table(&["backend", "decode median (ms)", "decode p95 (ms)", "train step median (ms)", "train step p95 (ms)"], &rows)
     );
     write_report(reports, "backends", &report, &markdown)?;
+    Ok(())
+}
+
+/// One matrix product `[m x k] [k x n]` of a window's capture, made `count` times.
+struct Product {
+    what: String,
+    m: usize,
+    k: usize,
+    n: usize,
+    count: usize,
+}
+
+impl Product {
+    fn flops(&self) -> f64 {
+        (2 * self.m * self.k * self.n * self.count) as f64
+    }
+}
+
+/// The matrix products of one window through encoder, code selection and decoder (no
+/// optimisation), as burn runs them: linear layers as `[tokens x in] [in x out]`, attention per
+/// head, convolutions as `[positions x in * kernel] [in * kernel x out]` after im2col.
+fn window_products(encoder: &EncoderConfig, prior: &VqVaeConfig) -> Vec<Product> {
+    let product = |what: &str, m, k, n, count| Product { what: what.to_string(), m, k, n, count };
+    let (d, tokens) = (encoder.d_model, encoder.tokens);
+    let sequence = PART_ROWS * tokens + MODALITY_TOKENS;
+    let layers = encoder.trunk_layers + encoder.head_layers;
+    let head_dim = d / encoder.heads;
+    let mut products = vec![
+        product("IMU projection", PART_ROWS * tokens, encoder.token_inputs(), d, 1),
+        product("attention q, k, v, output", sequence, d, d, 4 * layers),
+        product("attention scores (per head)", sequence, head_dim, sequence, encoder.heads * layers),
+        product("attention context (per head)", sequence, sequence, head_dim, encoder.heads * layers),
+    ];
+    for (name, ff, count) in [("trunk", encoder.trunk_ff, encoder.trunk_layers), ("head", encoder.head_ff, encoder.head_layers)] {
+        products.push(product(&format!("{name} feed-forward in"), sequence, d, ff, count));
+        products.push(product(&format!("{name} feed-forward out"), sequence, ff, d, count));
+    }
+    products.push(product("code logits (per part)", tokens, d, encoder.codebook_size, PART_ROWS));
+    if encoder.selection == CodeSelection::Expected {
+        products.push(product("expected codes (per part)", tokens, encoder.codebook_size, prior.code_dim, PART_ROWS));
+    }
+    let width = prior.decoder_width;
+    products.push(product("decoder input conv", tokens, 3 * prior.latent_dim(), width, 1));
+    let mut frames = tokens;
+    for block in 0..prior.down_blocks {
+        products.push(product(&format!("decoder block {block} dilated convs"), frames, 3 * width, width, prior.res_blocks));
+        products.push(product(&format!("decoder block {block} pointwise convs"), frames, width, width, prior.res_blocks));
+        frames *= 2;
+        products.push(product(&format!("decoder block {block} upsampled conv"), frames, 3 * width, width, 1));
+    }
+    products.push(product("decoder refine conv", frames, 3 * width, width, 1));
+    products.push(product("decoder output conv", frames, 3 * width, FEATURE_DIM, 1));
+    products
+}
+
+/// What `scripts/roofline.mjs` prints.
+#[derive(serde::Deserialize)]
+struct WasmRoofline {
+    node: String,
+    /// Per shape: median ms of one product, and its largest error against a plain loop.
+    gemm_ms: Vec<f64>,
+    gemm_error: Vec<f64>,
+    /// Per probe (in `Probe::ALL` order): GFLOP/s, or null where wasm lacks it.
+    peak_gflops: Vec<Option<f64>>,
+}
+
+/// Median of `samples` timings of `work`, each of `reps` calls, in ms per call.
+fn median_per_call(samples: usize, reps: u32, mut work: impl FnMut(u32)) -> f64 {
+    let latency = time_runs(samples, 1, || work(reps));
+    latency.median_ms / reps as f64
+}
+
+/// Product repetitions that take about 2 ms natively.
+fn reps_for(product: &Product) -> u32 {
+    (2e-3 * 60e9 / (2 * product.m * product.k * product.n) as f64).ceil().max(1.0) as u32
+}
+
+const PROBE_ITERATIONS: u32 = 1_000_000;
+
+fn roofline(samples: usize, reports: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let model = CaptureModel::from_bytes(&std::fs::read("weights/encoder-cpu.f16.bin")?, &std::fs::read("weights/vqvae-part_aware-cpu.f16.bin")?)?;
+    let products = window_products(&model.config, &model.prior.config);
+    let native_ms: Vec<f64> = products
+        .iter()
+        .map(|p| median_per_call(samples, reps_for(p), |reps| { std::hint::black_box(roofline::gemm_repeated(p.m, p.k, p.n, reps)); }))
+        .collect();
+    let native_error: Vec<f64> = products.iter().map(|p| roofline::gemm_error(p.m, p.k, p.n) as f64).collect();
+    let native_peak: Vec<Option<f64>> = Probe::ALL
+        .iter()
+        .map(|probe| {
+            roofline::peak(*probe, 1)?;
+            let ms = median_per_call(samples, PROBE_ITERATIONS, |iterations| { std::hint::black_box(roofline::peak(*probe, iterations)); });
+            Some(probe.flops_per_iteration() / (ms * 1e6))
+        })
+        .collect();
+
+    let status = Command::new("cargo")
+        .args(["build", "--release", "--target", "wasm32-unknown-unknown", "-p", "ego4o-roofline"])
+        .status()?;
+    if !status.success() {
+        return Err(format!("building tools/roofline for wasm32 failed: {status}").into());
+    }
+    let spec = json!({
+        "wasm": "target/wasm32-unknown-unknown/release/ego4o_roofline.wasm",
+        "shapes": products.iter().map(|p| [p.m, p.k, p.n, reps_for(p) as usize]).collect::<Vec<_>>(),
+        "probes": Probe::ALL.len(),
+        "probe_iterations": PROBE_ITERATIONS,
+        "samples": samples,
+    });
+    let output = Command::new("node").args(["--experimental-wasm-relaxed-simd", "scripts/roofline.mjs", &spec.to_string()]).output()?;
+    if !output.status.success() {
+        return Err(format!("node scripts/roofline.mjs failed: {}", String::from_utf8_lossy(&output.stderr)).into());
+    }
+    let wasm: WasmRoofline = serde_json::from_slice(&output.stdout)?;
+    for (i, p) in products.iter().enumerate() {
+        let tolerance = 1e-5 * p.k as f64;
+        if native_error[i] > tolerance || wasm.gemm_error[i] > tolerance {
+            return Err(format!("{}: gemm differs from the plain product by {} natively, {} in wasm", p.what, native_error[i], wasm.gemm_error[i]).into());
+        }
+    }
+
+    let gflops = |p: &Product, ms: f64| p.flops() / p.count as f64 / (ms * 1e6);
+    let (mut native_total, mut wasm_total, mut flops) = (0.0, 0.0, 0.0);
+    let mut rows = Vec::new();
+    let mut shapes = Vec::new();
+    for (i, p) in products.iter().enumerate() {
+        let (native, in_wasm) = (native_ms[i], wasm.gemm_ms[i]);
+        native_total += native * p.count as f64;
+        wasm_total += in_wasm * p.count as f64;
+        flops += p.flops();
+        rows.push(vec![
+            p.what.clone(),
+            format!("{} x {} x {}", p.m, p.k, p.n),
+            p.count.to_string(),
+            format!("{:.1}", gflops(p, native)),
+            format!("{:.1}", gflops(p, in_wasm)),
+            format!("{:.2}", in_wasm / native),
+        ]);
+        shapes.push(json!({
+            "what": p.what, "m": p.m, "k": p.k, "n": p.n, "count": p.count,
+            "native_ms": native, "wasm_ms": in_wasm,
+            "native_gflops": gflops(p, native), "wasm_gflops": gflops(p, in_wasm),
+            "native_max_error": native_error[i], "wasm_max_error": wasm.gemm_error[i],
+        }));
+    }
+    let peak_json: serde_json::Map<String, serde_json::Value> = Probe::ALL
+        .iter()
+        .enumerate()
+        .map(|(i, probe)| (probe.name().to_string(), json!({ "native_gflops": native_peak[i], "wasm_gflops": wasm.peak_gflops[i] })))
+        .collect();
+    let shown = |v: Option<f64>| v.map_or("-".to_string(), |g| format!("{g:.1}"));
+    let peak_rows: Vec<Vec<String>> = Probe::ALL
+        .iter()
+        .enumerate()
+        .map(|(i, probe)| vec![probe.name().to_string(), shown(native_peak[i]), shown(wasm.peak_gflops[i])])
+        .collect();
+    let machine = machine();
+    let report = json!({
+        "machine": machine,
+        "node": wasm.node,
+        "window_gemm_mflop": flops / 1e6,
+        "window_gemm_ms": { "native": native_total, "wasm": wasm_total },
+        "window_gemm_ratio": wasm_total / native_total,
+        "shapes": shapes,
+        "peak": peak_json,
+    });
+    let markdown = format!(
+        "# Roofline: what bounds wasm against native\n\nGenerated by `cargo run --release --features native --bin bench -- roofline` on {machine}, Node {}\n\
+         (with `--experimental-wasm-relaxed-simd`, which only the relaxed probe needs). One thread each; medians of {samples} samples.\n\n\
+         ## The window's matrix products through `gemm` (what burn-flex calls)\n\n{}\n\
+         One window (encoder, code selection, decoder; no optimisation): {:.1} MFLOP of matrix products, \
+         {:.2} ms natively and {:.2} ms in wasm (x{:.2}).\n\n\
+         ## Peak vector arithmetic (GFLOP/s: independent multiply-add chains of 4 or 8 lanes; '-': the target lacks the instructions)\n\n{}",
+        wasm.node,
+        table(&["product", "m x k x n", "per window", "native GFLOP/s", "wasm GFLOP/s", "wasm / native time"], &rows),
+        flops / 1e6,
+        native_total,
+        wasm_total,
+        wasm_total / native_total,
+        table(&["probe", "native", "wasm (Node)"], &peak_rows),
+    );
+    write_report(reports, "roofline", &report, &markdown)?;
+    println!("window gemm: native {native_total:.2} ms, wasm {wasm_total:.2} ms (x{:.2})", wasm_total / native_total);
+    println!("wrote {}", reports.join("roofline.json").display());
     Ok(())
 }
