@@ -72,20 +72,29 @@ pub fn peak(probe: Probe, iterations: u32) -> Option<f32> {
     }
 }
 
+/// `iterations` steps of every one of the chains, each starting at [`start`] in all lanes:
+/// the one loop every probe runs, with its instruction set's step. Inlined into each probe, so the
+/// step compiles with the probe's target features.
+#[inline(always)]
+fn run_chains<V: Copy>(iterations: u32, first: V, step: impl Fn(V) -> V) -> [V; CHAINS] {
+    let mut acc = [first; CHAINS];
+    for _ in 0..iterations {
+        for a in acc.iter_mut() {
+            *a = step(*a);
+        }
+    }
+    acc
+}
+
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{CHAINS, OFFSET, SCALE, start};
+    use super::{OFFSET, SCALE, run_chains, start};
     use std::arch::x86_64::*;
 
     pub unsafe fn narrow(iterations: u32) -> f32 {
         unsafe {
             let (scale, offset) = (_mm_set1_ps(SCALE), _mm_set1_ps(OFFSET));
-            let mut acc = [_mm_set1_ps(start()); CHAINS];
-            for _ in 0..iterations {
-                for a in acc.iter_mut() {
-                    *a = _mm_add_ps(_mm_mul_ps(*a, scale), offset);
-                }
-            }
+            let acc = run_chains(iterations, _mm_set1_ps(start()), |a| _mm_add_ps(_mm_mul_ps(a, scale), offset));
             let mut sum = [0f32; 4];
             _mm_storeu_ps(sum.as_mut_ptr(), acc.iter().fold(_mm_setzero_ps(), |s, a| _mm_add_ps(s, *a)));
             sum.iter().sum()
@@ -95,12 +104,7 @@ mod x86 {
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn wide_fma(iterations: u32) -> f32 {
         let (scale, offset) = (_mm256_set1_ps(SCALE), _mm256_set1_ps(OFFSET));
-        let mut acc = [_mm256_set1_ps(start()); CHAINS];
-        for _ in 0..iterations {
-            for a in acc.iter_mut() {
-                *a = _mm256_fmadd_ps(*a, scale, offset);
-            }
-        }
+        let acc = run_chains(iterations, _mm256_set1_ps(start()), |a| _mm256_fmadd_ps(a, scale, offset));
         let mut sum = [0f32; 8];
         unsafe { _mm256_storeu_ps(sum.as_mut_ptr(), acc.iter().fold(_mm256_setzero_ps(), |s, a| _mm256_add_ps(s, *a))) };
         sum.iter().sum()
@@ -109,7 +113,7 @@ mod x86 {
 
 #[cfg(target_arch = "wasm32")]
 mod wasm {
-    use super::{CHAINS, OFFSET, SCALE, start};
+    use super::{CHAINS, OFFSET, SCALE, run_chains, start};
     use core::arch::wasm32::*;
 
     fn total(acc: &[v128; CHAINS]) -> f32 {
@@ -119,25 +123,13 @@ mod wasm {
 
     pub fn narrow(iterations: u32) -> f32 {
         let (scale, offset) = (f32x4_splat(SCALE), f32x4_splat(OFFSET));
-        let mut acc = [f32x4_splat(start()); CHAINS];
-        for _ in 0..iterations {
-            for a in acc.iter_mut() {
-                *a = f32x4_add(f32x4_mul(*a, scale), offset);
-            }
-        }
-        total(&acc)
+        total(&run_chains(iterations, f32x4_splat(start()), |a| f32x4_add(f32x4_mul(a, scale), offset)))
     }
 
     #[target_feature(enable = "relaxed-simd")]
     pub unsafe fn relaxed(iterations: u32) -> f32 {
         let (scale, offset) = (f32x4_splat(SCALE), f32x4_splat(OFFSET));
-        let mut acc = [f32x4_splat(start()); CHAINS];
-        for _ in 0..iterations {
-            for a in acc.iter_mut() {
-                *a = f32x4_relaxed_madd(*a, scale, offset);
-            }
-        }
-        total(&acc)
+        total(&run_chains(iterations, f32x4_splat(start()), |a| f32x4_relaxed_madd(a, scale, offset)))
     }
 }
 
