@@ -1,10 +1,18 @@
-// Turns wasm-pack's web-target output in pkg/ into the npm package: a Node entry that loads the
-// wasm from disk (the web entry fetches it beside itself), package.json with exports for both,
-// and the licence of the weights inside the wasm.
+// Turns wasm-bindgen's web-target output in pkg/ into the npm package: a Node entry that loads
+// the wasm from disk (the web entry fetches it beside itself), package.json with exports for
+// both (name, version and description from the crate's Cargo.toml), the README, and the licence
+// of the weights inside the wasm.
 import fs from "node:fs";
 
 const pkg = new URL("../pkg/", import.meta.url);
-const generated = JSON.parse(fs.readFileSync(new URL("package.json", pkg), "utf8"));
+const cargo = fs.readFileSync(new URL("../Cargo.toml", import.meta.url), "utf8");
+const field = (name) => {
+  const found = cargo.match(new RegExp(`^${name} = "(.*)"$`, "m"));
+  if (!found) throw new Error(`Cargo.toml has no ${name}`);
+  return found[1];
+};
+const generated = { name: field("name"), version: field("version"), description: field("description") };
+fs.copyFileSync(new URL("../README.md", import.meta.url), new URL("README.md", pkg));
 
 fs.writeFileSync(new URL("node.js", pkg), `// Node entry: the same module as ego4o.js, compiled from the bytes on disk at import.
 import { readFileSync } from "node:fs";
@@ -32,7 +40,7 @@ fs.writeFileSync(new URL("LICENSE-WEIGHTS.md", pkg), `# Licences
 
 const files = ["ego4o_bg.wasm", "ego4o.js", "ego4o.d.ts", "ego4o_bg.wasm.d.ts", "node.js", "README.md", "LICENSE-WEIGHTS.md"];
 for (const name of files) {
-  if (!fs.existsSync(new URL(name, pkg))) throw new Error(`pkg/${name} is missing: did wasm-pack build?`);
+  if (!fs.existsSync(new URL(name, pkg))) throw new Error(`pkg/${name} is missing: did scripts/build-wasm run wasm-bindgen?`);
 }
 const manifest = {
   name: generated.name,

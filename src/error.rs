@@ -46,11 +46,6 @@ pub enum Error {
     },
 }
 
-/// The bytes of a file; a failure names the file.
-pub fn read_file(path: impl AsRef<std::path::Path>) -> Result<Vec<u8>> {
-    std::fs::read(path.as_ref()).map_err(|e| Error::from(e).in_file(path))
-}
-
 impl Error {
     /// Wraps the error with the name of the file it came from.
     pub fn in_file(self, path: impl AsRef<std::path::Path>) -> Self {

@@ -7,15 +7,13 @@ use std::rc::Rc;
 use js_sys::{Array, Float32Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
-use crate::clock::now_ms;
-use crate::models::capture::CaptureModel;
-use crate::models::vqvae::VqVaeBundle;
+use crate::capture::session::{CaptureSession, Pose, SessionConfig, SessionOutput};
+use crate::capture::{CaptureModel, Pipeline};
 use crate::motion::skeleton::{JOINT_COUNT, JOINT_NAMES};
 use crate::motion::window::MOTION_FPS;
-use crate::optimisation::{OptimiseOptions, Refiner};
-use crate::sensors::calibration::Calibration;
+use crate::optimise::{OptimiseOptions, Stop};
+use crate::prior::VqVaeBundle;
 use crate::sensors::{ImuWindow, Slot};
-use crate::session::{CaptureSession, Pose, SessionConfig, SessionOutput};
 
 fn js_error(error: crate::Error) -> JsError {
     JsError::new(&error.to_string())
@@ -65,18 +63,18 @@ impl MotionDecoder {
 /// test-time optimisation.
 #[wasm_bindgen]
 pub struct MotionCapture {
-    model: Rc<CaptureModel>,
-    refiner: Rc<Refiner>,
+    pipeline: Rc<Pipeline>,
 }
 
 /// One captured window.
 #[wasm_bindgen]
 pub struct CapturedWindow {
-    joints: Vec<f32>,
-    codes: Vec<u32>,
-    encode_ms: f64,
-    optimise_ms: f64,
-    stop: String,
+    window: crate::capture::CapturedWindow,
+}
+
+/// A stop reason as JS sees it: `"off"` when optimisation was not asked for.
+fn stop_name(stop: Option<Stop>) -> String {
+    stop.map_or("off", Stop::name).into()
 }
 
 #[wasm_bindgen]
@@ -84,31 +82,31 @@ impl CapturedWindow {
     /// Joint positions, `frames x 22 x 3`, metres, Y up, in the window's frame.
     #[wasm_bindgen(getter)]
     pub fn joints(&self) -> Float32Array {
-        Float32Array::from(self.joints.as_slice())
+        Float32Array::from(self.window.joints().to_flat().as_slice())
     }
 
     /// Part codes, `codes[part * tokens + token]`.
     #[wasm_bindgen(getter)]
     pub fn codes(&self) -> Uint32Array {
-        Uint32Array::from(self.codes.as_slice())
+        Uint32Array::from(self.window.capture.codes.as_slice())
     }
 
     /// Milliseconds spent in the encoder and decoder.
     #[wasm_bindgen(getter, js_name = encodeMs)]
     pub fn encode_ms(&self) -> f64 {
-        self.encode_ms
+        self.window.encode_ms
     }
 
     /// Milliseconds spent optimising (0 when not asked).
     #[wasm_bindgen(getter, js_name = optimiseMs)]
     pub fn optimise_ms(&self) -> f64 {
-        self.optimise_ms
+        self.window.optimise_ms()
     }
 
     /// Why optimisation ended (`"off"` when not asked).
     #[wasm_bindgen(getter)]
     pub fn stop(&self) -> String {
-        self.stop.clone()
+        stop_name(self.window.stop())
     }
 }
 
@@ -126,8 +124,7 @@ impl MotionCapture {
             _ => return Err(JsError::new("give both the encoder and the VQ-VAE weight bytes, or neither for the embedded model")),
         }
         .map_err(js_error)?;
-        let refiner = Rc::new(Refiner::new(&model.prior));
-        Ok(Self { model: Rc::new(model), refiner })
+        Ok(Self { pipeline: Rc::new(Pipeline::new(model)) })
     }
 
     /// A streaming session over live samples (see `SessionOptions` in the type definitions).
@@ -139,7 +136,7 @@ impl MotionCapture {
             .and_then(|text| text.as_string())
             .ok_or_else(|| JsError::new("session options: give a plain object such as { slots: \"LP+LW\" }"))?;
         let config = SessionConfig::from_json(&text).map_err(js_error)?;
-        Ok(LiveSession { session: config.start().map_err(js_error)?, model: self.model.clone(), refiner: self.refiner.clone() })
+        Ok(LiveSession { session: config.start().map_err(js_error)?, pipeline: self.pipeline.clone() })
     }
 
     /// Captures one 64-frame window at 20 fps. `slots` names the worn slots (`"LW+RP"`; LW, RW,
@@ -149,22 +146,9 @@ impl MotionCapture {
     #[wasm_bindgen(js_name = captureWindow)]
     pub fn capture_window(&self, slots: &str, acceleration: &[f32], orientation: &[f32], iterations: usize) -> Result<CapturedWindow, JsError> {
         let window = ImuWindow::from_flat(MOTION_FPS, slots, acceleration, orientation).map_err(js_error)?;
-        let started = now_ms();
-        let capture = self.model.capture(std::slice::from_ref(&window)).map_err(js_error)?.remove(0);
-        let encode_ms = now_ms() - started;
-        if iterations == 0 {
-            let joints = capture.joints.to_flat();
-            return Ok(CapturedWindow { joints, codes: capture.codes, encode_ms, optimise_ms: 0.0, stop: "off".into() });
-        }
-        let options = OptimiseOptions { iterations, ..OptimiseOptions::default() };
-        let refined = self.refiner.refine(&capture, &window, &Calibration::default(), &options).map_err(js_error)?;
-        Ok(CapturedWindow {
-            joints: refined.joints.to_flat(),
-            codes: capture.codes,
-            encode_ms,
-            optimise_ms: refined.milliseconds,
-            stop: refined.stop.name().into(),
-        })
+        let options = (iterations > 0).then(|| OptimiseOptions { iterations, ..OptimiseOptions::default() });
+        let window = self.pipeline.capture_window(&window, options.as_ref()).map_err(js_error)?;
+        Ok(CapturedWindow { window })
     }
 }
 
@@ -247,8 +231,7 @@ extern "C" {
 #[wasm_bindgen]
 pub struct LiveSession {
     session: CaptureSession,
-    model: Rc<CaptureModel>,
-    refiner: Rc<Refiner>,
+    pipeline: Rc<Pipeline>,
 }
 
 /// Frames given out by `step()` or `finish()`.
@@ -309,7 +292,10 @@ impl SessionFrames {
     /// Why the newest optimisation stopped: "off" without optimisation, "" with no window.
     #[wasm_bindgen(getter)]
     pub fn stop(&self) -> String {
-        self.output.stop.clone()
+        match self.output.windows {
+            0 => String::new(),
+            _ => stop_name(self.output.stop),
+        }
     }
 }
 
@@ -324,13 +310,13 @@ impl LiveSession {
 
     /// Captures every complete window and returns the frames that are final.
     pub fn step(&mut self) -> Result<SessionFrames, JsError> {
-        let output = self.session.step(&self.model, Some(&self.refiner)).map_err(js_error)?;
+        let output = self.session.step(&self.pipeline).map_err(js_error)?;
         Ok(SessionFrames { output })
     }
 
     /// The end of a recording: every frame still held.
     pub fn finish(&mut self) -> Result<SessionFrames, JsError> {
-        let output = self.session.finish(&self.model, Some(&self.refiner)).map_err(js_error)?;
+        let output = self.session.finish(&self.pipeline).map_err(js_error)?;
         Ok(SessionFrames { output })
     }
 

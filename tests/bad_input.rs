@@ -2,8 +2,8 @@
 
 use ego4o::Error;
 use ego4o::motion::JointSequence;
-use ego4o::motion::bvh::{Bvh, JointMap, LengthUnit};
-use ego4o::motion::npy::read_joints;
+use ego4o::motion::io::bvh::{Bvh, JointMap, LengthUnit};
+use ego4o::motion::io::npy::read_joints;
 use ego4o::motion::representation::extract_features;
 use ego4o::motion::window::windows;
 use wasm_bindgen_test::wasm_bindgen_test;

@@ -3,15 +3,15 @@
 //! natively and in wasm under Node.
 
 use burn::prelude::*;
-use ego4o::models::capture::Capture;
-use ego4o::models::vqvae::VqVaeBundle;
+use ego4o::capture::Capture;
+use ego4o::prior::VqVaeBundle;
 use ego4o::motion::representation::{FEATURE_DIM, recover_joints};
 use ego4o::motion::skeleton::{JOINT_COUNT, rest_pose};
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::motion::JointSequence;
-use ego4o::optimisation::energy::{SensorTargets, sensor_terms};
-use ego4o::optimisation::kinematics::joints_from_features;
-use ego4o::optimisation::{EnergyWeights, OptimiseOptions, Refiner, Stop, residuals};
+use ego4o::optimise::energy::{SensorTargets, sensor_terms};
+use ego4o::optimise::kinematics::joints_from_features;
+use ego4o::optimise::{EnergyWeights, OptimiseOptions, Refiner, Stop, residuals};
 use ego4o::sensors::calibration::Calibration;
 use ego4o::sensors::slot::parse_configuration;
 use ego4o::sensors::virtual_imu::{VirtualImuOptions, synthesise_window};
@@ -114,7 +114,7 @@ fn degenerate_input_ends_cleanly() {
 
     // A sensor at NaN is refused before any work.
     let mut broken = window.clone();
-    broken.signals[ego4o::sensors::Slot::Head.index()].as_mut().unwrap().acceleration[3] = Vec3::NAN;
+    broken.signals[ego4o::sensors::Slot::Head].as_mut().unwrap().acceleration[3] = Vec3::NAN;
     let message = refiner.refine(&capture, &broken, &calibration, &options).unwrap_err().to_string();
     assert!(message.contains("slot H") && message.contains("frame 3"), "{message}");
 

@@ -3,11 +3,11 @@
 //! undoes a device's mounting and the compass heading, the output is continuous across windows,
 //! and bad samples get clear errors. Natively and in wasm under Node.
 
-use ego4o::models::capture::CaptureModel;
+use ego4o::capture::Pipeline;
 use ego4o::sensors::ImuWindow;
-use ego4o::sensors::Slot;
+use ego4o::sensors::{PerSlot, Slot};
 use ego4o::sensors::stream::{GRAVITY, OrientationFormat, StreamFormat, earth_to_world};
-use ego4o::session::{CaptureSession, Pose, SessionConfig, SessionOptions, SessionOutput};
+use ego4o::capture::session::{CaptureSession, Pose, SessionConfig, SessionOptions, SessionOutput};
 use glam::{Mat3, Quat, Vec3};
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -22,7 +22,7 @@ fn long_window() -> ImuWindow {
     let order: Vec<usize> = (0..64).chain((1..63).rev()).chain(0..64).collect();
     let mut long = window.clone();
     long.frames = order.len();
-    for (signal, original) in long.signals.iter_mut().zip(&window.signals) {
+    for (signal, original) in long.signals.values_mut().zip(window.signals.values()) {
         if let (Some(signal), Some(original)) = (signal, original) {
             signal.acceleration = order.iter().map(|&f| original.acceleration[f]).collect();
             signal.orientation = order.iter().map(|&f| original.orientation[f]).collect();
@@ -57,7 +57,7 @@ fn device_sample(bone: Mat3, acceleration: Vec3, mounting: Mat3, turn: Quat) -> 
 
 /// Pushes `window` at about 100 Hz with jittered timestamps from `start_ms`, interpolating the
 /// 20 fps signals, and steps the session every 50 samples; returns everything given out.
-fn stream(session: &mut CaptureSession, model: &CaptureModel, window: &ImuWindow, wearing: Wearing, start_ms: f64) -> Vec<SessionOutput> {
+fn stream(session: &mut CaptureSession, pipeline: &Pipeline, window: &ImuWindow, wearing: Wearing, start_ms: f64) -> Vec<SessionOutput> {
     let duration_ms = (window.frames - 1) as f64 * 50.0;
     let mut outputs = Vec::new();
     let mut sample = 0;
@@ -71,7 +71,7 @@ fn stream(session: &mut CaptureSession, model: &CaptureModel, window: &ImuWindow
         let (frame, fraction) = (position.floor() as usize, (position.fract()) as f32);
         let next = (frame + 1).min(window.frames - 1);
         for slot in window.slots() {
-            let signal = window.signals[slot.index()].as_ref().unwrap();
+            let signal = window.signals[slot].as_ref().unwrap();
             let acceleration = signal.acceleration[frame].lerp(signal.acceleration[next], fraction);
             let (a, b) = (Quat::from_mat3(&signal.orientation[frame]), Quat::from_mat3(&signal.orientation[next]));
             let bone = Mat3::from_quat(a.slerp(b, fraction));
@@ -80,10 +80,10 @@ fn stream(session: &mut CaptureSession, model: &CaptureModel, window: &ImuWindow
         }
         sample += 1;
         if sample % 50 == 0 {
-            outputs.push(session.step(model, None).unwrap());
+            outputs.push(session.step(pipeline).unwrap());
         }
     }
-    outputs.push(session.finish(model, None).unwrap());
+    outputs.push(session.finish(pipeline).unwrap());
     outputs
 }
 
@@ -97,7 +97,7 @@ fn joints_of(outputs: &[SessionOutput]) -> Vec<Vec3> {
 }
 
 fn phone_session(slots: &str) -> CaptureSession {
-    CaptureSession::new(slots, [phone_format(); 5], SessionOptions::default()).unwrap()
+    CaptureSession::new(slots, PerSlot::filled(phone_format()), SessionOptions::default()).unwrap()
 }
 
 /// Mean distance between root-relative poses, metres.
@@ -114,10 +114,10 @@ fn pose_difference(a: &[Vec3], b: &[Vec3]) -> f32 {
 
 #[wasm_bindgen_test(unsupported = test)]
 fn a_device_stream_gives_the_captured_motion_continuously() {
-    let model = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
     let window = long_window();
     let mut session = phone_session(&window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+"));
-    let outputs = stream(&mut session, &model, &window, PLAIN, 1_700_000_000_000.0);
+    let outputs = stream(&mut session, &pipeline, &window, PLAIN, 1_700_000_000_000.0);
     let joints = joints_of(&outputs);
     let status = session.status();
     assert_eq!(joints.len(), status.frames_resampled * 22, "every resampled frame is given out");
@@ -127,7 +127,7 @@ fn a_device_stream_gives_the_captured_motion_continuously() {
     assert!(status.rate_hz[0] > 90.0 && status.rate_hz[0] < 110.0, "{:?}", status.rate_hz);
 
     // The first window's frames are what the model captures from the same window directly.
-    let direct = model.capture(&[window_prefix(&window)]).unwrap().remove(0).joints;
+    let direct = pipeline.model.capture(&[window_prefix(&window)]).unwrap().remove(0).joints;
     let difference = pose_difference(&joints[..32 * 22], &direct.positions()[..32 * 22]);
     assert!(difference < 0.03, "session and direct capture differ by {difference} m on average");
 
@@ -143,7 +143,7 @@ fn a_device_stream_gives_the_captured_motion_continuously() {
 fn window_prefix(window: &ImuWindow) -> ImuWindow {
     let mut prefix = window.clone();
     prefix.frames = 64;
-    for signal in prefix.signals.iter_mut().flatten() {
+    for signal in prefix.signals.values_mut().flatten() {
         signal.acceleration.truncate(64);
         signal.orientation.truncate(64);
     }
@@ -169,7 +169,7 @@ fn stand(session: &mut CaptureSession, slots: &[Slot], wearing: Wearing, start_m
 
 #[wasm_bindgen_test(unsupported = test)]
 fn calibration_undoes_the_mounting_and_the_compass_heading() {
-    let model = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
     let window = long_window();
     let slots = window.slots();
     let name = slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
@@ -183,7 +183,7 @@ fn calibration_undoes_the_mounting_and_the_compass_heading() {
         let mut session = phone_session(&name);
         stand(&mut session, &slots, wearing, 0.0);
         session.calibrate(Pose::Standing, 1.0, Some(facing)).unwrap();
-        joints_of(&stream(&mut session, &model, &window, wearing, 2000.0))
+        joints_of(&stream(&mut session, &pipeline, &window, wearing, 2000.0))
     };
     // Plain devices with the body facing the world's +Z (south, heading 180) against mounted
     // devices on a body facing 30 degrees.
@@ -212,8 +212,8 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     session.push(Slot::LeftHip, 110.0, &sample.0, &sample.1).unwrap();
     assert_eq!(session.status().samples, vec![2, 0]);
 
-    assert!(CaptureSession::new("", [StreamFormat::default(); 5], SessionOptions::default()).is_err());
-    assert!(CaptureSession::new("LP+LK", [StreamFormat::default(); 5], SessionOptions::default()).unwrap_err().to_string().contains("unknown sensor slot 'LK'"));
+    assert!(CaptureSession::new("", PerSlot::filled(StreamFormat::default()), SessionOptions::default()).is_err());
+    assert!(CaptureSession::new("LP+LK", PerSlot::filled(StreamFormat::default()), SessionOptions::default()).unwrap_err().to_string().contains("unknown sensor slot 'LK'"));
     // Options as a page writes them: misspelt names and values are refused, not ignored.
     let config = SessionConfig::from_json(r#"{"slots": "LP+LW", "format": {"includesGravity": true}, "formats": {"LW": {"accelerationUnit": "g"}}, "optimise": {"iterations": 5}}"#).unwrap();
     assert_eq!(config.start().unwrap().slots(), &[Slot::LeftHip, Slot::LeftWrist]);
@@ -223,7 +223,7 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     let unknown_slot = SessionConfig::from_json(r#"{"slots": "LP", "formats": {"XX": {}}}"#).unwrap().start();
     assert!(unknown_slot.unwrap_err().to_string().contains("unknown sensor slot 'XX'"));
     let options = SessionOptions { hop_frames: 0, ..SessionOptions::default() };
-    assert!(CaptureSession::new("LP", [StreamFormat::default(); 5], options).unwrap_err().to_string().contains("hopFrames"));
+    assert!(CaptureSession::new("LP", PerSlot::filled(StreamFormat::default()), options).unwrap_err().to_string().contains("hopFrames"));
 
     // Calibrating with samples in g declared as m/s^2 says so.
     let mut in_g = phone_session("LP");
@@ -233,7 +233,7 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     let message = in_g.calibrate(Pose::Standing, 1.0, None).unwrap_err().to_string();
     assert!(message.contains("unit"), "{message}");
     // Gravity left in while declared removed says so too.
-    let mut gravity = CaptureSession::new("LP", [StreamFormat { orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() }; 5], SessionOptions::default()).unwrap();
+    let mut gravity = CaptureSession::new("LP", PerSlot::filled(StreamFormat { orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() }), SessionOptions::default()).unwrap();
     for i in 0..100 {
         gravity.push(Slot::LeftHip, i as f64 * 10.0, &[0.0, 0.0, GRAVITY], &[0.0, 0.0, 0.0, 1.0]).unwrap();
     }

@@ -3,11 +3,10 @@
 //! natively and in wasm under Node; the decoder tuned with the encoder travels in its file; bad
 //! sensor input is a clear error.
 
-use ego4o::models::capture::CaptureModel;
-use ego4o::models::vqvae::VqVaeBundle;
-use ego4o::models::weights::Precision;
-use ego4o::optimisation::{OptimiseOptions, Refiner};
-use ego4o::sensors::calibration::Calibration;
+use ego4o::capture::{CaptureModel, Pipeline};
+use ego4o::prior::VqVaeBundle;
+use ego4o::weights::Precision;
+use ego4o::optimise::OptimiseOptions;
 use ego4o::sensors::{ImuWindow, Slot};
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -33,10 +32,10 @@ fn capture_matches_the_native_reference() {
 #[wasm_bindgen_test(unsupported = test)]
 fn refinement_matches_the_native_reference() {
     let (reference, window) = reference();
-    let model = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
-    let capture = model.capture(std::slice::from_ref(&window)).unwrap().remove(0);
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
     let options = OptimiseOptions { iterations: reference.refined_iterations, ..OptimiseOptions::default() };
-    let refined = Refiner::new(&model.prior).refine(&capture, &window, &Calibration::default(), &options).unwrap();
+    let captured = pipeline.capture_window(&window, Some(&options)).unwrap();
+    let refined = captured.refinement.expect("optimisation was asked for");
     assert!(refined.energy_after < refined.energy_before);
     // Float sums round differently under wasm SIMD, and a line search can branch on the last
     // bit, so L-BFGS may take a slightly different path: the same energy to 1% and the same
@@ -79,20 +78,20 @@ fn bad_sensor_input_gets_a_clear_error() {
     assert!(message(none).contains("no sensor slot"), "zero slots");
 
     let mut four = window.clone();
-    let worn = window.signals[Slot::LeftWrist.index()].clone();
+    let worn = window.signals[Slot::LeftWrist].clone();
     for slot in [Slot::RightWrist, Slot::Head] {
-        four.signals[slot.index()] = worn.clone();
+        four.signals[slot] = worn.clone();
     }
     assert!(message(four).contains("4 sensor slots"), "four slots");
 
     let mut nan = window.clone();
-    nan.signals[Slot::LeftWrist.index()].as_mut().unwrap().acceleration[10].y = f32::NAN;
+    nan.signals[Slot::LeftWrist].as_mut().unwrap().acceleration[10].y = f32::NAN;
     let text = message(nan);
     assert!(text.contains("slot LW") && text.contains("frame 10"), "{text}");
 
     let mut short = window.clone();
     short.frames = 40;
-    for signal in short.signals.iter_mut().flatten() {
+    for signal in short.signals.values_mut().flatten() {
         signal.acceleration.truncate(40);
         signal.orientation.truncate(40);
     }
@@ -109,6 +108,6 @@ fn bad_sensor_input_gets_a_clear_error() {
     assert!(flat("LW+RP", a, &vec![0.0; q.len()]).contains("quaternion of length 0"));
 
     let mut ragged = window.clone();
-    ragged.signals[Slot::RightHip.index()].as_mut().unwrap().orientation.pop();
+    ragged.signals[Slot::RightHip].as_mut().unwrap().orientation.pop();
     assert!(message(ragged).contains("slot RP has 64 acceleration and 63 orientation"), "ragged");
 }

@@ -7,32 +7,32 @@
 
 use glam::{Mat3, Quat};
 
-use super::Slot;
+use super::{PerSlot, Slot};
 use crate::{Error, Result};
 
 /// One device-to-bone rotation per slot, identity where nothing was calibrated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Calibration {
-    pub device_to_bone: [Mat3; 5],
+    pub device_to_bone: PerSlot<Mat3>,
 }
 
 impl Default for Calibration {
     fn default() -> Self {
-        Self { device_to_bone: [Mat3::IDENTITY; 5] }
+        Self { device_to_bone: PerSlot::filled(Mat3::IDENTITY) }
     }
 }
 
 impl Calibration {
     /// The bone's orientation from what the device in `slot` reports.
     pub fn bone_orientation(&self, slot: Slot, device: Mat3) -> Mat3 {
-        device * self.device_to_bone[slot.index()].transpose()
+        device * self.device_to_bone[slot].transpose()
     }
 
     /// Sets `slot`'s rotation from orientation samples held while the bone's orientation was
     /// `expected_bone` (the identity in the rest T-pose, by the virtual IMUs' convention).
     pub fn calibrate(&mut self, slot: Slot, samples: &[Mat3], expected_bone: Mat3) -> Result<()> {
         let mean = mean_rotation(samples)?;
-        self.device_to_bone[slot.index()] = expected_bone.transpose() * mean;
+        self.device_to_bone[slot] = expected_bone.transpose() * mean;
         Ok(())
     }
 }
@@ -84,7 +84,7 @@ mod tests {
             }
             let mut calibration = Calibration::default();
             calibration.calibrate(slot, &mounted.orientation, Mat3::IDENTITY).unwrap();
-            let error = angle_between(calibration.device_to_bone[slot.index()], offset);
+            let error = angle_between(calibration.device_to_bone[slot], offset);
             assert!(error < 5.0, "slot {} off by {error} degrees", slot.code());
             let bone = calibration.bone_orientation(slot, mounted.orientation[30]);
             assert!(angle_between(bone, clean.orientation[30]) < 10.0);

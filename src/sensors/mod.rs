@@ -10,5 +10,5 @@ pub mod slot;
 pub mod stream;
 pub mod virtual_imu;
 
-pub use slot::Slot;
+pub use slot::{PerSlot, Slot};
 pub use virtual_imu::{ImuSignal, ImuWindow};

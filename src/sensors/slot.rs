@@ -60,6 +60,50 @@ impl Slot {
     }
 }
 
+/// One value for each of the five slots, indexed by [`Slot`]: signals, formats, sample buffers,
+/// calibrations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PerSlot<T>([T; 5]);
+
+impl<T> PerSlot<T> {
+    /// The value `make` gives each slot.
+    pub fn from_fn(mut make: impl FnMut(Slot) -> T) -> Self {
+        Self(Slot::ALL.map(&mut make))
+    }
+
+    /// Every slot's value, with its slot, in [`Slot::ALL`] order.
+    pub fn iter(&self) -> impl Iterator<Item = (Slot, &T)> {
+        Slot::ALL.into_iter().zip(&self.0)
+    }
+
+    pub fn values(&self) -> impl Iterator<Item = &T> {
+        self.0.iter()
+    }
+
+    pub fn values_mut(&mut self) -> impl Iterator<Item = &mut T> {
+        self.0.iter_mut()
+    }
+}
+
+impl<T: Clone> PerSlot<T> {
+    pub fn filled(value: T) -> Self {
+        Self::from_fn(|_| value.clone())
+    }
+}
+
+impl<T> std::ops::Index<Slot> for PerSlot<T> {
+    type Output = T;
+    fn index(&self, slot: Slot) -> &T {
+        &self.0[slot.index()]
+    }
+}
+
+impl<T> std::ops::IndexMut<Slot> for PerSlot<T> {
+    fn index_mut(&mut self, slot: Slot) -> &mut T {
+        &mut self.0[slot.index()]
+    }
+}
+
 /// Parses a configuration such as `LW+RP+H` into its slots.
 pub fn parse_configuration(name: &str) -> Result<Vec<Slot>> {
     let slots: Vec<Slot> = name.split('+').map(Slot::from_code).collect::<Result<_>>()?;

@@ -9,7 +9,7 @@ use glam::{Mat3, Vec3};
 
 use rand::Rng;
 
-use super::Slot;
+use super::{PerSlot, Slot};
 use super::noise::NoiseModel;
 use crate::motion::JointSequence;
 use crate::motion::representation::{Features, recover_joints, rotation_between};
@@ -32,22 +32,22 @@ pub struct ImuWindow {
     pub fps: f32,
     pub frames: usize,
     /// Indexed by [`Slot::index`]; `None` where no device is worn.
-    pub signals: [Option<ImuSignal>; 5],
+    pub signals: PerSlot<Option<ImuSignal>>,
 }
 
 impl ImuWindow {
     pub fn slots(&self) -> Vec<Slot> {
-        Slot::ALL.into_iter().filter(|s| self.signals[s.index()].is_some()).collect()
+        Slot::ALL.into_iter().filter(|s| self.signals[*s].is_some()).collect()
     }
 
     /// The signals of `slots` only (each must be present), optionally through a noise model.
     pub fn keep(&self, slots: &[Slot], noise: Option<&NoiseModel>, rng: &mut impl Rng) -> Result<ImuWindow> {
         let mut kept = ImuWindow { fps: self.fps, frames: self.frames, signals: Default::default() };
         for &slot in slots {
-            let signal = self.signals[slot.index()]
+            let signal = self.signals[slot]
                 .as_ref()
                 .ok_or_else(|| Error::Shape(format!("slot {} has no signal to keep", slot.code())))?;
-            kept.signals[slot.index()] = Some(match noise {
+            kept.signals[slot] = Some(match noise {
                 Some(model) => model.apply(signal, rng),
                 None => signal.clone(),
             });
@@ -71,7 +71,7 @@ impl ImuWindow {
                 orientation.len()
             )));
         }
-        let mut signals: [Option<ImuSignal>; 5] = Default::default();
+        let mut signals: PerSlot<Option<ImuSignal>> = Default::default();
         for (i, slot) in slots.iter().enumerate() {
             let mut signal = ImuSignal { acceleration: Vec::with_capacity(rows), orientation: Vec::with_capacity(rows) };
             for frame in 0..rows {
@@ -88,7 +88,7 @@ impl ImuWindow {
                 signal.acceleration.push(Vec3::from_slice(a));
                 signal.orientation.push(Mat3::from_quat(quaternion / length));
             }
-            signals[slot.index()] = Some(signal);
+            signals[*slot] = Some(signal);
         }
         let window = ImuWindow { fps, frames: rows, signals };
         window.validate()?;
@@ -102,7 +102,7 @@ impl ImuWindow {
         let (mut acceleration, mut orientation) = (Vec::new(), Vec::new());
         for frame in 0..self.frames {
             for slot in &slots {
-                let signal = self.signals[slot.index()].as_ref().expect("listed slots are present");
+                let signal = self.signals[*slot].as_ref().expect("listed slots are present");
                 acceleration.extend(signal.acceleration[frame].to_array());
                 orientation.extend(glam::Quat::from_mat3(&signal.orientation[frame]).to_array());
             }
@@ -116,7 +116,7 @@ impl ImuWindow {
             return Err(Error::Shape("no sensor slot has data; give 1 to 3".into()));
         }
         for slot in self.slots() {
-            let signal = self.signals[slot.index()].as_ref().expect("present");
+            let signal = self.signals[slot].as_ref().expect("present");
             if signal.acceleration.len() != self.frames || signal.orientation.len() != self.frames {
                 return Err(Error::Shape(format!(
                     "slot {} has {} acceleration and {} orientation samples for a window of {}",
@@ -191,9 +191,9 @@ pub fn synthesise(joints: &JointSequence, slot: Slot, options: VirtualImuOptions
 
 /// Virtual signals of `slots` over a window of joints.
 pub fn synthesise_window(joints: &JointSequence, slots: &[Slot], options: VirtualImuOptions) -> Result<ImuWindow> {
-    let mut signals: [Option<ImuSignal>; 5] = Default::default();
+    let mut signals: PerSlot<Option<ImuSignal>> = Default::default();
     for &slot in slots {
-        signals[slot.index()] = Some(synthesise(joints, slot, options)?);
+        signals[slot] = Some(synthesise(joints, slot, options)?);
     }
     Ok(ImuWindow { fps: joints.fps, frames: joints.frames(), signals })
 }
@@ -270,7 +270,7 @@ mod tests {
         let joints = moving_pose(10, 20.0, |_| Vec3::ZERO, |_| Quat::IDENTITY);
         let mut window = synthesise_window(&joints, &[Slot::Head], VirtualImuOptions::default()).unwrap();
         assert!(window.validate().is_ok());
-        window.signals[Slot::Head.index()].as_mut().unwrap().acceleration[3].x = f32::NAN;
+        window.signals[Slot::Head].as_mut().unwrap().acceleration[3].x = f32::NAN;
         assert!(window.validate().unwrap_err().to_string().contains("frame 3"));
         let empty = ImuWindow { fps: 20.0, frames: 10, signals: Default::default() };
         assert!(empty.validate().is_err());

@@ -7,12 +7,12 @@
 // the relayed watch samples, that no console error happens, that a Sensor Logger zip replays,
 // that a refused permission shows its message, and that with the server stopped and the network
 // off a reload still runs the page, the wasm and the skeleton (service worker). It measures
-// event-to-frame latency and writes reports/pwa.{json,md,png}.
+// event-to-frame latency and writes pwa.{json,md,png} into reports/ (or $EGO4O_REPORTS).
 //
 // Usage: node tests/browser/pwa.mjs [--server target/release/serve] [--execution s01_01]
 //        [--chromium /usr/bin/chromium]
 // Needs: scripts/build-www, scripts/build-wasm (pkg/), the serve binary
-// (cargo build --release --features serve --bin serve), data/sp-sw-har (scripts/unpack-data).
+// (cargo build --release -p ego4o-server), data/sp-sw-har (scripts/unpack-data).
 // Exit status: 0 all passed, 1 a check failed, 2 something it needs is missing.
 import { chromium } from "playwright-core";
 import { zipSync, strToU8 } from "fflate";
@@ -22,7 +22,7 @@ import net from "node:net";
 import os from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
-import { writeReport, REPORT_JSON } from "./report.mjs";
+import { writeReport, REPORT_JSON, REPORTS_DIR } from "./report.mjs";
 import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
 
 const root = fileURLToPath(new URL("../..", import.meta.url));
@@ -32,7 +32,7 @@ const SERVER = path.resolve(root, arg("--server", "target/release/serve"));
 const CHROMIUM = arg("--chromium", "/usr/bin/chromium");
 const EXECUTION = arg("--execution", "s01_01");
 const DATA = path.join(root, "data/sp-sw-har/DATA");
-const SCREENSHOT = path.join(root, "reports/pwa.png");
+const SCREENSHOT = path.join(REPORTS_DIR, "pwa.png");
 const STILL_MS = 4500; // held still before the recording: calibration over 1.0 to 4.0 s
 const CALIBRATE_AT_MS = 1000;
 const WATCH_PUSH_MS = 100; // Sensor Logger's push period in this test
@@ -54,7 +54,7 @@ function missing(what) {
 
 for (const [file, how] of [
   [CHROMIUM, "apt-get install -y chromium"],
-  [SERVER, "cargo build --release --features serve --bin serve"],
+  [SERVER, "cargo build --release -p ego4o-server"],
   [path.join(root, "pkg/ego4o.js"), "scripts/build-wasm"],
   [path.join(root, "pkg/ego4o_bg.wasm"), "scripts/build-wasm"],
   [path.join(root, "www/vendor/three/three.module.js"), "scripts/build-www"],
@@ -483,7 +483,7 @@ report.checks = checks;
 report.passed = checks.every((c) => c.ok);
 writeReport(report);
 console.log(`\nevent to frame: median ${report.event_to_frame_ms_median} ms, p95 ${report.event_to_frame_ms_p95} ms; offline reload ${report.offline_reload}`);
-console.log(`wrote ${path.relative(root, REPORT_JSON)}, reports/pwa.md and ${path.relative(root, SCREENSHOT)}`);
+console.log(`wrote ${REPORT_JSON}, pwa.md and ${SCREENSHOT}`);
 console.log(report.passed ? "all checks passed" : `${checks.filter((c) => !c.ok).length} checks failed`);
 process.exit(report.passed ? 0 : 1);
 

@@ -1,12 +1,15 @@
-// Writes reports/pwa.json and reports/pwa.md from the browser test's figures, and merges the relay
-// load test's JSON into them. Usage (merge): node tests/browser/report.mjs --relay <relay.json>
+// Writes pwa.json and pwa.md (into reports/, or the folder EGO4O_REPORTS names) from the browser
+// test's figures, and merges the relay load test's JSON into them.
+// Usage (merge): node tests/browser/report.mjs --relay <relay.json>
 import { readFileSync, writeFileSync, mkdirSync, existsSync } from "node:fs";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 
 const root = fileURLToPath(new URL("../..", import.meta.url));
-export const REPORT_JSON = path.join(root, "reports/pwa.json");
-export const REPORT_MD = path.join(root, "reports/pwa.md");
+// The test command points this at a scratch folder: only scripts/pwa-report rewrites reports/.
+export const REPORTS_DIR = process.env.EGO4O_REPORTS ? path.resolve(process.env.EGO4O_REPORTS) : path.join(root, "reports");
+export const REPORT_JSON = path.join(REPORTS_DIR, "pwa.json");
+export const REPORT_MD = path.join(REPORTS_DIR, "pwa.md");
 
 const fmt = (v, digits = 1) => (v === null || v === undefined ? "-" : typeof v === "number" ? (Number.isInteger(v) ? String(v) : v.toFixed(digits)) : typeof v === "boolean" ? (v ? "yes" : "no") : String(v));
 

@@ -1,5 +1,7 @@
-//! The shipped weights and the native capture fixture (written by `eval capture-reference`),
-//! shared by the capture tests.
+//! The shipped weights and the native fixtures (written by `eval capture-reference` and `eval
+//! decode-reference`), shared by the capture and decoding tests, with the fingerprints of the
+//! weights the fixtures were computed from.
+#![allow(dead_code)] // each test binary uses the parts it checks
 
 use ego4o::sensors::ImuWindow;
 
@@ -8,8 +10,30 @@ pub const PRIOR: &[u8] = include_bytes!("../../weights/vqvae-part_aware-cpu.bin"
 const REFERENCE: &str = include_str!("../fixtures/capture-reference.json");
 
 /// The first test window's LW+RP signals with what native capture and refinement make of them.
+/// FNV-1a (64-bit) of the shipped weight files the fixtures were computed from. Natively the
+/// fixtures pin the code's output: new weights must come with fixtures made anew from them (and
+/// these fingerprints), or the parity tests would compare the code with another model.
+const FIXTURE_WEIGHTS: [(&str, &[u8], u64); 2] = [
+    ("weights/encoder-cpu.bin", ENCODER, 0x14c7_5c8c_288f_8f99),
+    ("weights/vqvae-part_aware-cpu.bin", PRIOR, 0xee5e_1279_0491_2965),
+];
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &byte| (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// Fails when a shipped weight file is not the one the fixtures were computed from.
+pub fn check_fixture_weights() {
+    for (path, bytes, pinned) in FIXTURE_WEIGHTS {
+        let found = fnv1a(bytes);
+        assert_eq!(
+            found, pinned,
+            "{path} changed (fingerprint {found:#x}): regenerate tests/fixtures with `eval capture-reference` and `eval decode-reference`, pin the new fingerprint here, and say so in the change"
+        );
+    }
+}
+
 #[derive(serde::Deserialize)]
-#[allow(dead_code)] // each test binary reads the fields it checks
 pub struct Reference {
     pub fps: f32,
     pub slots: String,
@@ -23,6 +47,7 @@ pub struct Reference {
 }
 
 pub fn reference() -> (Reference, ImuWindow) {
+    check_fixture_weights();
     let reference: Reference = serde_json::from_str(REFERENCE).unwrap();
     let window = ImuWindow::from_flat(reference.fps, &reference.slots, &reference.acceleration, &reference.orientation).unwrap();
     (reference, window)

@@ -1,0 +1,148 @@
+//! `bench backends`: burn's Flex and NdArray CPU backends on the shipped VQ-VAE (decode latency,
+//! a training step).
+
+use std::path::PathBuf;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::prelude::*;
+use serde::Serialize;
+
+use ego4o::motion::representation::FEATURE_DIM;
+use ego4o::motion::window::WINDOW_FRAMES;
+use ego4o::prior::{VqVae, VqVaeBundle};
+
+use super::machine;
+use crate::Result;
+use crate::data::read_file;
+use crate::report::{OrderedMap, command, table, write_report};
+use crate::timing::{Latency, time_runs};
+
+/// Windows in a training step's batch.
+const BATCH: usize = 16;
+
+/// What `bench backends` times.
+#[derive(Clone, Debug)]
+pub struct BackendsOptions {
+    /// The part-aware VQ-VAE's weights.
+    pub weights: PathBuf,
+    pub runs: usize,
+    pub reports: PathBuf,
+}
+
+/// The backends compared; each writes as its [`Backend::name`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Flex,
+    Ndarray,
+}
+
+impl Backend {
+    pub const ALL: [Backend; 2] = [Backend::Flex, Backend::Ndarray];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Flex => "flex",
+            Backend::Ndarray => "ndarray",
+        }
+    }
+
+    // NdArray is deprecated in burn 0.22; it is measured here because the design card names it.
+    #[allow(deprecated)]
+    fn device(self) -> Device {
+        match self {
+            Backend::Flex => Device::flex(),
+            Backend::Ndarray => Device::ndarray(),
+        }
+    }
+}
+
+impl Serialize for Backend {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+/// `reports/backends.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct BackendsReport {
+    pub machine: String,
+    pub backends: OrderedMap<Backend, BackendTimes>,
+    pub weights: String,
+    /// Timed decodes per backend.
+    #[serde(skip)]
+    pub runs: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct BackendTimes {
+    /// Codes of one window to joints.
+    pub decode_window: Latency,
+    /// Forward, backward and Adam on a batch of 16 windows.
+    pub train_step_batch16: Latency,
+}
+
+/// Times `backend` on the VQ-VAE in `bytes`.
+fn time_backend(backend: Backend, bytes: &[u8], runs: usize) -> Result<BackendTimes> {
+    let device = backend.device();
+    let bundle = VqVaeBundle::from_bytes_on(bytes, device.clone())?;
+    let tokens = WINDOW_FRAMES / bundle.config.downsampling();
+    let codes: Vec<u32> = (0..bundle.model.codebooks.len() * tokens).map(|i| (i * 37 % 500) as u32).collect();
+    let decode = time_runs(runs, 5, || {
+        bundle.decode_joints(&codes, tokens).expect("decode");
+    });
+    let train_device = device.autodiff();
+    let mut model: VqVae = bundle.model.clone().to_device(&train_device).train();
+    let mut optimizer = AdamConfig::new().init();
+    let input = Tensor::<3>::random([BATCH, WINDOW_FRAMES, FEATURE_DIM], burn::tensor::Distribution::Normal(0.0, 1.0), &train_device);
+    let train_step = time_runs(runs.div_ceil(5), 2, || {
+        let output = model.forward(input.clone());
+        let loss = (output.reconstruction - input.clone()).abs().mean() + output.commitment;
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optimizer.step(1e-5, model.clone(), grads);
+    });
+    println!(
+        "{}: decode median {:.2} ms p95 {:.2} ms; train step (batch {BATCH}) median {:.1} ms",
+        backend.name(),
+        decode.median_ms,
+        decode.p95_ms,
+        train_step.median_ms
+    );
+    Ok(BackendTimes { decode_window: decode, train_step_batch16: train_step })
+}
+
+/// Times both backends and writes `backends.json` and `.md`.
+pub fn run(options: &BackendsOptions) -> Result<BackendsReport> {
+    let bytes = read_file(&options.weights)?;
+    let backends = Backend::ALL.iter().map(|&b| Ok((b, time_backend(b, &bytes, options.runs)?))).collect::<Result<_>>()?;
+    let report = BackendsReport { machine: machine(), backends, weights: options.weights.display().to_string(), runs: options.runs };
+    write_report(&options.reports, "backends", &report, &report.markdown())?;
+    Ok(report)
+}
+
+impl BackendsReport {
+    pub fn markdown(&self) -> String {
+        let rows: Vec<Vec<String>> = self
+            .backends
+            .iter()
+            .map(|(backend, times)| {
+                vec![
+                    backend.name().to_string(),
+                    format!("{:.2}", times.decode_window.median_ms),
+                    format!("{:.2}", times.decode_window.p95_ms),
+                    format!("{:.1}", times.train_step_batch16.median_ms),
+                    format!("{:.1}", times.train_step_batch16.p95_ms),
+                ]
+            })
+            .collect();
+        format!(
+            "# CPU backends\n\nGenerated by `{}` on {}.\n\
+             Decode: codes of one {WINDOW_FRAMES}-frame window to joints, {} runs after 5 warm-up. \
+             Train step: forward, backward and Adam on a batch of 16 windows.\n\n{}",
+            command("bench", "backends"),
+            self.machine,
+            self.runs,
+            table(&["backend", "decode median (ms)", "decode p95 (ms)", "train step median (ms)", "train step p95 (ms)"], &rows)
+        )
+    }
+}

@@ -1,0 +1,150 @@
+//! Evaluates shipped models and writes `reports/<name>.json` and `.md`.
+//!
+//! `cargo run --release -p ego4o-lab --bin eval -- vqvae`
+//! `cargo run --release -p ego4o-lab --bin eval -- capture`
+//! `cargo run --release -p ego4o-lab --bin eval -- half-precision`
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+use ego4o_lab::eval::capture_report::{self, CaptureOptions};
+use ego4o_lab::eval::fixtures::{self, CaptureReferenceOptions, DecodeReferenceOptions};
+use ego4o_lab::eval::half_precision::{self, HalfPrecisionOptions};
+use ego4o_lab::eval::inputs::{CaptureWeights, Source};
+use ego4o_lab::eval::optim_budget::{self, BudgetOptions};
+use ego4o_lab::eval::vqvae::{self, VqvaeOptions};
+
+#[derive(Parser)]
+struct Cli {
+    #[command(subcommand)]
+    report: Report,
+}
+
+#[derive(Subcommand)]
+enum Report {
+    /// Reconstruction of test windows by both VQ-VAE variants.
+    Vqvae {
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        part_aware: PathBuf,
+        #[arg(long, default_value = "weights/vqvae-holistic-cpu.bin")]
+        holistic: PathBuf,
+        #[command(flatten)]
+        source: Source,
+        #[arg(long, default_value = "reports")]
+        reports: PathBuf,
+        #[arg(long, default_value = "vqvae")]
+        name: String,
+    },
+    /// Capture from virtual IMUs on all 24 configurations: Ego4o-IMU with and without test-time
+    /// optimisation, the IMUPoser-style baseline and the mean pose, clean and noisy.
+    Capture {
+        #[command(flatten)]
+        weights: CaptureWeights,
+        #[arg(long, default_value = "weights/imuposer-cpu.bin")]
+        imuposer: PathBuf,
+        #[command(flatten)]
+        source: Source,
+        /// Seed of the noisy column's noise.
+        #[arg(long, default_value_t = 2025)]
+        seed: u64,
+        /// L-BFGS iterations of the optimised rows (the library's default unless given).
+        #[arg(long)]
+        iterations: Option<usize>,
+        /// The optimised rows' lambda_a (the library's default unless given).
+        #[arg(long)]
+        acceleration_weight: Option<f64>,
+        /// The optimised rows' lambda_r (the library's default unless given).
+        #[arg(long)]
+        orientation_weight: Option<f64>,
+        /// Score this many test windows spread evenly over the split (quick checks; reports say so).
+        #[arg(long)]
+        windows: Option<usize>,
+        /// Optimised captures timed in wasm under Node for `timing.optim.wasm` (0 skips the build).
+        #[arg(long, default_value_t = 10)]
+        wasm_runs: usize,
+        #[arg(long, default_value = "reports")]
+        reports: PathBuf,
+        #[arg(long, default_value = "capture")]
+        name: String,
+    },
+    /// Test-time optimisation at several iteration budgets: error, residuals and time per window.
+    OptimBudget {
+        #[command(flatten)]
+        weights: CaptureWeights,
+        #[arg(long, value_delimiter = ',', default_value = "5,10,20,40")]
+        budgets: Vec<usize>,
+        /// Test windows, spread evenly over the split, scored at each budget (all 24
+        /// configurations each).
+        #[arg(long, default_value_t = 32)]
+        windows: usize,
+        /// Latent-anchor weights tried at the default budget: the ablation of that extra term.
+        #[arg(long, value_delimiter = ',', default_value = "0,100,10000")]
+        anchors: Vec<f64>,
+        #[command(flatten)]
+        source: Source,
+        #[arg(long, default_value_t = 2025)]
+        seed: u64,
+        #[arg(long, default_value = "reports")]
+        reports: PathBuf,
+        #[arg(long, default_value = "optim-budget")]
+        name: String,
+    },
+    /// The codes, joints and refined joints captured from the first test window's LW+RP sensors,
+    /// for the wasm parity tests.
+    CaptureReference {
+        #[command(flatten)]
+        weights: CaptureWeights,
+        #[command(flatten)]
+        source: Source,
+        #[arg(long, default_value = "tests/fixtures/capture-reference.json")]
+        out: PathBuf,
+    },
+    /// The f16 copies the npm package embeds (`train half-precision`) against the f32 weights:
+    /// Ego4o-IMU on every test window and configuration, clean sensors.
+    HalfPrecision {
+        #[command(flatten)]
+        weights: CaptureWeights,
+        #[arg(long, default_value = "weights/encoder-cpu.f16.bin")]
+        half_encoder: PathBuf,
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.f16.bin")]
+        half_prior: PathBuf,
+        #[command(flatten)]
+        source: Source,
+        #[arg(long, default_value = "reports")]
+        reports: PathBuf,
+    },
+    /// The codes of the first test window and their decoded joints, for the wasm parity test.
+    DecodeReference {
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        weights: PathBuf,
+        #[command(flatten)]
+        source: Source,
+        #[arg(long, default_value = "tests/fixtures/vqvae-decode-reference.json")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ego4o_lab::Result<()> {
+    match Cli::parse().report {
+        Report::Vqvae { part_aware, holistic, source, reports, name } => {
+            vqvae::run(&VqvaeOptions { part_aware, holistic, source, reports, name }).map(drop)
+        }
+        Report::Capture { weights, imuposer, source, seed, iterations, acceleration_weight, orientation_weight, windows, wasm_runs, reports, name } => {
+            let optimise = capture_report::optimise_options(iterations, acceleration_weight, orientation_weight);
+            capture_report::run(&CaptureOptions { weights, imuposer, source, seed, optimise, windows, wasm_runs, reports, name }).map(drop)
+        }
+        Report::OptimBudget { weights, budgets, anchors, windows, source, seed, reports, name } => {
+            optim_budget::run(&BudgetOptions { weights, budgets, windows, anchors, source, seed, reports, name }).map(drop)
+        }
+        Report::CaptureReference { weights, source, out } => {
+            fixtures::capture_reference(&CaptureReferenceOptions { weights, source, out }).map(drop)
+        }
+        Report::DecodeReference { weights, source, out } => {
+            fixtures::decode_reference(&DecodeReferenceOptions { weights, source, out }).map(drop)
+        }
+        Report::HalfPrecision { weights, half_encoder, half_prior, source, reports } => {
+            let half = CaptureWeights { encoder: half_encoder, prior: half_prior };
+            half_precision::run(&HalfPrecisionOptions { full: weights, half, source, reports }).map(drop)
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! Trains the models on the Bandai train split.
+//!
+//! `cargo run --release -p ego4o-lab --bin train -- vqvae --variant part-aware`
+//! `cargo run --release -p ego4o-lab --bin train -- encoder`
+//! `cargo run --release -p ego4o-lab --bin train -- imuposer`
+//! `cargo run --release -p ego4o-lab --bin train -- half-precision` (f16 copies for the npm package)
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use ego4o::capture::CodeSelection;
+use ego4o::prior::Variant;
+use ego4o_lab::train::runs::{self, EncoderLoss, RunOptions};
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VariantArg {
+    PartAware,
+    Holistic,
+}
+
+#[derive(Parser)]
+struct Cli {
+    #[command(subcommand)]
+    model: Model,
+}
+
+/// The encoder's loss and how its codes reach the decoder.
+#[derive(Args)]
+struct EncoderLossArgs {
+    /// Weight of the code classification.
+    #[arg(long, default_value_t = 1.0)]
+    classification_weight: f64,
+    /// lambda: weight of the reconstruction against the code classification.
+    #[arg(long, default_value_t = 0.5)]
+    reconstruction_weight: f64,
+    /// Extra weight on joint positions within the reconstruction.
+    #[arg(long, default_value_t = 0.0)]
+    position_weight: f64,
+    #[arg(long, value_enum, default_value = "argmax")]
+    selection: SelectionArg,
+    /// Leave out the Gumbel noise (soft selection then trains the expected code exactly).
+    #[arg(long)]
+    no_gumbel_noise: bool,
+    #[arg(long, default_value_t = 3e-4)]
+    learning_rate: f64,
+    /// Start from these encoder weights (a fine-tune) instead of a fresh initialisation.
+    #[arg(long)]
+    init: Option<PathBuf>,
+    /// Fine-tune the decoder with the encoder (codebooks stay frozen); the encoder's weight
+    /// file then carries it.
+    #[arg(long)]
+    tune_decoder: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SelectionArg {
+    Argmax,
+    Expected,
+}
+
+#[derive(Subcommand)]
+enum Model {
+    /// The VQ-VAE motion prior (defaults: 6,000 steps, seed 7).
+    Vqvae {
+        #[arg(long, value_enum, default_value = "part-aware")]
+        variant: VariantArg,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+    /// The sensor encoder, against the frozen part-aware VQ-VAE.
+    Encoder {
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        prior: PathBuf,
+        #[command(flatten)]
+        loss: EncoderLossArgs,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+    /// The IMUPoser-style baseline, on the encoder's windows (the prior gives the normaliser).
+    Imuposer {
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        prior: PathBuf,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+    /// No training: f16 copies of a trained encoder and its VQ-VAE (`<name>.f16.bin`, with a
+    /// `.json` naming the source), which the npm package embeds.
+    HalfPrecision {
+        #[arg(long, default_value = "weights/encoder-cpu.bin")]
+        encoder: PathBuf,
+        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+        prior: PathBuf,
+    },
+}
+
+impl From<EncoderLossArgs> for EncoderLoss {
+    fn from(l: EncoderLossArgs) -> Self {
+        let selection = match l.selection {
+            SelectionArg::Argmax => CodeSelection::Argmax,
+            SelectionArg::Expected => CodeSelection::Expected,
+        };
+        Self {
+            classification_weight: l.classification_weight,
+            reconstruction_weight: l.reconstruction_weight,
+            position_weight: l.position_weight,
+            selection,
+            no_gumbel_noise: l.no_gumbel_noise,
+            learning_rate: l.learning_rate,
+            init: l.init,
+            tune_decoder: l.tune_decoder,
+        }
+    }
+}
+
+fn main() -> ego4o_lab::Result<()> {
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    match Cli::parse().model {
+        Model::Vqvae { variant, run } => {
+            let variant = match variant {
+                VariantArg::PartAware => Variant::PartAware,
+                VariantArg::Holistic => Variant::Holistic,
+            };
+            runs::train_vqvae(variant, &run, &command)
+        }
+        Model::Encoder { prior, loss, run } => runs::train_encoder(&prior, &loss.into(), &run, &command),
+        Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),
+        Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),
+    }
+}

@@ -1,0 +1,303 @@
+//! Capture evaluation over the protocol's 24 sensor configurations: every method sees the same
+//! virtual sensors of each test window, clean and through the noise model with a fixed seed.
+
+use rand::SeedableRng;
+use rand::rngs::SmallRng;
+use serde::Serialize;
+
+use ego4o::Result;
+use ego4o::capture::CaptureModel;
+use ego4o::motion::JointSequence;
+use ego4o::motion::representation::BodyPart;
+use ego4o::motion::skeleton::JOINT_COUNT;
+use ego4o::optimise::residuals;
+use ego4o::sensors::ImuWindow;
+use ego4o::sensors::calibration::Calibration;
+use ego4o::sensors::noise::NoiseModel;
+use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
+
+use super::metrics::{jitter, mean_over, pa_mpjpe, per_joint_errors, root_error};
+use crate::baselines::imuposer::ImuPoserBundle;
+use crate::baselines::mean_pose::MeanPose;
+use crate::report::OrderedMap;
+
+/// Anything that turns sensor windows into joints.
+pub trait Capturer {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>>;
+}
+
+impl Capturer for CaptureModel {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+        Ok(self.capture(windows)?.into_iter().map(|c| c.joints).collect())
+    }
+}
+
+impl Capturer for ImuPoserBundle {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+        crate::baselines::imuposer::capture(self, windows)
+    }
+}
+
+impl Capturer for MeanPose {
+    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+        self.capture(windows)
+    }
+}
+
+/// Mean errors of one method over a set of windows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct CaptureScores {
+    pub mpjpe_mm: f64,
+    /// MPJPE over the joints of both arms' parts (shoulder to wrist), mm.
+    pub arms_mm: f64,
+    /// MPJPE over the joints of both legs' parts (hip to toe), mm.
+    pub legs_mm: f64,
+    pub pa_mpjpe_mm: f64,
+    pub root_mm: f64,
+    pub jitter_km_s3: f64,
+    /// Mean angle between the motion's worn bones and the sensed ones, degrees.
+    pub orientation_residual: f64,
+    /// Mean norm of the motion's minus the sensed acceleration at the worn slots, m/s^2.
+    pub acceleration_residual: f64,
+}
+
+impl CaptureScores {
+    fn of(predicted: &JointSequence, truth: &JointSequence, sensed: &ImuWindow) -> Result<Self> {
+        let residuals = residuals(predicted, sensed, &Calibration::default())?;
+        let joints = per_joint_errors(predicted, truth);
+        let over = |parts: [BodyPart; 2]| mean_over(&joints, parts.iter().flat_map(|p| p.joints().iter().copied())) * 1000.0;
+        Ok(Self {
+            mpjpe_mm: mean_over(&joints, 0..JOINT_COUNT) * 1000.0,
+            arms_mm: over([BodyPart::LeftArm, BodyPart::RightArm]),
+            legs_mm: over([BodyPart::LeftLeg, BodyPart::RightLeg]),
+            pa_mpjpe_mm: pa_mpjpe(predicted, truth) * 1000.0,
+            root_mm: root_error(predicted, truth) * 1000.0,
+            jitter_km_s3: jitter(predicted),
+            orientation_residual: residuals.orientation_deg,
+            acceleration_residual: residuals.acceleration_ms2,
+        })
+    }
+
+    fn add(self, other: Self) -> Self {
+        Self {
+            mpjpe_mm: self.mpjpe_mm + other.mpjpe_mm,
+            arms_mm: self.arms_mm + other.arms_mm,
+            legs_mm: self.legs_mm + other.legs_mm,
+            pa_mpjpe_mm: self.pa_mpjpe_mm + other.pa_mpjpe_mm,
+            root_mm: self.root_mm + other.root_mm,
+            jitter_km_s3: self.jitter_km_s3 + other.jitter_km_s3,
+            orientation_residual: self.orientation_residual + other.orientation_residual,
+            acceleration_residual: self.acceleration_residual + other.acceleration_residual,
+        }
+    }
+
+    fn scaled(self, factor: f64) -> Self {
+        Self {
+            mpjpe_mm: self.mpjpe_mm * factor,
+            arms_mm: self.arms_mm * factor,
+            legs_mm: self.legs_mm * factor,
+            pa_mpjpe_mm: self.pa_mpjpe_mm * factor,
+            root_mm: self.root_mm * factor,
+            jitter_km_s3: self.jitter_km_s3 * factor,
+            orientation_residual: self.orientation_residual * factor,
+            acceleration_residual: self.acceleration_residual * factor,
+        }
+    }
+
+    /// The equally weighted mean of several scores.
+    pub fn mean(scores: &[Self]) -> Self {
+        scores.iter().fold(Self::default(), |sum, s| sum.add(*s)).scaled(1.0 / scores.len().max(1) as f64)
+    }
+}
+
+/// The methods the capture reports compare, each under the key its rows are written with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodKey {
+    /// The training windows' mean pose: reads no sensor.
+    MeanPose,
+    /// The IMUPoser-style baseline.
+    Imuposer,
+    /// Ego4o-IMU's encoder and decoder alone (the paper's "w/o optim").
+    Ego4oImuNoOptim,
+    /// Ego4o-IMU with test-time optimisation (the paper's).
+    Ego4oImu,
+    /// Decoded from the argmax codes, for an encoder trained for the expected code.
+    Ego4oImuArgmax,
+    /// Decoded from the expected code, for an encoder trained for the argmax.
+    Ego4oImuExpected,
+}
+
+impl MethodKey {
+    /// The key the method's rows are written under.
+    pub fn key(self) -> &'static str {
+        match self {
+            MethodKey::MeanPose => "mean_pose",
+            MethodKey::Imuposer => "imuposer",
+            MethodKey::Ego4oImuNoOptim => "ego4o_imu_no_optim",
+            MethodKey::Ego4oImu => "ego4o_imu",
+            MethodKey::Ego4oImuArgmax => "ego4o_imu_argmax",
+            MethodKey::Ego4oImuExpected => "ego4o_imu_expected",
+        }
+    }
+
+    /// Whether the method reads the sensors at all: only those get a noisy column.
+    pub fn reads_sensors(self) -> bool {
+        self != MethodKey::MeanPose
+    }
+
+    pub fn clean(self) -> ScoreKey {
+        ScoreKey { method: self, noisy: false }
+    }
+
+    pub fn noisy(self) -> ScoreKey {
+        ScoreKey { method: self, noisy: true }
+    }
+}
+
+/// What one row of scores is: a method on clean or on noisy sensors, written `ego4o_imu` or
+/// `ego4o_imu_noisy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ScoreKey {
+    pub method: MethodKey,
+    pub noisy: bool,
+}
+
+impl std::fmt::Display for ScoreKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.method.key())?;
+        if self.noisy {
+            f.write_str("_noisy")?;
+        }
+        Ok(())
+    }
+}
+
+impl Serialize for ScoreKey {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+/// A method under evaluation.
+pub struct Method<'a> {
+    pub key: MethodKey,
+    pub capturer: &'a dyn Capturer,
+}
+
+/// Scores of several methods (on one configuration, or averaged) in method order, each noisy
+/// row after its method's clean one; written as an object keyed by [`ScoreKey`].
+pub type MethodScores = OrderedMap<ScoreKey, CaptureScores>;
+
+impl MethodScores {
+    /// The scores of `key`; every method evaluated has them.
+    pub fn of(&self, key: ScoreKey) -> CaptureScores {
+        *self.get(&key).unwrap_or_else(|| panic!("{key} was not scored"))
+    }
+}
+
+/// What [`evaluate_capture`] measured.
+#[derive(Clone, Debug)]
+pub struct CaptureEvaluation {
+    /// The scores of each configuration, in [`CONFIGURATIONS`] order.
+    pub configs: OrderedMap<&'static str, MethodScores>,
+    pub gt_jitter_km_s3: f64,
+}
+
+impl CaptureEvaluation {
+    /// The score keys in report order.
+    pub fn keys(&self) -> Vec<ScoreKey> {
+        self.configs.values().next().map(|s| s.keys().copied().collect()).unwrap_or_default()
+    }
+
+    /// Each method's mean over the configurations `keep` selects, in [`Self::keys`] order.
+    pub fn average_where(&self, keep: impl Fn(&str) -> bool) -> MethodScores {
+        let chosen: Vec<&MethodScores> = self.configs.iter().filter(|(name, _)| keep(name)).map(|(_, s)| s).collect();
+        self.keys()
+            .into_iter()
+            .map(|key| (key, CaptureScores::mean(&chosen.iter().map(|s| s.of(key)).collect::<Vec<_>>())))
+            .collect()
+    }
+
+    /// The configurations on which `better` has the lower MPJPE than `worse`.
+    pub fn configs_below(&self, better: ScoreKey, worse: ScoreKey) -> usize {
+        self.configs.values().filter(|s| s.of(better).mpjpe_mm < s.of(worse).mpjpe_mm).count()
+    }
+}
+
+/// The number of slots in a configuration name such as `LW+RP`.
+pub fn sensor_count(config: &str) -> usize {
+    config.split('+').count()
+}
+
+fn score_all(capturer: &dyn Capturer, windows: &[ImuWindow], truth: &[JointSequence]) -> Result<CaptureScores> {
+    let mut scores = Vec::with_capacity(windows.len());
+    for (chunk, truth) in windows.chunks(64).zip(truth.chunks(64)) {
+        for ((predicted, truth), sensed) in capturer.capture_joints(chunk)?.iter().zip(truth).zip(chunk) {
+            scores.push(CaptureScores::of(predicted, truth, sensed)?);
+        }
+    }
+    Ok(CaptureScores::mean(&scores))
+}
+
+/// Scores every method on every configuration. `signals[i]` holds all five clean slots of the
+/// window whose ground truth is `truth[i]`; the noisy input of window i in configuration c is
+/// drawn from a generator seeded by `(seed, c, i)`, so every method sees the same samples.
+pub fn evaluate_capture(
+    methods: &[Method],
+    truth: &[JointSequence],
+    signals: &[ImuWindow],
+    noise: &NoiseModel,
+    seed: u64,
+) -> Result<CaptureEvaluation> {
+    let mut configs = Vec::with_capacity(CONFIGURATIONS.len());
+    for (c, &config) in CONFIGURATIONS.iter().enumerate() {
+        let slots = parse_configuration(config)?;
+        let mut clean = Vec::with_capacity(signals.len());
+        let mut noisy = Vec::with_capacity(signals.len());
+        for (i, window) in signals.iter().enumerate() {
+            let mut rng = SmallRng::seed_from_u64(seed ^ ((c as u64) << 32) ^ i as u64);
+            clean.push(window.keep(&slots, None, &mut rng)?);
+            noisy.push(window.keep(&slots, Some(noise), &mut rng)?);
+        }
+        let mut scores = Vec::new();
+        for method in methods {
+            scores.push((method.key.clean(), score_all(method.capturer, &clean, truth)?));
+            if method.key.reads_sensors() {
+                scores.push((method.key.noisy(), score_all(method.capturer, &noisy, truth)?));
+            }
+        }
+        configs.push((config, OrderedMap(scores)));
+    }
+    let gt_jitter_km_s3 = truth.iter().map(jitter).sum::<f64>() / truth.len().max(1) as f64;
+    Ok(CaptureEvaluation { configs: OrderedMap(configs), gt_jitter_km_s3 })
+}
+
+/// Mean MPJPE (mm) of `capturer` on windows each keeping one configuration in turn (window i
+/// configuration i mod 24, clean): the validation figure of the training loops.
+pub fn rotating_configuration_mpjpe(capturer: &dyn Capturer, truth: &[JointSequence], signals: &[ImuWindow]) -> Result<f64> {
+    let mut rng = SmallRng::seed_from_u64(0);
+    let windows = signals
+        .iter()
+        .enumerate()
+        .map(|(i, window)| window.keep(&parse_configuration(CONFIGURATIONS[i % CONFIGURATIONS.len()])?, None, &mut rng))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(score_all(capturer, &windows, truth)?.mpjpe_mm)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn score_rows_are_keyed_by_method_and_noise() {
+        let scores: MethodScores = [MethodKey::Ego4oImu.clean(), MethodKey::Ego4oImu.noisy(), MethodKey::MeanPose.clean()]
+            .into_iter()
+            .map(|key| (key, CaptureScores::default()))
+            .collect();
+        let json = serde_json::to_value(&scores).unwrap();
+        let keys: Vec<&String> = json.as_object().unwrap().keys().collect();
+        assert_eq!(keys, ["ego4o_imu", "ego4o_imu_noisy", "mean_pose"]);
+        assert_eq!(json["ego4o_imu_noisy"]["mpjpe_mm"], 0.0);
+        assert!(!MethodKey::MeanPose.reads_sensors());
+    }
+}

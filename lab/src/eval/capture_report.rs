@@ -1,0 +1,367 @@
+//! The `capture` report: Ego4o-IMU with and without test-time optimisation, its code selection's
+//! ablation, the IMUPoser-style baseline and the mean pose on all 24 configurations, clean and
+//! noisy, with the comparisons the README quotes and the optimisation's time per window.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use ego4o::motion::window::WINDOW_FRAMES;
+use ego4o::optimise::OptimiseOptions;
+use ego4o::sensors::noise::NoiseModel;
+
+use super::capture::{CaptureEvaluation, Method, MethodKey, MethodScores, ScoreKey, evaluate_capture, sensor_count};
+use super::ego4o_imu::{OptimisedCapture, OtherSelection, thread_pipelines};
+use super::inputs::{CaptureWeights, Source, sensed};
+use crate::Result;
+use crate::baselines::imuposer::ImuPoserBundle;
+use crate::bench::node::time_in_node;
+use crate::data::read_file;
+use crate::plot::grouped_bars;
+use crate::report::{OrderedMap, command, table, write_plot, write_report};
+use crate::timing::latency;
+
+/// What `eval capture` runs.
+#[derive(Clone, Debug)]
+pub struct CaptureOptions {
+    pub weights: CaptureWeights,
+    pub imuposer: PathBuf,
+    pub source: Source,
+    /// Seed of the noisy columns' noise.
+    pub seed: u64,
+    /// The optimised rows' options.
+    pub optimise: OptimiseOptions,
+    /// Score this many windows spread evenly over the split (all unless given).
+    pub windows: Option<usize>,
+    /// Optimised captures timed in wasm under Node (0 skips the package build).
+    pub wasm_runs: usize,
+    pub reports: PathBuf,
+    pub name: String,
+}
+
+/// The library's optimisation options with the budget and energy weights given in their place.
+pub fn optimise_options(iterations: Option<usize>, acceleration_weight: Option<f64>, orientation_weight: Option<f64>) -> OptimiseOptions {
+    let mut optimise = OptimiseOptions::default();
+    optimise.iterations = iterations.unwrap_or(optimise.iterations);
+    optimise.weights.acceleration = acceleration_weight.unwrap_or(optimise.weights.acceleration);
+    optimise.weights.orientation = orientation_weight.unwrap_or(optimise.weights.orientation);
+    optimise
+}
+
+/// `reports/capture.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaptureReport {
+    pub source: String,
+    pub windows: usize,
+    pub skipped_clips: usize,
+    pub window_frames: usize,
+    pub noise: NoiseModel,
+    pub noise_seed: u64,
+    pub gt_jitter_km_s3: f64,
+    pub configs: OrderedMap<&'static str, MethodScores>,
+    /// Means over the 24 configurations.
+    pub average: MethodScores,
+    /// Means over the configurations of 1, 2 and 3 sensors.
+    pub by_sensor_count: OrderedMap<usize, MethodScores>,
+    pub comparison: Comparison,
+    pub optimisation: OptimiseOptions,
+    pub timing: Timing,
+    pub models: Models,
+}
+
+/// Ego4o-IMU with and without optimisation against the baselines.
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    pub mpjpe_ratio_ego4o_to_imuposer: f64,
+    pub mpjpe_ratio_ego4o_to_imuposer_noisy: f64,
+    pub configs_ego4o_below_imuposer: usize,
+    pub configs_ego4o_below_imuposer_noisy: usize,
+    pub configs_ego4o_below_mean_pose: usize,
+    pub mpjpe_ratio_no_optim_to_imuposer: f64,
+    pub mpjpe_ratio_no_optim_to_imuposer_noisy: f64,
+    pub configs_no_optim_below_imuposer: usize,
+    pub configs_no_optim_below_imuposer_noisy: usize,
+    pub configs_optim_below_no_optim: usize,
+    pub configs_optim_below_no_optim_noisy: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Timing {
+    pub optim: OptimTiming,
+}
+
+/// The optimisation's time per window, natively (the evaluation's refinements) and in wasm.
+#[derive(Clone, Debug, Serialize)]
+pub struct OptimTiming {
+    pub native: Option<NativeOptimTiming>,
+    pub wasm: Option<WasmOptimTiming>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct NativeOptimTiming {
+    pub window_ms_median: f64,
+    pub window_ms_p95: f64,
+    pub windows: usize,
+    pub threads: usize,
+}
+
+/// Capture and refinement of the fixture window in Node, one thread.
+#[derive(Clone, Debug, Serialize)]
+pub struct WasmOptimTiming {
+    pub window_ms_median: f64,
+    pub window_ms_p95: f64,
+    pub windows: usize,
+    pub threads: usize,
+    pub encoder_included: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Models {
+    pub ego4o_imu: ModelFacts,
+    pub imuposer: ModelFacts,
+}
+
+/// Size, training time and steps of a shipped model, from its `.json` record (null where the
+/// record lacks them).
+#[derive(Clone, Debug, Serialize)]
+pub struct ModelFacts {
+    pub weights: String,
+    pub weights_bytes: usize,
+    pub train_seconds: Option<f64>,
+    pub steps: Option<u64>,
+    pub command: Option<String>,
+}
+
+impl ModelFacts {
+    /// The facts of the weight file `path` of `bytes` bytes.
+    pub fn of(path: &Path, bytes: usize) -> Result<Self> {
+        #[derive(Deserialize)]
+        struct Record {
+            seconds: Option<f64>,
+            steps_done: Option<u64>,
+            command: Option<String>,
+        }
+        let record: Record = serde_json::from_slice(&read_file(path.with_extension("json"))?)?;
+        Ok(Self {
+            weights: path.display().to_string(),
+            weights_bytes: bytes,
+            train_seconds: record.seconds,
+            steps: record.steps_done,
+            command: record.command,
+        })
+    }
+}
+
+/// The methods `<name>.svg` plots.
+const PLOTTED: [MethodKey; 4] = [MethodKey::MeanPose, MethodKey::Imuposer, MethodKey::Ego4oImuNoOptim, MethodKey::Ego4oImu];
+
+/// Evaluates every method and writes `<name>.json`, `.md` and `.svg`.
+pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
+    let (encoder_bytes, imuposer_bytes) = (read_file(&options.weights.encoder)?, read_file(&options.imuposer)?);
+    let ego4o = options.weights.model()?;
+    let pipelines = thread_pipelines(&options.weights)?;
+    let imuposer = ImuPoserBundle::from_bytes(&imuposer_bytes)?;
+    let mean_pose = options.source.train_mean_pose()?;
+    let (test, source) = options.source.spread_windows(options.windows)?;
+    let (truth, signals) = sensed(&test.windows)?;
+    let optimised = OptimisedCapture::new(&pipelines, options.optimise);
+    let (other_key, other_selection) = OtherSelection::of(&ego4o);
+    let methods = [
+        Method { key: MethodKey::MeanPose, capturer: &mean_pose },
+        Method { key: MethodKey::Imuposer, capturer: &imuposer },
+        // The paper's Ego4o-IMU refines the encoder's latent; its "w/o optim" is the ablation.
+        Method { key: MethodKey::Ego4oImuNoOptim, capturer: &ego4o },
+        Method { key: MethodKey::Ego4oImu, capturer: &optimised },
+        Method { key: other_key, capturer: &other_selection },
+    ];
+    let noise = NoiseModel::consumer_devices();
+    let started = std::time::Instant::now();
+    let evaluation = evaluate_capture(&methods, &truth, &signals, &noise, options.seed)?;
+    println!("scored {} configurations in {:.0} s", evaluation.configs.0.len(), started.elapsed().as_secs_f64());
+    // One core in Node on the fixture window, encoder included, at the rows' budget.
+    let wasm = match options.wasm_runs {
+        0 => None,
+        runs => latency(time_in_node(1, runs, options.optimise.iterations)?.window_optim_ms),
+    };
+    let timing = Timing {
+        optim: OptimTiming {
+            native: optimised.latency().map(|l| NativeOptimTiming {
+                window_ms_median: l.median_ms,
+                window_ms_p95: l.p95_ms,
+                windows: l.runs,
+                threads: optimised.threads(),
+            }),
+            wasm: wasm.map(|l| WasmOptimTiming {
+                window_ms_median: l.median_ms,
+                window_ms_p95: l.p95_ms,
+                windows: l.runs,
+                threads: 1,
+                encoder_included: true,
+            }),
+        },
+    };
+    let models = Models {
+        ego4o_imu: ModelFacts::of(&options.weights.encoder, encoder_bytes.len())?,
+        imuposer: ModelFacts::of(&options.imuposer, imuposer_bytes.len())?,
+    };
+    let average = evaluation.average_where(|_| true);
+    let report = CaptureReport {
+        source,
+        windows: test.windows.len(),
+        skipped_clips: test.skipped.len(),
+        window_frames: WINDOW_FRAMES,
+        noise,
+        noise_seed: options.seed,
+        gt_jitter_km_s3: evaluation.gt_jitter_km_s3,
+        by_sensor_count: (1..=3).map(|n| (n, evaluation.average_where(|c| sensor_count(c) == n))).collect(),
+        comparison: Comparison::of(&evaluation, &average),
+        average,
+        optimisation: options.optimise,
+        timing,
+        models,
+        configs: evaluation.configs,
+    };
+    write_plot(&options.reports, &options.name, &report.plot())?;
+    write_report(&options.reports, &options.name, &report, &report.markdown(&options.name))?;
+    report.print_summary();
+    Ok(report)
+}
+
+impl Comparison {
+    /// From the evaluation and its `average` over the 24 configurations.
+    fn of(evaluation: &CaptureEvaluation, average: &MethodScores) -> Self {
+        let (ego4o, no_optim, imuposer, mean_pose) =
+            (MethodKey::Ego4oImu, MethodKey::Ego4oImuNoOptim, MethodKey::Imuposer, MethodKey::MeanPose);
+        let ratio = |method: ScoreKey, baseline: ScoreKey| average.of(method).mpjpe_mm / average.of(baseline).mpjpe_mm;
+        let below = |better: ScoreKey, worse: ScoreKey| evaluation.configs_below(better, worse);
+        Self {
+            mpjpe_ratio_ego4o_to_imuposer: ratio(ego4o.clean(), imuposer.clean()),
+            mpjpe_ratio_ego4o_to_imuposer_noisy: ratio(ego4o.noisy(), imuposer.noisy()),
+            configs_ego4o_below_imuposer: below(ego4o.clean(), imuposer.clean()),
+            configs_ego4o_below_imuposer_noisy: below(ego4o.noisy(), imuposer.noisy()),
+            configs_ego4o_below_mean_pose: below(ego4o.clean(), mean_pose.clean()),
+            mpjpe_ratio_no_optim_to_imuposer: ratio(no_optim.clean(), imuposer.clean()),
+            mpjpe_ratio_no_optim_to_imuposer_noisy: ratio(no_optim.noisy(), imuposer.noisy()),
+            configs_no_optim_below_imuposer: below(no_optim.clean(), imuposer.clean()),
+            configs_no_optim_below_imuposer_noisy: below(no_optim.noisy(), imuposer.noisy()),
+            configs_optim_below_no_optim: below(ego4o.clean(), no_optim.clean()),
+            configs_optim_below_no_optim_noisy: below(ego4o.noisy(), no_optim.noisy()),
+        }
+    }
+}
+
+impl CaptureReport {
+    /// MPJPE per configuration, clean, of the plotted methods.
+    pub fn plot(&self) -> String {
+        grouped_bars(
+            "Capture MPJPE per sensor configuration (clean virtual IMUs)",
+            "mm",
+            &self.configs.keys().map(|c| c.to_string()).collect::<Vec<_>>(),
+            &PLOTTED.map(|m| (m.key().to_string(), self.configs.values().map(|s| s.of(m.clean()).mpjpe_mm).collect())),
+        )
+    }
+
+    fn print_summary(&self) {
+        let (c, average) = (&self.comparison, &self.average);
+        let mpjpe = |m: MethodKey| average.of(m.clean()).mpjpe_mm;
+        println!(
+            "average MPJPE: mean pose {:.1}, IMUPoser {:.1}, Ego4o-IMU {:.1} mm (ratio {:.3}; noisy {:.3}); Ego4o below IMUPoser on {} of 24",
+            mpjpe(MethodKey::MeanPose),
+            mpjpe(MethodKey::Imuposer),
+            mpjpe(MethodKey::Ego4oImu),
+            c.mpjpe_ratio_ego4o_to_imuposer,
+            c.mpjpe_ratio_ego4o_to_imuposer_noisy,
+            c.configs_ego4o_below_imuposer,
+        );
+        println!(
+            "without optimisation: {:.1} mm (ratio {:.3}; noisy {:.3}); below IMUPoser on {} of 24 ({} noisy)",
+            mpjpe(MethodKey::Ego4oImuNoOptim),
+            c.mpjpe_ratio_no_optim_to_imuposer,
+            c.mpjpe_ratio_no_optim_to_imuposer_noisy,
+            c.configs_no_optim_below_imuposer,
+            c.configs_no_optim_below_imuposer_noisy,
+        );
+    }
+
+    /// The report's tables; `name` is the report's, whose `.svg` it shows.
+    pub fn markdown(&self, name: &str) -> String {
+        let keys: Vec<String> = self.average.keys().map(|k| k.to_string()).collect();
+        let mut header = vec!["configuration"];
+        header.extend(keys.iter().map(|k| k.as_str()));
+        let mpjpe_row = |label: String, rows: &MethodScores| {
+            let mut row = vec![label];
+            row.extend(rows.values().map(|s| format!("{:.1}", s.mpjpe_mm)));
+            row
+        };
+        let mut config_rows: Vec<Vec<String>> = self.configs.iter().map(|(c, rows)| mpjpe_row(c.to_string(), rows)).collect();
+        config_rows.push(mpjpe_row("**average**".into(), &self.average));
+        let count_rows: Vec<Vec<String>> = self.by_sensor_count.iter().map(|(n, rows)| mpjpe_row(format!("{n} sensor(s)"), rows)).collect();
+        let average_rows: Vec<Vec<String>> = self
+            .average
+            .iter()
+            .map(|(m, s)| {
+                vec![
+                    m.to_string(),
+                    format!("{:.1}", s.mpjpe_mm),
+                    format!("{:.1}", s.arms_mm),
+                    format!("{:.1}", s.legs_mm),
+                    format!("{:.1}", s.pa_mpjpe_mm),
+                    format!("{:.1}", s.root_mm),
+                    format!("{:.3}", s.jitter_km_s3),
+                    format!("{:.1}", s.orientation_residual),
+                    format!("{:.2}", s.acceleration_residual),
+                ]
+            })
+            .collect();
+        let model_rows: Vec<Vec<String>> = [("ego4o_imu", &self.models.ego4o_imu), ("imuposer", &self.models.imuposer)]
+            .iter()
+            .map(|(m, facts)| {
+                vec![
+                    m.to_string(),
+                    format!("{:.2}", facts.weights_bytes as f64 / 1e6),
+                    format!("{:.0}", facts.train_seconds.unwrap_or(f64::NAN) / 60.0),
+                    facts.steps.map_or("null".to_string(), |s| s.to_string()),
+                ]
+            })
+            .collect();
+        let c = &self.comparison;
+        format!(
+            "# Capture from virtual IMUs\n\nGenerated by `{}`.\n\
+             {} windows of {WINDOW_FRAMES} frames (hop {WINDOW_FRAMES}) from {}; {} clips shorter than a window skipped.\n\
+             Each configuration keeps its slots of the window's virtual IMUs; `_noisy` columns pass them through\n\
+             `NoiseModel::consumer_devices()` (seed {}). The mean pose reads no sensor, so it has no noisy column.\n\
+             Ground-truth jitter: {:.3} km/s^3.\n\n\
+             `ego4o_imu` is the paper's Ego4o-IMU: encoder, decoder, then test-time optimisation ({} L-BFGS\n\
+             iterations); `ego4o_imu_no_optim` is its \"w/o optim\" ablation, the encoder and decoder alone.\n\n\
+             Ego4o-IMU / IMUPoser average MPJPE: **{:.3}** clean, {:.3} noisy (the paper: 0.91); Ego4o-IMU is below\n\
+             IMUPoser on {} of 24 configurations clean ({} noisy) and below the mean pose on {} of 24.\n\
+             Without optimisation: {:.3} clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n\
+             ## MPJPE (mm) per configuration\n\n{}\n![per-configuration MPJPE]({name}.svg)\n\n\
+             ## By number of sensors (MPJPE, mm)\n\n{}\n## Averages over the 24 configurations\n\n{}\n\
+             ## Models\n\n{}",
+            command("eval", "capture"),
+            self.windows,
+            self.source,
+            self.skipped_clips,
+            self.noise_seed,
+            self.gt_jitter_km_s3,
+            self.optimisation.iterations,
+            c.mpjpe_ratio_ego4o_to_imuposer,
+            c.mpjpe_ratio_ego4o_to_imuposer_noisy,
+            c.configs_ego4o_below_imuposer,
+            c.configs_ego4o_below_imuposer_noisy,
+            c.configs_ego4o_below_mean_pose,
+            c.mpjpe_ratio_no_optim_to_imuposer,
+            c.mpjpe_ratio_no_optim_to_imuposer_noisy,
+            c.configs_no_optim_below_imuposer,
+            c.configs_no_optim_below_imuposer_noisy,
+            table(&header, &config_rows),
+            table(&header, &count_rows),
+            table(
+                &["method", "MPJPE", "arms", "legs", "PA-MPJPE", "root", "jitter (km/s^3)", "orientation residual (deg)", "acceleration residual (m/s^2)"],
+                &average_rows
+            ),
+            table(&["model", "weights (MB)", "training (min)", "steps"], &model_rows),
+        )
+    }
+}

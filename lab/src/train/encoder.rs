@@ -1,0 +1,266 @@
+//! Training the sensor encoder against the frozen part-aware VQ-VAE: code classification plus
+//! a weighted reconstruction through Gumbel-softmax selection and the frozen decoder, with each
+//! sample keeping one of the protocol's 24 sensor configurations and, for a share of samples,
+//! the noise model of real devices. Optionally the decoder is fine-tuned alongside (the
+//! codebooks stay frozen), so it learns to decode the encoder's soft latents.
+
+use std::path::Path;
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::nn::loss::CrossEntropyLossConfig;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use burn::tensor::activation::softmax;
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use super::checkpoint::{Checkpoint, LoopState, learning_rate};
+use super::loss::{feature_loss, finite_value};
+use crate::data::dataset::WindowSet;
+use super::record::TrainRecord;
+use crate::eval::capture::rotating_configuration_mpjpe;
+use ego4o::capture::model::{CaptureModel, CodeSelection, EncoderWithDecoder};
+use ego4o::encoder::gumbel::{gumbel_softmax, mix_codes};
+use ego4o::encoder::input::token_inputs;
+use ego4o::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
+use ego4o::prior::VqVaeBundle;
+use ego4o::weights::Precision;
+use ego4o::motion::JointSequence;
+use ego4o::motion::representation::{FEATURE_DIM, Features};
+use ego4o::sensors::noise::NoiseModel;
+use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
+use ego4o::sensors::ImuWindow;
+use ego4o::sensors::virtual_imu::sensed_window;
+use crate::data::read_file;
+use ego4o::{Error, Result};
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EncoderTrainConfig {
+    pub model: EncoderConfig,
+    pub size: String,
+    pub steps: usize,
+    pub batch: usize,
+    pub learning_rate: f64,
+    pub warmup_steps: usize,
+    /// Weight of the code classification (the paper's 1).
+    #[serde(default = "unit_weight")]
+    pub classification_weight: f64,
+    /// lambda of the paper's loss: weight of the L1 reconstruction of normalised features.
+    pub reconstruction_weight: f64,
+    /// Extra weight on the joint-position features within the reconstruction (the baseline's
+    /// loss, so both learn the same target).
+    #[serde(default)]
+    pub position_weight: f64,
+    /// Encoder weights to start from instead of a fresh initialisation (a fine-tune).
+    #[serde(default)]
+    pub init_from: Option<String>,
+    /// Train the decoder with the encoder (it then ships in the encoder's weight file).
+    #[serde(default)]
+    pub tune_decoder: bool,
+    pub gumbel_tau: f64,
+    /// Gumbel noise on the logits before selection. Off, soft selection trains exactly the
+    /// expected code that [`CodeSelection::Expected`] decodes at test time.
+    #[serde(default = "gumbel_noise_on")]
+    pub gumbel_noise: bool,
+    /// Share of training samples given the noise model.
+    pub noisy_fraction: f32,
+    pub noise: NoiseModel,
+    pub seed: u64,
+    pub validate_every: usize,
+    pub checkpoint_every: usize,
+}
+
+fn gumbel_noise_on() -> bool {
+    true
+}
+
+fn unit_weight() -> f64 {
+    1.0
+}
+
+/// Windows with their joints, clean virtual signals of all five slots and target codes.
+pub struct EncoderData {
+    pub features: Vec<Features>,
+    pub joints: Vec<JointSequence>,
+    pub signals: Vec<ImuWindow>,
+    /// `codes[window][part * tokens + token]` from the frozen VQ-VAE encoder.
+    pub codes: Vec<Vec<u32>>,
+}
+
+pub fn prepare(set: &WindowSet, prior: &VqVaeBundle) -> Result<EncoderData> {
+    let mut data = EncoderData { features: Vec::new(), joints: Vec::new(), signals: Vec::new(), codes: Vec::new() };
+    for chunk in set.windows.chunks(256) {
+        for codes in prior.encode_codes(chunk)? {
+            data.codes.push(codes.into_iter().flatten().collect());
+        }
+        for window in chunk {
+            let (joints, signals) = sensed_window(window)?;
+            data.signals.push(signals);
+            data.joints.push(joints);
+            data.features.push(window.clone());
+        }
+    }
+    Ok(data)
+}
+
+struct Batch {
+    imu: Tensor<4>,
+    present: Tensor<2>,
+    targets: Vec<Tensor<1, Int>>,
+    features: Tensor<3>,
+}
+
+fn make_batch(config: &EncoderTrainConfig, data: &EncoderData, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
+    let (tokens, per_token) = (config.model.tokens, config.model.token_inputs());
+    let mut values = Vec::new();
+    let mut present = Vec::new();
+    let mut targets = vec![Vec::new(); PART_ROWS];
+    let mut features = Vec::new();
+    for _ in 0..config.batch {
+        let pick = rng.random_range(0..data.signals.len());
+        let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
+        let noisy = rng.random::<f32>() < config.noisy_fraction;
+        let window = data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?;
+        let inputs = token_inputs(&window, tokens, config.model.frames_per_token)?;
+        values.extend(inputs.values);
+        present.extend(inputs.present);
+        for (part, target) in targets.iter_mut().enumerate() {
+            target.extend(data.codes[pick][part * tokens..(part + 1) * tokens].iter().map(|&c| c as i64));
+        }
+        features.extend_from_slice(&data.features[pick].values);
+    }
+    prior.normaliser.normalise(&mut features);
+    let batch = config.batch;
+    let frames = features.len() / batch / FEATURE_DIM;
+    Ok(Batch {
+        imu: Tensor::from_data(TensorData::new(values, [batch, PART_ROWS, tokens, per_token]), device),
+        present: Tensor::from_data(TensorData::new(present, [batch, PART_ROWS]), device),
+        targets: targets
+            .into_iter()
+            .map(|t| Tensor::from_data(TensorData::new(t.clone(), [t.len()]), device))
+            .collect(),
+        features: Tensor::from_data(TensorData::new(features, [batch, frames, FEATURE_DIM]), device),
+    })
+}
+
+/// The frozen prior and the data an encoder trains on.
+pub struct TrainInputs<'a> {
+    pub prior: VqVaeBundle,
+    pub prior_path: &'a Path,
+    pub prior_bytes: &'a [u8],
+    pub train_set: &'a WindowSet,
+    pub validation_set: &'a WindowSet,
+}
+
+/// Trains and returns the encoder's weight file and record; resumes from `run_dir`.
+pub fn train(
+    config: &EncoderTrainConfig,
+    inputs: TrainInputs,
+    run_dir: &Path,
+    command: &str,
+) -> Result<(Vec<u8>, TrainRecord<EncoderTrainConfig>)> {
+    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_set } = inputs;
+    let started_prep = Instant::now();
+    let train_data = prepare(train_set, &prior)?;
+    let validation_data = prepare(validation_set, &prior)?;
+    println!("prepared signals and target codes in {:.0} s", started_prep.elapsed().as_secs_f64());
+    let checkpoint = Checkpoint::in_dir(run_dir)?;
+    let device = Device::flex().autodiff();
+    device.seed(config.seed);
+    let codebooks: Vec<Tensor<2>> = prior.model.codebooks.iter().map(|b| b.codes.val().to_device(&device).detach()).collect();
+    // Encoder and decoder as one module so one optimizer (and one checkpoint) holds both; a
+    // frozen decoder has no gradients, so the optimizer leaves it as it is.
+    let trainable = |start: CaptureModel| {
+        let decoder = start.prior.model.decoder.to_device(&device);
+        let decoder = if config.tune_decoder { decoder.train() } else { decoder.no_grad() };
+        EncoderWithDecoder { encoder: start.encoder.to_device(&device).train(), decoder }
+    };
+    let mut network = match &config.init_from {
+        Some(path) => {
+            let start = CaptureModel::from_bytes(&read_file(path)?, prior_bytes)?;
+            if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
+                return Err(Error::Model(format!("{path} has another encoder size than this run")));
+            }
+            if start.has_tuned_decoder() && !config.tune_decoder {
+                return Err(Error::Model(format!("{path} carries a tuned decoder: keep tuning it (--tune-decoder)")));
+            }
+            trainable(start)
+        }
+        None => trainable(CaptureModel::new(
+            config.model.clone(),
+            SensorEncoder::new(&config.model, &device),
+            VqVaeBundle::from_bytes(prior_bytes)?,
+            None,
+        )),
+    };
+    let hard_selection = config.model.selection == CodeSelection::Argmax;
+    let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
+    let mut state = LoopState::default();
+    if checkpoint.exists() {
+        let (saved, loaded_optimizer, loaded_state) = checkpoint.load(optimizer)?;
+        network = trainable(CaptureModel::from_bytes(&saved, prior_bytes)?);
+        (optimizer, state) = (loaded_optimizer, loaded_state);
+        println!("resumed at step {}", state.step);
+    }
+    let capture_model = |network: &EncoderWithDecoder| -> Result<CaptureModel> {
+        let tuned = config.tune_decoder.then(|| network.decoder.clone());
+        Ok(CaptureModel::new(config.model.clone(), network.encoder.clone(), VqVaeBundle::from_bytes(prior_bytes)?, tuned))
+    };
+    let cross_entropy = CrossEntropyLossConfig::new().init(&device);
+    let started = Instant::now() - std::time::Duration::from_secs_f64(state.seconds);
+    while state.step < config.steps {
+        let step = state.step;
+        let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
+        let batch = make_batch(config, &train_data, &prior, &mut rng, &device)?;
+        let logits = network.encoder.forward(batch.imu, batch.present);
+        let mut classification = Vec::new();
+        let mut selected = Vec::new();
+        for ((part_logits, target), codebook) in logits.into_iter().zip(batch.targets).zip(&codebooks) {
+            let [b, t, k] = part_logits.dims();
+            classification.push(cross_entropy.forward(part_logits.clone().reshape([b * t, k]), target).reshape([1]));
+            let weights = match config.gumbel_noise {
+                true => gumbel_softmax(part_logits, config.gumbel_tau, hard_selection),
+                false => softmax(part_logits.div_scalar(config.gumbel_tau), 2),
+            };
+            selected.push(mix_codes(weights, codebook.clone()));
+        }
+        let classification = Tensor::cat(classification, 0).mean();
+        let decoded = network.decoder.decode_frames(Tensor::cat(selected, 1));
+        let reconstruction = feature_loss(decoded, batch.features, config.position_weight);
+        let loss = classification.clone().mul_scalar(config.classification_weight)
+            + reconstruction.clone().mul_scalar(config.reconstruction_weight);
+        let loss_value = finite_value(&loss, step)?;
+        let grads = GradientsParams::from_grads(loss.backward(), &network);
+        let rate = learning_rate(config.learning_rate, config.warmup_steps, config.steps, step);
+        network = optimizer.step(rate, network, grads);
+        state.step += 1;
+        let done = state.step == config.steps;
+        if state.step % config.validate_every == 0 || done {
+            let model = capture_model(&network)?;
+            let error_mm = rotating_configuration_mpjpe(&model, &validation_data.joints, &validation_data.signals)?;
+            state.validation.push((state.step, error_mm));
+            println!(
+                "step {} loss {loss_value:.4} (codes {:.4}, reconstruction {:.4}) val MPJPE {error_mm:.1} mm ({:.0} s)",
+                state.step,
+                classification.into_scalar::<f32>(),
+                reconstruction.into_scalar::<f32>(),
+                started.elapsed().as_secs_f64()
+            );
+        }
+        if state.step % config.checkpoint_every == 0 || done {
+            state.seconds = started.elapsed().as_secs_f64();
+            let model = capture_model(&network)?;
+            checkpoint.save(&model.encoder_bytes(Precision::Full)?, &optimizer, &state)?;
+        }
+    }
+    let model = capture_model(&network)?;
+    let data = "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored, as virtual IMUs";
+    let mut record = TrainRecord::new(config.clone(), command, data, train_set);
+    record.prior = Some(prior_path.display().to_string());
+    record.steps_done = state.step;
+    record.seconds = started.elapsed().as_secs_f64();
+    record.validation = state.validation;
+    Ok((model.encoder_bytes(Precision::Full)?, record))
+}

@@ -1,0 +1,12 @@
+//! Training: the codebook's moving averages, checkpoints and records, the loops of the
+//! VQ-VAE, the sensor encoder and the IMUPoser-style baseline, and the commands that run them
+//! ([`runs`]).
+
+pub mod checkpoint;
+pub mod codebook_ema;
+pub mod encoder;
+pub mod imuposer;
+pub mod loss;
+pub mod record;
+pub mod runs;
+pub mod vqvae;

@@ -1,0 +1,477 @@
+//! The relay server over real TCP on an ephemeral port: sessions, pushes, server-sent events with
+//! replay and lag, every error as JSON, static files with the content types browsers need.
+//! The client below speaks just enough HTTP/1.1 to read what the server sends, chunked or not.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use ego4o_server::{AppState, Delivery, Relay, ServerConfig, router};
+use serde_json::{Value, json};
+use tokio::io::{AsyncBufRead, AsyncBufReadExt, AsyncReadExt, AsyncWriteExt, BufReader};
+use tokio::net::{TcpListener, TcpStream};
+use tokio::time::timeout;
+
+/// Longest any single read from the server may take before the test fails.
+const PATIENCE: Duration = Duration::from_secs(10);
+
+async fn start(config: ServerConfig) -> SocketAddr {
+    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let app = router(AppState::new(config));
+    tokio::spawn(async move { axum::serve(listener, app).await });
+    addr
+}
+
+struct Reply {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Reply {
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers.iter().find(|(key, _)| key.eq_ignore_ascii_case(name)).map(|(_, value)| value.as_str())
+    }
+
+    fn json(&self) -> Value {
+        assert_eq!(self.header("content-type"), Some("application/json"), "status {}", self.status);
+        serde_json::from_slice(&self.body).unwrap()
+    }
+
+    /// The `error` of a JSON error reply, after checking its status.
+    fn error(&self, status: u16) -> String {
+        assert_eq!(self.status, status, "{}", String::from_utf8_lossy(&self.body));
+        self.json()["error"].as_str().unwrap().to_owned()
+    }
+}
+
+/// Reads a status line and headers.
+async fn read_head(reader: &mut (impl AsyncBufRead + Unpin)) -> (u16, Vec<(String, String)>) {
+    let mut line = String::new();
+    reader.read_line(&mut line).await.unwrap();
+    let status = line.split(' ').nth(1).unwrap().parse().unwrap();
+    let mut headers = Vec::new();
+    loop {
+        line.clear();
+        reader.read_line(&mut line).await.unwrap();
+        let line = line.trim_end();
+        if line.is_empty() {
+            return (status, headers);
+        }
+        let (name, value) = line.split_once(':').unwrap();
+        headers.push((name.to_ascii_lowercase(), value.trim().to_owned()));
+    }
+}
+
+/// One chunk of a chunked body; empty at its end.
+async fn read_chunk(reader: &mut (impl AsyncBufRead + Unpin)) -> Vec<u8> {
+    let mut size = String::new();
+    reader.read_line(&mut size).await.unwrap();
+    let size = usize::from_str_radix(size.trim(), 16).unwrap();
+    let mut chunk = vec![0; size + 2];
+    reader.read_exact(&mut chunk).await.unwrap();
+    chunk.truncate(size);
+    chunk
+}
+
+async fn request(addr: SocketAddr, method: &str, path: &str, headers: &[(&str, &str)], body: &[u8]) -> Reply {
+    let stream = TcpStream::connect(addr).await.unwrap();
+    let mut head =
+        format!("{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Length: {}\r\n", body.len());
+    for (name, value) in headers {
+        head.push_str(&format!("{name}: {value}\r\n"));
+    }
+    head.push_str("\r\n");
+    let (read, mut write) = stream.into_split();
+    let mut sent = head.into_bytes();
+    sent.extend_from_slice(body);
+    // Written beside the read: a server may answer (413) before it has taken the whole body. The
+    // write half is handed back, not dropped, so the connection is not half-closed meanwhile.
+    let writer = tokio::spawn(async move {
+        let _ = write.write_all(&sent).await;
+        write
+    });
+    let reply = timeout(PATIENCE, read_reply(BufReader::new(read))).await.expect("reply in time");
+    writer.abort();
+    reply
+}
+
+async fn read_reply(mut reader: impl AsyncBufRead + Unpin) -> Reply {
+    let (status, headers) = read_head(&mut reader).await;
+    let mut reply = Reply { status, headers, body: Vec::new() };
+    if reply.header("transfer-encoding") == Some("chunked") {
+        loop {
+            let chunk = read_chunk(&mut reader).await;
+            if chunk.is_empty() {
+                break;
+            }
+            reply.body.extend(chunk);
+        }
+    } else if let Some(length) = reply.header("content-length") {
+        reply.body = vec![0; length.parse().unwrap()];
+        reader.read_exact(&mut reply.body).await.unwrap();
+    } else {
+        reader.read_to_end(&mut reply.body).await.unwrap();
+    }
+    reply
+}
+
+async fn get(addr: SocketAddr, path: &str) -> Reply {
+    request(addr, "GET", path, &[], b"").await
+}
+
+async fn post(addr: SocketAddr, path: &str, body: &[u8]) -> Reply {
+    request(addr, "POST", path, &[("Content-Type", "application/json")], body).await
+}
+
+async fn create_session(addr: SocketAddr) -> String {
+    let reply = post(addr, "/api/sessions", b"").await;
+    assert_eq!(reply.status, 201);
+    reply.json()["id"].as_str().unwrap().to_owned()
+}
+
+/// A Sensor Logger push of `samples` wristmotion entries.
+fn sensor_logger_push(message_id: u64, samples: u64) -> Value {
+    let payload: Vec<Value> = (0..samples)
+        .map(|sample| {
+            json!({
+                "name": "wristmotion",
+                "time": 1_722_000_000_000_000_000u64 + (message_id * samples + sample) * 10_000_000,
+                "values": {"accelerationX": 0.01, "accelerationY": -0.02, "accelerationZ": 0.5,
+                           "quaternionW": 1.0, "quaternionX": 0, "quaternionY": 0, "quaternionZ": 0},
+            })
+        })
+        .collect();
+    json!({"messageId": message_id, "sessionId": "phone-session", "deviceId": "watch-1", "payload": payload})
+}
+
+async fn push(addr: SocketAddr, id: &str, message: &Value) {
+    let reply = post(addr, &format!("/api/push/{id}"), message.to_string().as_bytes()).await;
+    assert_eq!(reply.status, 200, "{}", String::from_utf8_lossy(&reply.body));
+    assert_eq!(reply.json(), json!({"accepted": message["payload"].as_array().unwrap().len()}));
+}
+
+#[derive(Debug)]
+struct SseEvent {
+    id: Option<u64>,
+    kind: Option<String>,
+    data: Value,
+}
+
+struct EventStream {
+    reader: BufReader<TcpStream>,
+    unread: String,
+}
+
+impl EventStream {
+    /// Opens `/api/events/{id}`; when this returns the server has subscribed.
+    async fn open(addr: SocketAddr, id: &str, last_event_id: Option<u64>) -> EventStream {
+        let mut stream = TcpStream::connect(addr).await.unwrap();
+        let resume = last_event_id.map(|seq| format!("Last-Event-ID: {seq}\r\n")).unwrap_or_default();
+        let head =
+            format!("GET /api/events/{id} HTTP/1.1\r\nHost: {addr}\r\nAccept: text/event-stream\r\n{resume}\r\n");
+        stream.write_all(head.as_bytes()).await.unwrap();
+        let mut reader = BufReader::new(stream);
+        let (status, headers) = timeout(PATIENCE, read_head(&mut reader)).await.unwrap();
+        assert_eq!(status, 200);
+        let content_type = headers.iter().find(|(name, _)| name == "content-type").map(|(_, value)| value.as_str());
+        assert_eq!(content_type, Some("text/event-stream"));
+        EventStream { reader, unread: String::new() }
+    }
+
+    /// The next event, skipping keep-alive comments.
+    async fn next(&mut self) -> SseEvent {
+        loop {
+            if let Some(end) = self.unread.find("\n\n") {
+                let block: String = self.unread.drain(..end + 2).collect();
+                let (mut id, mut kind, mut data) = (None, None, None);
+                for line in block.lines() {
+                    match line.split_once(':') {
+                        Some(("id", value)) => id = Some(value.trim().parse().unwrap()),
+                        Some(("event", value)) => kind = Some(value.trim().to_owned()),
+                        Some(("data", value)) => data = Some(serde_json::from_str(value.trim()).unwrap()),
+                        _ => {}
+                    }
+                }
+                if let Some(data) = data {
+                    return SseEvent { id, kind, data };
+                }
+                continue;
+            }
+            let chunk = timeout(PATIENCE, read_chunk(&mut self.reader)).await.expect("an event in time");
+            assert!(!chunk.is_empty(), "the event stream ended");
+            self.unread.push_str(std::str::from_utf8(&chunk).unwrap());
+        }
+    }
+
+    /// The next event, which must be the relayed push with sequence number `seq`.
+    async fn expect_push(&mut self, seq: u64, sent: &Value) {
+        let event = self.next().await;
+        assert_eq!(event.kind, None);
+        assert_eq!(event.id, Some(seq));
+        let mut expected = sent.clone();
+        expected["seq"] = json!(seq);
+        assert_eq!(event.data, expected);
+    }
+}
+
+#[tokio::test]
+async fn health_counts_open_sessions() {
+    let addr = start(ServerConfig::default()).await;
+    let health = get(addr, "/health").await;
+    assert_eq!(health.status, 200);
+    let health = health.json();
+    assert_eq!(health["status"], "ok");
+    assert_eq!(health["sessions"], 0);
+    assert!(health["uptimeS"].is_u64(), "{health}");
+    create_session(addr).await;
+    create_session(addr).await;
+    assert_eq!(get(addr, "/health").await.json()["sessions"], 2);
+}
+
+#[tokio::test]
+async fn a_new_session_names_its_urls() {
+    let addr = start(ServerConfig::default()).await;
+    let reply = post(addr, "/api/sessions", b"").await;
+    assert_eq!(reply.status, 201);
+    let session = reply.json();
+    let id = session["id"].as_str().unwrap();
+    assert!(id.len() >= 12, "{id}");
+    assert!(id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'), "{id}");
+    assert_eq!(session["push"], format!("/api/push/{id}"));
+    assert_eq!(session["events"], format!("/api/events/{id}"));
+    assert_ne!(create_session(addr).await, id);
+}
+
+#[tokio::test]
+async fn pushes_reach_every_subscriber_in_order() {
+    let addr = start(ServerConfig::default()).await;
+    let id = create_session(addr).await;
+    let mut first = EventStream::open(addr, &id, None).await;
+    let mut second = EventStream::open(addr, &id, None).await;
+    let messages: Vec<Value> = (0..5).map(|message_id| sensor_logger_push(message_id * 7, 10)).collect();
+    for message in &messages {
+        push(addr, &id, message).await;
+    }
+    for (seq, message) in (1..).zip(&messages) {
+        first.expect_push(seq, message).await;
+        second.expect_push(seq, message).await;
+    }
+}
+
+#[tokio::test]
+async fn the_sequence_number_is_the_servers() {
+    let addr = start(ServerConfig::default()).await;
+    let id = create_session(addr).await;
+    let mut events = EventStream::open(addr, &id, None).await;
+    let mut message = sensor_logger_push(3, 1);
+    message["seq"] = json!(99);
+    push(addr, &id, &message).await;
+    message.as_object_mut().unwrap().remove("seq");
+    events.expect_push(1, &message).await;
+}
+
+#[tokio::test]
+async fn last_event_id_replays_what_was_missed() {
+    let addr = start(ServerConfig::default()).await;
+    let id = create_session(addr).await;
+    let messages: Vec<Value> = (0..6).map(|message_id| sensor_logger_push(message_id, 3)).collect();
+    for message in &messages[..5] {
+        push(addr, &id, message).await;
+    }
+    let mut events = EventStream::open(addr, &id, Some(2)).await;
+    for seq in 3..=5 {
+        events.expect_push(seq, &messages[seq as usize - 1]).await;
+    }
+    push(addr, &id, &messages[5]).await;
+    events.expect_push(6, &messages[5]).await;
+}
+
+#[tokio::test]
+async fn replay_from_before_the_buffer_reports_the_gap() {
+    let addr = start(ServerConfig { buffer_messages: 4, ..ServerConfig::default() }).await;
+    let id = create_session(addr).await;
+    let messages: Vec<Value> = (0..10).map(|message_id| sensor_logger_push(message_id, 1)).collect();
+    for message in &messages {
+        push(addr, &id, message).await;
+    }
+    let mut events = EventStream::open(addr, &id, Some(1)).await;
+    let lagged = events.next().await;
+    assert_eq!(lagged.kind.as_deref(), Some("lagged"));
+    // Kept: 7..=10; seen: 1; never to be seen: 2..=6.
+    assert_eq!(lagged.data, json!({"skipped": 5}));
+    for seq in 7..=10 {
+        events.expect_push(seq, &messages[seq as usize - 1]).await;
+    }
+}
+
+/// A relay on its own, for what is hard to time over TCP.
+fn relay(config: ServerConfig) -> Arc<Relay> {
+    Arc::new(Relay::new(&config))
+}
+
+fn assert_message(delivery: Option<Delivery>, seq: u64, data: &str) {
+    match delivery {
+        Some(Delivery::Message(message)) => assert_eq!((message.seq, &*message.data), (seq, data)),
+        other => panic!("expected message {seq}, got {other:?}"),
+    }
+}
+
+#[tokio::test]
+async fn a_subscriber_that_falls_behind_is_told_and_continues() {
+    let relay = relay(ServerConfig { buffer_messages: 4, ..ServerConfig::default() });
+    let id = relay.create().unwrap();
+    let mut subscription = relay.subscribe(&id, None).unwrap();
+    for _ in 0..10 {
+        relay.publish(&id, |seq| seq.to_string()).unwrap();
+    }
+    assert!(matches!(subscription.next().await, Some(Delivery::Lagged { skipped: 6 })));
+    for seq in 7..=10 {
+        assert_message(subscription.next().await, seq, &seq.to_string());
+    }
+    // Caught up, it waits (the yield lets it start waiting) and wakes for the next push.
+    let waiting = tokio::spawn(async move { subscription.next().await });
+    tokio::task::yield_now().await;
+    relay.publish(&id, |_| "eleventh".into()).unwrap();
+    assert_message(timeout(PATIENCE, waiting).await.unwrap().unwrap(), 11, "eleventh");
+}
+
+#[tokio::test]
+async fn the_ring_also_keeps_to_its_byte_budget() {
+    let relay = relay(ServerConfig { buffer_messages: 100, buffer_bytes: 10, ..ServerConfig::default() });
+    let id = relay.create().unwrap();
+    for seq in 1..=5 {
+        relay.publish(&id, |_| format!("msg{seq}")).unwrap();
+    }
+    // Four bytes each: the last two fit in ten.
+    let mut replay = relay.subscribe(&id, Some(0)).unwrap();
+    assert!(matches!(replay.next().await, Some(Delivery::Lagged { skipped: 3 })));
+    assert_message(replay.next().await, 4, "msg4");
+    assert_message(replay.next().await, 5, "msg5");
+    // One message over the budget is kept on its own.
+    relay.publish(&id, |_| "a message of more than ten bytes".into()).unwrap();
+    assert_message(replay.next().await, 6, "a message of more than ten bytes");
+}
+
+#[tokio::test]
+async fn idle_sessions_without_subscribers_are_dropped() {
+    let relay = relay(ServerConfig::default());
+    let watched = relay.create().unwrap();
+    let idle = relay.create().unwrap();
+    let subscription = relay.subscribe(&watched, None).unwrap();
+    assert_eq!(relay.drop_idle(Duration::ZERO), 1);
+    assert!(relay.contains(&watched) && !relay.contains(&idle));
+    assert_eq!(relay.drop_idle(Duration::from_secs(60)), 0, "its subscriber kept it active");
+    drop(subscription);
+    assert_eq!(relay.drop_idle(Duration::ZERO), 1);
+    assert_eq!(relay.count(), 0);
+}
+
+#[tokio::test]
+async fn too_many_sessions_is_503() {
+    let addr = start(ServerConfig { max_sessions: 2, ..ServerConfig::default() }).await;
+    create_session(addr).await;
+    create_session(addr).await;
+    let error = post(addr, "/api/sessions", b"").await.error(503);
+    assert!(error.contains("--max-sessions"), "{error}");
+}
+
+#[tokio::test]
+async fn unknown_sessions_are_404() {
+    let addr = start(ServerConfig::default()).await;
+    let body = sensor_logger_push(1, 1).to_string();
+    let error = post(addr, "/api/push/nosuchsession", body.as_bytes()).await.error(404);
+    assert_eq!(error, "unknown session nosuchsession: create one with POST /api/sessions");
+    let error = get(addr, "/api/events/nosuchsession").await.error(404);
+    assert_eq!(error, "unknown session nosuchsession: create one with POST /api/sessions");
+}
+
+#[tokio::test]
+async fn malformed_pushes_are_400_naming_the_field() {
+    let addr = start(ServerConfig::default()).await;
+    let id = create_session(addr).await;
+    let path = format!("/api/push/{id}");
+    let entry = |time: Value, values: Value| json!({"name": "accelerometer", "time": time, "values": values});
+    let push_of = |payload: Value| json!({"messageId": 1, "payload": payload}).to_string();
+    let cases = [
+        ("not json at all".to_owned(), "body is not JSON"),
+        ("[1, 2]".to_owned(), "body must be a JSON object"),
+        (json!({"payload": []}).to_string(), "messageId must be an integer"),
+        (json!({"messageId": 1, "deviceId": 7, "payload": []}).to_string(), "deviceId must be a string"),
+        (push_of(json!({"name": "x"})), "payload must be an array"),
+        (push_of(json!(["x"])), "payload[0] must be an object"),
+        (push_of(json!([entry(json!(1.5), json!({}))])), "payload[0].time must be an integer"),
+        (
+            push_of(json!([entry(json!(1), json!({})), entry(json!("2"), json!({}))])),
+            "payload[1].time must be an integer",
+        ),
+        (push_of(json!([entry(json!(1), json!([0.1, 0.2]))])), "payload[0].values must be an object"),
+    ];
+    for (body, expected) in cases {
+        let error = post(addr, &path, body.as_bytes()).await.error(400);
+        assert!(error.starts_with(expected), "{expected:?} for {body}: got {error:?}");
+    }
+    // Nothing above reached the session.
+    let mut events = EventStream::open(addr, &id, Some(0)).await;
+    let valid = sensor_logger_push(1, 2);
+    push(addr, &id, &valid).await;
+    events.expect_push(1, &valid).await;
+}
+
+#[tokio::test]
+async fn oversized_bodies_are_413_and_the_server_stays_up() {
+    let addr = start(ServerConfig::default()).await;
+    let id = create_session(addr).await;
+    let mut huge = sensor_logger_push(1, 1).to_string();
+    huge.insert_str(1, &format!("\"padding\":\"{}\",", "x".repeat(2 << 20)));
+    let error = post(addr, &format!("/api/push/{id}"), huge.as_bytes()).await.error(413);
+    assert!(error.contains(&(1 << 20).to_string()), "{error}");
+    assert_eq!(get(addr, "/health").await.json()["status"], "ok");
+}
+
+#[tokio::test]
+async fn other_api_paths_and_methods_are_json_errors() {
+    let addr = start(ServerConfig::default()).await;
+    assert_eq!(get(addr, "/api/nothing/here").await.error(404), "not found");
+    assert_eq!(get(addr, "/api/sessions").await.error(405), "method not allowed on this path");
+}
+
+/// A fresh folder under the system's temporary one.
+fn scratch_folder(name: &str) -> PathBuf {
+    let folder = std::env::temp_dir().join(format!("ego4o-server-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(&folder).unwrap();
+    folder
+}
+
+#[tokio::test]
+async fn static_files_carry_the_types_browsers_need() {
+    let www = scratch_folder("www");
+    let pkg = scratch_folder("pkg");
+    std::fs::write(www.join("index.html"), "<!doctype html><title>ego4o</title>").unwrap();
+    std::fs::write(www.join("app.webmanifest"), "{}").unwrap();
+    std::fs::write(www.join("main.js"), "export {};").unwrap();
+    std::fs::write(pkg.join("ego4o_bg.wasm"), b"\0asm\x01\0\0\0").unwrap();
+    std::fs::write(pkg.join("ego4o.mjs"), "export {};").unwrap();
+    let addr = start(ServerConfig { www: www.clone(), pkg: pkg.clone(), ..ServerConfig::default() }).await;
+
+    let index = get(addr, "/").await;
+    assert_eq!((index.status, index.body.as_slice()), (200, b"<!doctype html><title>ego4o</title>".as_slice()));
+    assert_eq!(index.header("content-type"), Some("text/html"));
+    for (path, content_type) in [
+        ("/app.webmanifest", "application/manifest+json"),
+        ("/main.js", "text/javascript"),
+        ("/pkg/ego4o_bg.wasm", "application/wasm"),
+        ("/pkg/ego4o.mjs", "text/javascript"),
+    ] {
+        let reply = get(addr, path).await;
+        assert_eq!((reply.status, reply.header("content-type")), (200, Some(content_type)), "{path}");
+    }
+    assert_eq!(get(addr, "/pkg/ego4o_bg.wasm").await.body, b"\0asm\x01\0\0\0");
+    assert_eq!(get(addr, "/missing.html").await.error(404), "not found");
+    assert_eq!(get(addr, "/pkg/missing.wasm").await.error(404), "not found");
+    std::fs::remove_dir_all(www).unwrap();
+    std::fs::remove_dir_all(pkg).unwrap();
+}

@@ -1,0 +1,93 @@
+//! Samples resampled on their timestamps to the motion's 20 fps: one frame holds each worn slot's
+//! linear acceleration and device orientation, in the world of the calibration (Y up, the body
+//! facing +Z). A hole no interpolation should bridge ends a run of frames.
+
+use std::collections::VecDeque;
+
+use glam::{Quat, Vec3};
+
+use super::ingest::Ingest;
+use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES};
+use crate::sensors::resample::AtTime;
+
+/// One resampled frame, in the session's slot order.
+pub(super) type Frame = Vec<(Vec3, Quat)>;
+
+const FRAME_MS: f64 = 1000.0 / MOTION_FPS as f64;
+
+/// How a call to [`Frames::resample`] ended.
+#[derive(Debug, PartialEq, Eq)]
+pub(super) enum Resampled {
+    /// Every frame the samples cover is made.
+    CaughtUp,
+    /// A slot has a hole longer than the gap limit at the next frame, which is skipped: frames go
+    /// on after it (from [`Frames::end`]).
+    Gap,
+}
+
+/// Frames by absolute index from `start`; where they end is the next frame to make.
+#[derive(Debug, Default)]
+pub(super) struct Frames {
+    /// Time of frame 0, once every worn slot has a sample.
+    origin_ms: Option<f64>,
+    frames: VecDeque<Frame>,
+    start: usize,
+}
+
+impl Frames {
+    /// Frames start from `origin_ms`, or from when every worn slot has a sample.
+    pub(super) fn starting_at(origin_ms: Option<f64>) -> Self {
+        Self { origin_ms, ..Self::default() }
+    }
+
+    pub(super) fn end(&self) -> usize {
+        self.start + self.frames.len()
+    }
+
+    /// Frames held (not yet forgotten).
+    pub(super) fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    pub(super) fn get(&self, index: usize) -> &Frame {
+        &self.frames[index - self.start]
+    }
+
+    /// The time of the next frame, once the origin is known.
+    pub(super) fn next_time_ms(&self) -> Option<f64> {
+        self.origin_ms.map(|origin| origin + self.end() as f64 * FRAME_MS)
+    }
+
+    /// Makes every frame the samples cover, turned by `facing`, stopping at a hole longer than
+    /// `max_gap_ms`.
+    pub(super) fn resample(&mut self, ingest: &Ingest, facing: Quat, max_gap_ms: f64) -> Resampled {
+        if self.origin_ms.is_none() {
+            self.origin_ms = ingest.common_start_ms();
+        }
+        while let Some(time) = self.next_time_ms() {
+            let mut frame = Vec::with_capacity(ingest.slots().len());
+            for &slot in ingest.slots() {
+                match ingest.buffer(slot).at(time, max_gap_ms) {
+                    AtTime::NotYet => return Resampled::CaughtUp,
+                    AtTime::Gap { .. } => {
+                        self.start = self.end() + 1;
+                        self.frames.clear();
+                        return Resampled::Gap;
+                    }
+                    AtTime::Sample(sample) => frame.push((facing * sample.acceleration, facing * sample.orientation)),
+                }
+            }
+            self.frames.push_back(frame);
+        }
+        Resampled::CaughtUp
+    }
+
+    /// Forgets frames before `index`, keeping at least one window of frames (the last window of
+    /// a recording is taken over the newest frames).
+    pub(super) fn forget_before(&mut self, index: usize) {
+        while self.frames.len() > WINDOW_FRAMES && self.start < index {
+            self.frames.pop_front();
+            self.start += 1;
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! The shipped weight-file layout shared by every model: an 8-byte magic naming the model, a
+//! little-endian u32 length, that many bytes of JSON header (config and whatever else the model
+//! needs), then the burnpack record. [`Bundle`] is that file for the models whose outputs are
+//! normalised feature frames.
+
+use burn::module::{Module, ModuleMapper, Param};
+use burn::prelude::Device;
+use burn::store::ModuleRecord;
+use burn::tensor::{Bytes, DType, Tensor};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::motion::normalise::Normaliser;
+use crate::{Error, Result};
+
+/// How a weight file stores its floats. Loading takes either: values are cast to the model's f32.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// f32, as trained.
+    Full,
+    /// f16: half the bytes, for the npm package (the change in output is measured by
+    /// `eval half-precision`).
+    Half,
+}
+
+/// Casts every float parameter to one dtype.
+struct CastFloats(DType);
+
+impl ModuleMapper for CastFloats {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let dtype = self.0;
+        param.map(|tensor| tensor.cast(dtype))
+    }
+}
+
+pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M, precision: Precision) -> Result<Vec<u8>> {
+    let header = serde_json::to_vec(header).map_err(|e| Error::Model(e.to_string()))?;
+    let module = match precision {
+        Precision::Full => module,
+        Precision::Half => module.map(&mut CastFloats(DType::F16)),
+    };
+    let record = module
+        .into_record()
+        .into_bytes()
+        .map_err(|e| Error::Model(format!("record: {e:?}")))?;
+    let mut out = Vec::with_capacity(12 + header.len() + record.len());
+    out.extend_from_slice(magic);
+    out.extend_from_slice(&(header.len() as u32).to_le_bytes());
+    out.extend_from_slice(&header);
+    out.extend_from_slice(&record);
+    Ok(out)
+}
+
+/// The header and record of a weight file, refusing files of another model or cut short.
+pub fn unpack<H: DeserializeOwned>(magic: &[u8; 8], bytes: &[u8]) -> Result<(H, ModuleRecord)> {
+    let name = String::from_utf8_lossy(magic).to_string();
+    let bad = |problem: String| Error::Model(format!("not {name} weights: {problem}"));
+    if bytes.len() < 12 || &bytes[..8] != magic {
+        return Err(bad(format!("missing the {name} header")));
+    }
+    let length = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
+    let header_bytes = bytes.get(12..12 + length).ok_or_else(|| bad("truncated header".into()))?;
+    let header = serde_json::from_slice(header_bytes).map_err(|e| bad(format!("header: {e}")))?;
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes[12 + length..].to_vec()))
+        .map_err(|e| bad(format!("record (truncated?): {e:?}")))?;
+    Ok((header, record))
+}
+
+/// Loads `record` into `module` (casting f16 files to the module's f32), naming what does not fit.
+pub fn load<M: Module>(module: M, record: ModuleRecord) -> Result<M> {
+    module
+        .try_load_record(record.cast_to_module_dtype())
+        .map_err(|e| Error::Model(format!("weights do not fit the config: {e:?}")))
+}
+
+/// A model that ships as a [`Bundle`]: built from its config, named by its file magic.
+pub trait BundledModel: Module + Sized {
+    type Config: Clone + std::fmt::Debug + Serialize + DeserializeOwned;
+    const MAGIC: &'static [u8; 8];
+    fn build(config: &Self::Config, device: &Device) -> Self;
+}
+
+#[derive(Serialize, Deserialize)]
+struct BundleHeader<C> {
+    config: C,
+    normaliser: Normaliser,
+}
+
+/// A trained model with its config and the normaliser of its feature frames, on the Flex CPU
+/// backend (see the README for why Flex over NdArray), in one byte blob a page can hand over.
+#[derive(Debug)]
+pub struct Bundle<M: BundledModel> {
+    pub config: M::Config,
+    pub normaliser: Normaliser,
+    pub model: M,
+    pub(crate) device: Device,
+}
+
+impl<M: BundledModel> Bundle<M> {
+    pub fn new(config: M::Config, normaliser: Normaliser, model: M) -> Self {
+        let device = Device::flex();
+        Self { config, normaliser, model: model.valid().to_device(&device), device }
+    }
+
+    /// Where the model's tensors live.
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        self.to_bytes_with(Precision::Full)
+    }
+
+    pub fn to_bytes_with(&self, precision: Precision) -> Result<Vec<u8>> {
+        let header = BundleHeader { config: self.config.clone(), normaliser: self.normaliser.clone() };
+        pack(M::MAGIC, &header, self.model.clone(), precision)
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        Self::from_bytes_on(bytes, Device::flex())
+    }
+
+    /// Loads onto a given device (the backend benchmark compares CPU backends).
+    pub fn from_bytes_on(bytes: &[u8], device: Device) -> Result<Self> {
+        let (header, record): (BundleHeader<M::Config>, _) = unpack(M::MAGIC, bytes)?;
+        let normaliser = Normaliser::new(header.normaliser.mean, header.normaliser.std)?;
+        let model = load(M::build(&header.config, &device), record)?;
+        Ok(Self { config: header.config, normaliser, model, device })
+    }
+}
