@@ -6,9 +6,9 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 #[derive(Debug, Error)]
 pub enum Error {
-    /// A BVH file that does not follow the format.
-    #[error("malformed BVH at line {line}: {problem}")]
-    Bvh { line: usize, problem: String },
+    /// A motion text file (BVH, ASF, AMC) that does not follow its format.
+    #[error("malformed {format} at line {line}: {problem}")]
+    Malformed { format: TextFormat, line: usize, problem: String },
     /// A `.npy` file that cannot be read or has the wrong shape.
     #[error("bad .npy data: {0}")]
     Npy(String),
@@ -46,7 +46,32 @@ pub enum Error {
     },
 }
 
+/// The text formats of motion files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TextFormat {
+    Bvh,
+    /// An ASF skeleton.
+    Asf,
+    /// AMC motion of an ASF skeleton.
+    Amc,
+}
+
+impl std::fmt::Display for TextFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            TextFormat::Bvh => "BVH",
+            TextFormat::Asf => "ASF",
+            TextFormat::Amc => "AMC",
+        })
+    }
+}
+
 impl Error {
+    /// A malformed `format` file at `line`.
+    pub fn malformed(format: TextFormat, line: usize, problem: impl Into<String>) -> Self {
+        Error::Malformed { format, line, problem: problem.into() }
+    }
+
     /// Wraps the error with the name of the file it came from.
     pub fn in_file(self, path: impl AsRef<std::path::Path>) -> Self {
         Error::InFile {

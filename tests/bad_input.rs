@@ -2,8 +2,9 @@
 
 use ego4o::Error;
 use ego4o::motion::JointSequence;
-use ego4o::motion::io::bvh::{Bvh, JointMap, LengthUnit};
-use ego4o::motion::io::npy::read_joints;
+use ego4o::motion::io::bvh::{Bvh, LengthUnit};
+use ego4o::motion::io::joint_map::JointMap;
+use ego4o::motion::io::npy::{read_array, read_joints};
 use ego4o::motion::representation::extract_features;
 use ego4o::motion::window::windows;
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -60,11 +61,16 @@ fn a_skeleton_without_the_mapped_joints_is_refused() {
     let bvh = Bvh::parse(TINY_BVH).unwrap();
     let message = bvh.to_joints(&JointMap::bandai(), LengthUnit::Auto).unwrap_err().to_string();
     assert!(message.contains("'UpperLeg_L'"), "{message}");
-    assert!(JointMap::detect(&bvh).is_err());
+    assert!(bvh.joint_map().is_err());
 }
 
 fn npy_header(shape: &str) -> Vec<u8> {
-    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': {shape}, }}");
+    npy_header_in(shape, false)
+}
+
+fn npy_header_in(shape: &str, fortran_order: bool) -> Vec<u8> {
+    let order = if fortran_order { "True" } else { "False" };
+    let mut header = format!("{{'descr': '<f4', 'fortran_order': {order}, 'shape': {shape}, }}");
     while (header.len() + 11) % 64 != 0 {
         header.push(' ');
     }
@@ -88,6 +94,18 @@ fn truncated_or_misshapen_npy_is_an_error() {
     wrong.extend(std::iter::repeat_n(0u8, 2 * 21 * 3 * 4));
     assert!(read_joints(&wrong, 20.0).unwrap_err().to_string().contains("(T, 22, 3)"));
     assert!(read_joints(b"garbage", 20.0).is_err());
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn column_major_npy_reads_in_row_major_order() {
+    // MATLAB-exported (2, 3): rows [0, 1, 2] and [10, 11, 12], stored column by column.
+    let mut bytes = npy_header_in("(2, 3)", true);
+    for value in [0.0f32, 10.0, 1.0, 11.0, 2.0, 12.0] {
+        bytes.extend(value.to_le_bytes());
+    }
+    let array = read_array(&bytes).unwrap();
+    assert_eq!(array.shape, vec![2, 3]);
+    assert_eq!(array.values, vec![0.0, 1.0, 2.0, 10.0, 11.0, 12.0]);
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -158,7 +176,7 @@ fn a_cmu_style_skeleton_maps_onto_smpl() {
     ];
     let bvh = Bvh::parse(&synthetic_bvh(&rows)).unwrap();
     assert!((bvh.fps() - 120.0).abs() < 0.1);
-    let map = JointMap::detect(&bvh).unwrap();
+    let map = bvh.joint_map().unwrap();
     assert_eq!(map.name, "cmu");
     let joints = bvh.to_joints(&map, LengthUnit::Auto).unwrap();
     let pose = joints.frame(0);

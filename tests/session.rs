@@ -141,13 +141,37 @@ fn a_device_stream_gives_the_captured_motion_continuously() {
 }
 
 fn window_prefix(window: &ImuWindow) -> ImuWindow {
+    first_frames(window, 64)
+}
+
+fn first_frames(window: &ImuWindow, frames: usize) -> ImuWindow {
     let mut prefix = window.clone();
-    prefix.frames = 64;
+    prefix.frames = frames;
     for signal in prefix.signals.values_mut().flatten() {
-        signal.acceleration.truncate(64);
-        signal.orientation.truncate(64);
+        signal.acceleration.truncate(frames);
+        signal.orientation.truncate(frames);
     }
     prefix
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_recording_shorter_than_a_window_still_gives_its_motion() {
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let (_, window) = reference();
+    // Two seconds: 40 frames at 20 fps, under the 64 of a window.
+    let short = first_frames(&window, 40);
+    let mut session = phone_session(&short.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+"));
+    let outputs = stream(&mut session, &pipeline, &short, PLAIN, 1_700_000_000_000.0);
+    let joints = joints_of(&outputs);
+    let status = session.status();
+    assert!(status.frames_resampled >= 38, "{} frames", status.frames_resampled);
+    assert_eq!(joints.len(), status.frames_resampled * 22, "every recorded frame is given out");
+    assert_eq!(status.windows, 1);
+    assert!(joints.iter().all(|p| p.is_finite()));
+    // The same motion as the full window's capture over its first second.
+    let direct = pipeline.model.capture(&[window_prefix(&window)]).unwrap().remove(0).joints;
+    let difference = pose_difference(&joints[..20 * 22], &direct.positions()[..20 * 22]);
+    assert!(difference < 0.05, "the short recording's poses differ by {difference} m on average");
 }
 
 /// Two seconds standing still, arms hanging, as the devices of `wearing` report it.
@@ -164,6 +188,30 @@ fn stand(session: &mut CaptureSession, slots: &[Slot], wearing: Wearing, start_m
             let (felt, quaternion) = device_sample(bone, Vec3::ZERO, wearing.mounting[slot.index()], wearing.turn);
             session.push(slot, start_ms + i as f64 * 10.0, &felt, &quaternion).unwrap();
         }
+    }
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_motionless_calibrated_device_keeps_the_body_in_place() {
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    for slots in [[Slot::LeftWrist].as_slice(), &[Slot::RightHip], &[Slot::LeftWrist, Slot::RightHip]] {
+        let name = slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+        let mut session = phone_session(&name);
+        stand(&mut session, slots, PLAIN, 0.0);
+        session.calibrate(Pose::Standing, 1.0, Some(180.0)).unwrap();
+        let mut outputs = Vec::new();
+        // Ten seconds more of the same stillness.
+        for second in 0..5 {
+            stand(&mut session, slots, PLAIN, 2000.0 + 2000.0 * second as f64);
+            outputs.push(session.step(&pipeline).unwrap());
+        }
+        outputs.push(session.finish(&pipeline).unwrap());
+        let joints = joints_of(&outputs);
+        let frames = joints.len() / 22;
+        assert!(frames >= 190, "{name}: {frames} frames");
+        let path: f32 = (1..frames).map(|f| (joints[f * 22] - joints[(f - 1) * 22]).length()).sum();
+        let speed = path / ((frames - 1) as f32 / 20.0);
+        assert!(speed < 0.02, "{name}: the pelvis moves at {speed:.3} m/s while every device is still");
     }
 }
 
@@ -239,4 +287,13 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     }
     let message = gravity.calibrate(Pose::Standing, 1.0, None).unwrap_err().to_string();
     assert!(message.contains("includesGravity true"), "{message}");
+    // A device swung during calibration (its acceleration averaging away from rest) is said to
+    // have moved, not to be in the wrong unit.
+    let mut moved = phone_session("LP");
+    for i in 0..100 {
+        let swing = 6.0 + 4.0 * (i as f32 * 0.5).sin();
+        moved.push(Slot::LeftHip, i as f64 * 10.0, &[swing, 0.0, GRAVITY], &[0.0, 0.0, 0.0, 1.0]).unwrap();
+    }
+    let message = moved.calibrate(Pose::Standing, 1.0, None).unwrap_err().to_string();
+    assert!(message.contains("moved during calibration"), "{message}");
 }

@@ -1,7 +1,6 @@
 //! Errors from files name the file.
 
-use ego4o_lab::data::files::load_bvh;
-use ego4o_lab::data::files::load_joints;
+use ego4o_lab::data::files::{load_amc, load_bvh, load_joints};
 
 #[test]
 fn file_errors_name_the_file() {
@@ -16,6 +15,17 @@ fn file_errors_name_the_file() {
     std::fs::write(&npy, b"\x93NUMPY\x01\x00").unwrap();
     let message = load_joints(&npy, 20.0).unwrap_err().to_string();
     assert!(message.contains("cut.npy"), "{message}");
+
+    // An AMC names itself and its line; its skeleton is found beside it by name.
+    std::fs::write(dir.join("actor.asf"), ":units\n  length 0.45\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n:bonedata\n:hierarchy\n").unwrap();
+    let amc = dir.join("actor_jump_001.amc");
+    std::fs::write(&amc, ":FULLY-SPECIFIED\n1\nroot 0 1 0 0 0\n").unwrap();
+    let message = load_amc(&amc, 120.0).unwrap_err().to_string();
+    assert!(message.contains("actor_jump_001.amc") && message.contains("line 3") && message.contains("5 values"), "{message}");
+    let orphan = dir.join("nobody_001.amc");
+    std::fs::write(&orphan, "1\n").unwrap();
+    let message = load_amc(&orphan, 120.0).unwrap_err().to_string();
+    assert!(message.contains("nobody_001.amc") && message.contains("no .asf skeleton"), "{message}");
 
     let missing = load_bvh(dir.join("absent.bvh")).unwrap_err().to_string();
     assert!(missing.contains("absent.bvh"), "{missing}");

@@ -73,6 +73,18 @@ impl JointSequence {
         }
     }
 
+    /// The sequence extended to `frames` by holding its last frame (a recording that ends at rest);
+    /// unchanged when it is already that long.
+    pub fn held_to(&self, frames: usize) -> Self {
+        let mut positions = self.positions.clone();
+        if let Some(last) = self.positions.len().checked_sub(JOINT_COUNT).map(|at| self.positions[at..].to_vec()) {
+            while positions.len() < frames * JOINT_COUNT {
+                positions.extend_from_slice(&last);
+            }
+        }
+        Self { fps: self.fps, positions }
+    }
+
     /// Resamples to `fps` by linear interpolation of positions on the time axis.
     pub fn resample(&self, fps: f32) -> Result<Self> {
         if (fps - self.fps).abs() < 1e-6 {

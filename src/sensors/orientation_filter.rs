@@ -8,6 +8,13 @@ use glam::{Quat, Vec3};
 use super::stream::GRAVITY;
 use crate::{Error, Result};
 
+/// A first sample below this is not a device feeling gravity in m/s^2 (in g it reads about 1;
+/// with gravity removed, about 0).
+const MIN_FIRST_ACCELERATION: f32 = 3.0;
+/// Wearable gyroscopes measure up to about 2,000 degrees/s (35 rad/s): more is degrees taken for
+/// radians.
+const MAX_RATE: f32 = 40.0;
+
 #[derive(Clone, Debug)]
 pub struct OrientationFilter {
     /// Device-to-earth rotation (earth Z up).
@@ -30,8 +37,20 @@ impl OrientationFilter {
         if !(time_ms.is_finite() && acceleration.is_finite() && rate.is_finite()) {
             return Err(Error::Stream("the orientation filter got NaN or an infinite value".into()));
         }
+        if rate.length() > MAX_RATE {
+            return Err(Error::Stream(format!(
+                "an angular rate of {:.0} rad/s is beyond any wearable gyroscope: the filter takes rad/s (degrees/s times pi/180)",
+                rate.length()
+            )));
+        }
         let Some(orientation) = self.orientation else {
-            let up = acceleration.try_normalize().ok_or_else(|| Error::Stream("the first accelerometer sample is zero; gravity is needed".into()))?;
+            let felt = acceleration.length();
+            if felt < MIN_FIRST_ACCELERATION {
+                return Err(Error::Stream(format!(
+                    "the first accelerometer sample reads {felt:.2} m/s^2, not gravity's 9.8: the filter takes acceleration with gravity in m/s^2 (g times 9.80665; accelerationIncludingGravity, not acceleration)"
+                )));
+            }
+            let up = acceleration / felt;
             let start = Quat::from_rotation_arc(up, Vec3::Z);
             (self.orientation, self.last_ms) = (Some(start), time_ms);
             return Ok(start);
@@ -79,5 +98,17 @@ mod tests {
         let up_error = (estimate.inverse() * Vec3::Z).angle_between(truth(5.0).inverse() * Vec3::Z).to_degrees();
         assert!(up_error < 1.0, "{up_error} degrees of tilt error");
         assert!(filter.update(4000.0, Vec3::Z, Vec3::ZERO).is_err(), "time must move forward");
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn accelerations_in_g_and_rates_in_degrees_are_refused() {
+        let mut filter = OrientationFilter::default();
+        let in_g = filter.update(0.0, Vec3::new(0.0, 0.0, 1.0), Vec3::ZERO).unwrap_err().to_string();
+        assert!(in_g.contains("g times 9.80665"), "{in_g}");
+        let in_degrees = filter.update(0.0, Vec3::Z * GRAVITY, Vec3::new(0.0, 90.0, 0.0)).unwrap_err().to_string();
+        assert!(in_degrees.contains("rad/s"), "{in_degrees}");
+        // Nothing was kept: the same filter starts on the first good sample.
+        let start = filter.update(0.0, Vec3::Z * GRAVITY, Vec3::ZERO).unwrap();
+        assert!(start.angle_between(Quat::IDENTITY) < 1e-4);
     }
 }

@@ -3,15 +3,18 @@
 //! `cargo run --release -p ego4o-lab --bin eval -- vqvae`
 //! `cargo run --release -p ego4o-lab --bin eval -- capture`
 //! `cargo run --release -p ego4o-lab --bin eval -- half-precision`
+//! `cargo run --release -p ego4o-lab --bin eval -- real`
 
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+use ego4o_lab::eval::augmentations::{self, AblationOptions};
 use ego4o_lab::eval::capture_report::{self, CaptureOptions};
 use ego4o_lab::eval::fixtures::{self, CaptureReferenceOptions, DecodeReferenceOptions};
 use ego4o_lab::eval::half_precision::{self, HalfPrecisionOptions};
 use ego4o_lab::eval::inputs::{CaptureWeights, Source};
 use ego4o_lab::eval::optim_budget::{self, BudgetOptions};
+use ego4o_lab::eval::real::{self, RealOptions};
 use ego4o_lab::eval::vqvae::{self, VqvaeOptions};
 
 #[derive(Parser)]
@@ -23,18 +26,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Report {
     /// Reconstruction of test windows by both VQ-VAE variants.
-    Vqvae {
-        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
-        part_aware: PathBuf,
-        #[arg(long, default_value = "weights/vqvae-holistic-cpu.bin")]
-        holistic: PathBuf,
-        #[command(flatten)]
-        source: Source,
-        #[arg(long, default_value = "reports")]
-        reports: PathBuf,
-        #[arg(long, default_value = "vqvae")]
-        name: String,
-    },
+    Vqvae(VqvaeOptions),
     /// Capture from virtual IMUs on all 24 configurations: Ego4o-IMU with and without test-time
     /// optimisation, the IMUPoser-style baseline and the mean pose, clean and noisy.
     Capture {
@@ -91,14 +83,7 @@ enum Report {
     },
     /// The codes, joints and refined joints captured from the first test window's LW+RP sensors,
     /// for the wasm parity tests.
-    CaptureReference {
-        #[command(flatten)]
-        weights: CaptureWeights,
-        #[command(flatten)]
-        source: Source,
-        #[arg(long, default_value = "tests/fixtures/capture-reference.json")]
-        out: PathBuf,
-    },
+    CaptureReference(CaptureReferenceOptions),
     /// The f16 copies the npm package embeds (`train half-precision`) against the f32 weights:
     /// Ego4o-IMU on every test window and configuration, clean sensors.
     HalfPrecision {
@@ -113,22 +98,19 @@ enum Report {
         #[arg(long, default_value = "reports")]
         reports: PathBuf,
     },
+    /// The VQ-VAE's augmentation ablation on the validation sets: each augmented fine-tune
+    /// against the control.
+    Augmentations(AblationOptions),
+    /// Real IMU streams through the streaming session: UTD-MHAD against its Kinect skeleton,
+    /// sp-sw-har against its activity labels.
+    Real(RealOptions),
     /// The codes of the first test window and their decoded joints, for the wasm parity test.
-    DecodeReference {
-        #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
-        weights: PathBuf,
-        #[command(flatten)]
-        source: Source,
-        #[arg(long, default_value = "tests/fixtures/vqvae-decode-reference.json")]
-        out: PathBuf,
-    },
+    DecodeReference(DecodeReferenceOptions),
 }
 
 fn main() -> ego4o_lab::Result<()> {
     match Cli::parse().report {
-        Report::Vqvae { part_aware, holistic, source, reports, name } => {
-            vqvae::run(&VqvaeOptions { part_aware, holistic, source, reports, name }).map(drop)
-        }
+        Report::Vqvae(options) => vqvae::run(&options).map(drop),
         Report::Capture { weights, imuposer, source, seed, iterations, acceleration_weight, orientation_weight, windows, wasm_runs, reports, name } => {
             let optimise = capture_report::optimise_options(iterations, acceleration_weight, orientation_weight);
             capture_report::run(&CaptureOptions { weights, imuposer, source, seed, optimise, windows, wasm_runs, reports, name }).map(drop)
@@ -136,12 +118,10 @@ fn main() -> ego4o_lab::Result<()> {
         Report::OptimBudget { weights, budgets, anchors, windows, source, seed, reports, name } => {
             optim_budget::run(&BudgetOptions { weights, budgets, windows, anchors, source, seed, reports, name }).map(drop)
         }
-        Report::CaptureReference { weights, source, out } => {
-            fixtures::capture_reference(&CaptureReferenceOptions { weights, source, out }).map(drop)
-        }
-        Report::DecodeReference { weights, source, out } => {
-            fixtures::decode_reference(&DecodeReferenceOptions { weights, source, out }).map(drop)
-        }
+        Report::CaptureReference(options) => fixtures::capture_reference(&options).map(drop),
+        Report::DecodeReference(options) => fixtures::decode_reference(&options).map(drop),
+        Report::Augmentations(options) => augmentations::run(&options).map(drop),
+        Report::Real(options) => real::run(&options).map(drop),
         Report::HalfPrecision { weights, half_encoder, half_prior, source, reports } => {
             let half = CaptureWeights { encoder: half_encoder, prior: half_prior };
             half_precision::run(&HalfPrecisionOptions { full: weights, half, source, reports }).map(drop)

@@ -1,4 +1,4 @@
-//! Trains the models on the Bandai train split.
+//! Trains the models on the data sets of `lab/datasets.json` (the Bandai train split unless told).
 //!
 //! `cargo run --release -p ego4o-lab --bin train -- vqvae --variant part-aware`
 //! `cargo run --release -p ego4o-lab --bin train -- encoder`
@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ego4o::capture::CodeSelection;
+use ego4o::motion::normalise::StdScope;
 use ego4o::prior::Variant;
 use ego4o_lab::train::runs::{self, EncoderLoss, RunOptions};
 
@@ -16,6 +17,12 @@ use ego4o_lab::train::runs::{self, EncoderLoss, RunOptions};
 enum VariantArg {
     PartAware,
     Holistic,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum StdScopeArg {
+    PerDimension,
+    PerGroup,
 }
 
 #[derive(Parser)]
@@ -43,13 +50,14 @@ struct EncoderLossArgs {
     no_gumbel_noise: bool,
     #[arg(long, default_value_t = 3e-4)]
     learning_rate: f64,
-    /// Start from these encoder weights (a fine-tune) instead of a fresh initialisation.
-    #[arg(long)]
-    init: Option<PathBuf>,
     /// Fine-tune the decoder with the encoder (codebooks stay frozen); the encoder's weight
     /// file then carries it.
     #[arg(long)]
     tune_decoder: bool,
+    /// With `--init`: start the tuned decoder from the prior's decoder rather than the one the
+    /// init file carries (a fine-tune against a retrained prior, whose codes have moved).
+    #[arg(long)]
+    decoder_from_prior: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -64,6 +72,9 @@ enum Model {
     Vqvae {
         #[arg(long, value_enum, default_value = "part-aware")]
         variant: VariantArg,
+        /// A fresh normaliser's std: each dim its own, or one per feature group (HumanML3D's).
+        #[arg(long, value_enum, default_value = "per-dimension")]
+        std_scope: StdScopeArg,
         #[command(flatten)]
         run: RunOptions,
     },
@@ -106,8 +117,8 @@ impl From<EncoderLossArgs> for EncoderLoss {
             selection,
             no_gumbel_noise: l.no_gumbel_noise,
             learning_rate: l.learning_rate,
-            init: l.init,
             tune_decoder: l.tune_decoder,
+            decoder_from_prior: l.decoder_from_prior,
         }
     }
 }
@@ -115,12 +126,16 @@ impl From<EncoderLossArgs> for EncoderLoss {
 fn main() -> ego4o_lab::Result<()> {
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     match Cli::parse().model {
-        Model::Vqvae { variant, run } => {
+        Model::Vqvae { variant, std_scope, run } => {
             let variant = match variant {
                 VariantArg::PartAware => Variant::PartAware,
                 VariantArg::Holistic => Variant::Holistic,
             };
-            runs::train_vqvae(variant, &run, &command)
+            let std_scope = match std_scope {
+                StdScopeArg::PerDimension => StdScope::PerDimension,
+                StdScopeArg::PerGroup => StdScope::PerGroup,
+            };
+            runs::train_vqvae(variant, std_scope, &run, &command)
         }
         Model::Encoder { prior, loss, run } => runs::train_encoder(&prior, &loss.into(), &run, &command),
         Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),

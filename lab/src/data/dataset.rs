@@ -1,43 +1,127 @@
-//! Motion clips from a folder (BVH or `.npy`) or the Bandai split, cut into canonical windows.
+//! Motion clips from a folder (BVH, ASF/AMC or `.npy`) or a data set of the manifest, cut into
+//! canonical windows; clips shorter than a window are padded by holding their last pose.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
 
-use crate::data::files::{load_bvh, load_joints};
-use ego4o::motion::representation::Features;
-use ego4o::motion::window::{MOTION_FPS, WINDOW_FRAMES, windows};
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+
+use super::augment::{Augmentation, BONE_PERTURBATION_DEGREES, TIME_WARPS, perturbed_bones, time_warped, with_arms_of};
+use super::files::{load_amc, load_bvh, load_joints};
+use super::manifest::DEFAULT_AMC_FPS;
 use ego4o::motion::JointSequence;
+use ego4o::motion::representation::Features;
+use ego4o::motion::window::{MOTION_FPS, PaddedWindow, WINDOW_FRAMES, padded_windows};
 use crate::data::read_file;
 use ego4o::{Error, Result};
+
+/// One motion file and, for AMC, the frame rate it was captured at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionFile {
+    /// The file stem: the clip's name.
+    pub name: String,
+    pub path: PathBuf,
+    pub amc_fps: f32,
+}
 
 /// Windows of one split with what was skipped and a hash of the source files.
 #[derive(Debug, Default)]
 pub struct WindowSet {
     pub windows: Vec<Features>,
+    /// How many leading frames of each window are real motion (the rest hold the last pose).
+    pub valid: Vec<usize>,
     /// Clip name of each window.
     pub clips: Vec<String>,
-    /// Clips shorter than one window.
+    /// Clips shorter than one window, padded to one.
+    pub padded: Vec<String>,
+    /// Clips too short to use at all (under `MIN_PADDED_FRAMES` at 20 fps).
     pub skipped: Vec<String>,
     /// SHA-256 over the names and bytes of the files read.
     pub data_hash: String,
+    /// What training draws from: window indices, a part's windows repeated by its weight (empty:
+    /// every window once).
+    pub sampling: Vec<usize>,
 }
 
-/// The clip names of one split in a `clip<TAB>split` file.
-pub fn split_clips(split_file: &Path, split: &str) -> Result<Vec<String>> {
-    let text = std::fs::read_to_string(split_file).map_err(|e| Error::from(e).in_file(split_file))?;
-    Ok(text
-        .lines()
-        .skip(1)
-        .filter_map(|line| line.split_once('\t'))
-        .filter(|(_, s)| s.trim() == split)
-        .map(|(clip, _)| clip.to_string())
-        .collect())
+impl WindowSet {
+    /// Keeps the windows at `indices`, in that order.
+    pub fn select(&mut self, indices: &[usize]) {
+        self.windows = indices.iter().map(|&i| self.windows[i].clone()).collect();
+        self.valid = indices.iter().map(|&i| self.valid[i]).collect();
+        self.clips = indices.iter().map(|&i| self.clips[i].clone()).collect();
+    }
+
+    /// Appends `other`, whose windows training draws `repeat` times as often as once each.
+    pub fn append(&mut self, other: WindowSet, repeat: usize) {
+        if self.sampling.is_empty() {
+            self.sampling = (0..self.windows.len()).collect();
+        }
+        let start = self.windows.len();
+        for _ in 0..repeat.max(1) {
+            self.sampling.extend(start..start + other.windows.len());
+        }
+        self.windows.extend(other.windows);
+        self.valid.extend(other.valid);
+        self.clips.extend(other.clips);
+        self.padded.extend(other.padded);
+        self.skipped.extend(other.skipped);
+        let mut hash = Sha256::new();
+        hash.update(self.data_hash.as_bytes());
+        hash.update(other.data_hash.as_bytes());
+        self.data_hash = format!("{:x}", hash.finalize());
+    }
+
+    /// Part recombination for the windows `from..to` (one part's): each also with the arms of a
+    /// random window of the whole set, and its arms on a random window's body; the new windows
+    /// join that part (drawn `repeat` times as often as once each).
+    pub fn recombine_arms(&mut self, from: usize, to: usize, repeat: usize, rng: &mut SmallRng) -> Result<()> {
+        let mut extra = WindowSet::default();
+        for i in from..to {
+            for (body, donor) in [(i, rng.random_range(0..self.windows.len())), (rng.random_range(0..self.windows.len()), i)] {
+                extra.windows.push(with_arms_of(&self.windows[body], &self.windows[donor])?);
+                extra.valid.push(self.valid[body].min(self.valid[donor]));
+                extra.clips.push(format!("{}+arms:{}", self.clips[body], self.clips[donor]));
+            }
+        }
+        let hash = self.data_hash.clone();
+        self.append(extra, repeat);
+        self.data_hash = hash;
+        Ok(())
+    }
+
+    /// A training draw: a window index, by [`Self::sampling`].
+    pub fn draw(&self, rng: &mut impl rand::Rng) -> usize {
+        match self.sampling.is_empty() {
+            true => rng.random_range(0..self.windows.len()),
+            false => self.sampling[rng.random_range(0..self.sampling.len())],
+        }
+    }
+
+    /// Every window as often as training draws it (by [`Self::sampling`]).
+    pub fn draws(&self) -> impl Iterator<Item = &Features> {
+        let every: Box<dyn Iterator<Item = usize>> = match self.sampling.is_empty() {
+            true => Box::new(0..self.windows.len()),
+            false => Box::new(self.sampling.iter().copied()),
+        };
+        every.map(|i| &self.windows[i])
+    }
+
+    /// A line for logs and reports: windows, clips padded and skipped.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} windows ({} clips shorter than a window padded, {} too short to use)",
+            self.windows.len(),
+            self.padded.len(),
+            self.skipped.len()
+        )
+    }
 }
 
-/// Every `.bvh` and `.npy` file under `root`, by file stem.
-pub fn motion_files(root: &Path) -> Result<HashMap<String, PathBuf>> {
+/// Every `.bvh`, `.amc` and `.npy` file under `root`, by file stem; AMC files at `amc_fps`.
+pub fn motion_files(root: &Path, amc_fps: f32) -> Result<HashMap<String, MotionFile>> {
     let mut found = HashMap::new();
     let mut pending = vec![root.to_path_buf()];
     while let Some(dir) = pending.pop() {
@@ -45,50 +129,75 @@ pub fn motion_files(root: &Path) -> Result<HashMap<String, PathBuf>> {
             let path = entry?.path();
             if path.is_dir() {
                 pending.push(path);
-            } else if matches!(path.extension().and_then(|e| e.to_str()), Some("bvh" | "npy")) {
-                let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
-                found.insert(stem, path);
+            } else if matches!(path.extension().and_then(|e| e.to_str()), Some("bvh" | "npy" | "amc")) {
+                let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
+                found.insert(name.clone(), MotionFile { name, path, amc_fps });
             }
         }
     }
     Ok(found)
 }
 
-/// Joints at 20 fps from a BVH (any rate) or a HumanML3D-style `.npy` (already 20 fps).
-pub fn load_motion(path: &Path) -> Result<JointSequence> {
+/// Joints at 20 fps from a BVH (any rate), an AMC (with its ASF) or a HumanML3D-style `.npy`
+/// (already 20 fps).
+pub fn load_motion(file: &MotionFile) -> Result<JointSequence> {
+    let path = &file.path;
     let joints = match path.extension().and_then(|e| e.to_str()) {
         Some("npy") => load_joints(path, MOTION_FPS)?,
+        Some("amc") => load_amc(path, file.amc_fps)?,
         _ => load_bvh(path)?,
     };
     joints.resample(MOTION_FPS).map_err(|e| e.in_file(path))
 }
 
-/// Loads `files` (name, path) and cuts windows every `hop` frames, with mirrored copies when
-/// `mirror` is set. Two threads, since the machine has two cores.
-pub fn load_windows(files: &[(String, PathBuf)], hop: usize, mirror: bool) -> Result<WindowSet> {
-    let halves: Vec<&[(String, PathBuf)]> = {
-        let middle = files.len() / 2;
-        vec![&files[..middle], &files[middle..]]
-    };
-    let results: Vec<Result<Vec<(String, Option<Vec<Features>>, Vec<u8>)>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = halves
+/// One clip's windows, mirrored copies after them when `mirror` is set, and those of the clip's
+/// time-warped and perturbed copies that `augment` asks for (seeded by the clip's name);
+/// `None` when the clip is too short to use.
+fn clip_windows(file: &MotionFile, hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<Option<Vec<PaddedWindow>>> {
+    let joints = load_motion(file)?;
+    let mut clips = vec![joints.clone()];
+    if augment.contains(&Augmentation::TimeWarp) {
+        for pace in TIME_WARPS {
+            clips.push(time_warped(&joints, pace)?);
+        }
+    }
+    if augment.contains(&Augmentation::BonePerturbation) {
+        let seed = file.name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
+        clips.push(perturbed_bones(&joints, BONE_PERTURBATION_DEGREES, &mut SmallRng::seed_from_u64(seed))?);
+    }
+    if mirror {
+        clips.extend(clips.iter().map(|c| c.mirrored()).collect::<Vec<_>>());
+    }
+    let mut cut = Vec::new();
+    for clip in &clips {
+        match padded_windows(clip, WINDOW_FRAMES, hop) {
+            Ok(windows) => cut.extend(windows),
+            Err(Error::TooShort { .. }) if cut.is_empty() => return Ok(None),
+            // A warped copy may fall under the shortest clip; the others stay.
+            Err(Error::TooShort { .. }) => {}
+            Err(e) => return Err(e.in_file(&file.path)),
+        }
+    }
+    Ok(Some(cut))
+}
+
+/// Loads `files` and cuts windows every `hop` frames, with mirrored copies when `mirror` is set.
+/// Two threads, since the machine has two cores.
+pub fn load_windows(files: &[MotionFile], hop: usize, mirror: bool) -> Result<WindowSet> {
+    load_augmented_windows(files, hop, mirror, &[])
+}
+
+/// [`load_windows`] with the clip-level augmentations of `augment` (time warps, bone
+/// perturbations); part recombination works on windows ([`WindowSet::recombine_arms`]).
+pub fn load_augmented_windows(files: &[MotionFile], hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<WindowSet> {
+    let middle = files.len() / 2;
+    let results: Vec<Result<Vec<(&MotionFile, Option<Vec<PaddedWindow>>, Vec<u8>)>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = [&files[..middle], &files[middle..]]
             .into_iter()
             .map(|part| {
                 scope.spawn(move || {
                     part.iter()
-                        .map(|(name, path)| {
-                            let bytes = read_file(path)?;
-                            let joints = load_motion(path)?;
-                            let mut cut = match windows(&joints, WINDOW_FRAMES, hop) {
-                                Ok(cut) => cut,
-                                Err(Error::TooShort { .. }) => return Ok((name.clone(), None, bytes)),
-                                Err(e) => return Err(e.in_file(path)),
-                            };
-                            if mirror {
-                                cut.extend(windows(&joints.mirrored(), WINDOW_FRAMES, hop).map_err(|e| e.in_file(path))?);
-                            }
-                            Ok((name.clone(), Some(cut), bytes))
-                        })
+                        .map(|file| Ok((file, clip_windows(file, hop, mirror, augment)?, read_file(&file.path)?)))
                         .collect::<Result<Vec<_>>>()
                 })
             })
@@ -98,15 +207,20 @@ pub fn load_windows(files: &[(String, PathBuf)], hop: usize, mirror: bool) -> Re
     let mut set = WindowSet::default();
     let mut hash = Sha256::new();
     for result in results {
-        for (name, cut, bytes) in result? {
-            hash.update(name.as_bytes());
+        for (file, cut, bytes) in result? {
+            hash.update(file.name.as_bytes());
             hash.update(&bytes);
-            match cut {
-                Some(cut) => {
-                    set.clips.extend(std::iter::repeat_n(name, cut.len()));
-                    set.windows.extend(cut);
-                }
-                None => set.skipped.push(name),
+            let Some(cut) = cut else {
+                set.skipped.push(file.name.clone());
+                continue;
+            };
+            if cut.iter().any(|w| w.valid < WINDOW_FRAMES) {
+                set.padded.push(file.name.clone());
+            }
+            for window in cut {
+                set.clips.push(file.name.clone());
+                set.valid.push(window.valid);
+                set.windows.push(window.features);
             }
         }
     }
@@ -114,23 +228,9 @@ pub fn load_windows(files: &[(String, PathBuf)], hop: usize, mirror: bool) -> Re
     Ok(set)
 }
 
-/// The files of one split of the Bandai data set (`split.tsv` beside the unpacked folders).
-pub fn bandai_split(data_dir: &Path, split_file: &Path, split: &str) -> Result<Vec<(String, PathBuf)>> {
-    let available = motion_files(data_dir)?;
-    split_clips(split_file, split)?
-        .into_iter()
-        .map(|clip| {
-            let path = available.get(&clip).cloned().ok_or_else(|| {
-                Error::Shape(format!("clip {clip} of split '{split}' is not under {}", data_dir.display()))
-            })?;
-            Ok((clip, path))
-        })
-        .collect()
-}
-
-/// Every motion file under a folder, sorted by name.
-pub fn folder_files(folder: &Path) -> Result<Vec<(String, PathBuf)>> {
-    let mut files: Vec<_> = motion_files(folder)?.into_iter().collect();
-    files.sort();
+/// Every motion file under a folder, sorted by name (AMC files at 120 fps, CMU's and HDM05's rate).
+pub fn folder_files(folder: &Path) -> Result<Vec<MotionFile>> {
+    let mut files: Vec<_> = motion_files(folder, DEFAULT_AMC_FPS)?.into_values().collect();
+    files.sort_by(|a, b| a.name.cmp(&b.name));
     Ok(files)
 }

@@ -62,8 +62,11 @@ pub struct CaptureScores {
 }
 
 impl CaptureScores {
+    /// A padded window's `truth` holds its real frames only: the errors score those frames, the
+    /// residuals the whole window the method saw.
     fn of(predicted: &JointSequence, truth: &JointSequence, sensed: &ImuWindow) -> Result<Self> {
         let residuals = residuals(predicted, sensed, &Calibration::default())?;
+        let predicted = &predicted.slice(0, truth.frames().min(predicted.frames()));
         let joints = per_joint_errors(predicted, truth);
         let over = |parts: [BodyPart; 2]| mean_over(&joints, parts.iter().flat_map(|p| p.joints().iter().copied())) * 1000.0;
         Ok(Self {

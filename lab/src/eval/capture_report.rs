@@ -12,10 +12,11 @@ use ego4o::sensors::noise::NoiseModel;
 
 use super::capture::{CaptureEvaluation, Method, MethodKey, MethodScores, ScoreKey, evaluate_capture, sensor_count};
 use super::ego4o_imu::{OptimisedCapture, OtherSelection, thread_pipelines};
-use super::inputs::{CaptureWeights, Source, sensed};
+use super::inputs::{CaptureWeights, ScoredSet, Source, sensed, spread};
 use crate::Result;
 use crate::baselines::imuposer::ImuPoserBundle;
 use crate::bench::node::time_in_node;
+use crate::data::dataset::WindowSet;
 use crate::data::read_file;
 use crate::plot::grouped_bars;
 use crate::report::{OrderedMap, command, table, write_plot, write_report};
@@ -48,15 +49,27 @@ pub fn optimise_options(iterations: Option<usize>, acceleration_weight: Option<f
     optimise
 }
 
-/// `reports/capture.json`.
+/// `reports/capture.json`: the in-distribution set's scores at the top level, the
+/// out-of-distribution set's under `ood`.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaptureReport {
-    pub source: String,
-    pub windows: usize,
-    pub skipped_clips: usize,
+    #[serde(flatten)]
+    pub scored: SetScores,
     pub window_frames: usize,
     pub noise: NoiseModel,
     pub noise_seed: u64,
+    /// Motion from another lab (`--ood`), absent for a folder.
+    pub ood: Option<SetScores>,
+    pub optimisation: OptimiseOptions,
+    pub timing: Timing,
+    pub models: Models,
+}
+
+/// Every method on one set of windows.
+#[derive(Clone, Debug, Serialize)]
+pub struct SetScores {
+    #[serde(flatten)]
+    pub scored: ScoredSet,
     pub gt_jitter_km_s3: f64,
     pub configs: OrderedMap<&'static str, MethodScores>,
     /// Means over the 24 configurations.
@@ -64,14 +77,56 @@ pub struct CaptureReport {
     /// Means over the configurations of 1, 2 and 3 sensors.
     pub by_sensor_count: OrderedMap<usize, MethodScores>,
     pub comparison: Comparison,
-    pub optimisation: OptimiseOptions,
-    pub timing: Timing,
-    pub models: Models,
+}
+
+impl SetScores {
+    /// Scores `methods` on `set` (its description `source`).
+    fn of(methods: &[Method], set: &WindowSet, source: String, noise: &NoiseModel, seed: u64) -> Result<Self> {
+        let (truth, signals) = sensed(set)?;
+        let started = std::time::Instant::now();
+        let evaluation = evaluate_capture(methods, &truth, &signals, noise, seed)?;
+        let scored = ScoredSet::of(set, source);
+        println!("{}: scored {} configurations in {:.0} s", scored.source, evaluation.configs.0.len(), started.elapsed().as_secs_f64());
+        let average = evaluation.average_where(|_| true);
+        Ok(Self {
+            scored,
+            gt_jitter_km_s3: evaluation.gt_jitter_km_s3,
+            by_sensor_count: (1..=3).map(|n| (n, evaluation.average_where(|c| sensor_count(c) == n))).collect(),
+            comparison: Comparison::of(&evaluation, &average),
+            average,
+            configs: evaluation.configs,
+        })
+    }
+
+    fn print_summary(&self) {
+        let (c, average) = (&self.comparison, &self.average);
+        let mpjpe = |m: MethodKey| average.of(m.clean()).mpjpe_mm;
+        println!(
+            "{}: average MPJPE: mean pose {:.1}, IMUPoser {:.1}, Ego4o-IMU {:.1} mm (ratio {:.3}; noisy {:.3}; to the mean pose {:.3}); Ego4o below IMUPoser on {} of 24",
+            self.scored.source,
+            mpjpe(MethodKey::MeanPose),
+            mpjpe(MethodKey::Imuposer),
+            mpjpe(MethodKey::Ego4oImu),
+            c.mpjpe_ratio_ego4o_to_imuposer,
+            c.mpjpe_ratio_ego4o_to_imuposer_noisy,
+            c.mpjpe_ratio_ego4o_to_mean_pose,
+            c.configs_ego4o_below_imuposer,
+        );
+        println!(
+            "without optimisation: {:.1} mm (ratio {:.3}; noisy {:.3}); below IMUPoser on {} of 24 ({} noisy)",
+            mpjpe(MethodKey::Ego4oImuNoOptim),
+            c.mpjpe_ratio_no_optim_to_imuposer,
+            c.mpjpe_ratio_no_optim_to_imuposer_noisy,
+            c.configs_no_optim_below_imuposer,
+            c.configs_no_optim_below_imuposer_noisy,
+        );
+    }
 }
 
 /// Ego4o-IMU with and without optimisation against the baselines.
 #[derive(Clone, Debug, Serialize)]
 pub struct Comparison {
+    pub mpjpe_ratio_ego4o_to_mean_pose: f64,
     pub mpjpe_ratio_ego4o_to_imuposer: f64,
     pub mpjpe_ratio_ego4o_to_imuposer_noisy: f64,
     pub configs_ego4o_below_imuposer: usize,
@@ -162,8 +217,6 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
     let pipelines = thread_pipelines(&options.weights)?;
     let imuposer = ImuPoserBundle::from_bytes(&imuposer_bytes)?;
     let mean_pose = options.source.train_mean_pose()?;
-    let (test, source) = options.source.spread_windows(options.windows)?;
-    let (truth, signals) = sensed(&test.windows)?;
     let optimised = OptimisedCapture::new(&pipelines, options.optimise);
     let (other_key, other_selection) = OtherSelection::of(&ego4o);
     let methods = [
@@ -175,9 +228,15 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
         Method { key: other_key, capturer: &other_selection },
     ];
     let noise = NoiseModel::consumer_devices();
-    let started = std::time::Instant::now();
-    let evaluation = evaluate_capture(&methods, &truth, &signals, &noise, options.seed)?;
-    println!("scored {} configurations in {:.0} s", evaluation.configs.0.len(), started.elapsed().as_secs_f64());
+    let (test, source) = options.source.spread_windows(options.windows)?;
+    let scored = SetScores::of(&methods, &test, source, &noise, options.seed)?;
+    let ood = match options.source.ood_windows()? {
+        Some((set, source)) => {
+            let (set, source) = spread(set, source, options.windows);
+            Some(SetScores::of(&methods, &set, source, &noise, options.seed)?)
+        }
+        None => None,
+    };
     // One core in Node on the fixture window, encoder included, at the rows' budget.
     let wasm = match options.wasm_runs {
         0 => None,
@@ -204,26 +263,22 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
         ego4o_imu: ModelFacts::of(&options.weights.encoder, encoder_bytes.len())?,
         imuposer: ModelFacts::of(&options.imuposer, imuposer_bytes.len())?,
     };
-    let average = evaluation.average_where(|_| true);
     let report = CaptureReport {
-        source,
-        windows: test.windows.len(),
-        skipped_clips: test.skipped.len(),
+        scored,
         window_frames: WINDOW_FRAMES,
         noise,
         noise_seed: options.seed,
-        gt_jitter_km_s3: evaluation.gt_jitter_km_s3,
-        by_sensor_count: (1..=3).map(|n| (n, evaluation.average_where(|c| sensor_count(c) == n))).collect(),
-        comparison: Comparison::of(&evaluation, &average),
-        average,
+        ood,
         optimisation: options.optimise,
         timing,
         models,
-        configs: evaluation.configs,
     };
     write_plot(&options.reports, &options.name, &report.plot())?;
     write_report(&options.reports, &options.name, &report, &report.markdown(&options.name))?;
-    report.print_summary();
+    report.scored.print_summary();
+    if let Some(ood) = &report.ood {
+        ood.print_summary();
+    }
     Ok(report)
 }
 
@@ -235,6 +290,7 @@ impl Comparison {
         let ratio = |method: ScoreKey, baseline: ScoreKey| average.of(method).mpjpe_mm / average.of(baseline).mpjpe_mm;
         let below = |better: ScoreKey, worse: ScoreKey| evaluation.configs_below(better, worse);
         Self {
+            mpjpe_ratio_ego4o_to_mean_pose: ratio(ego4o.clean(), mean_pose.clean()),
             mpjpe_ratio_ego4o_to_imuposer: ratio(ego4o.clean(), imuposer.clean()),
             mpjpe_ratio_ego4o_to_imuposer_noisy: ratio(ego4o.noisy(), imuposer.noisy()),
             configs_ego4o_below_imuposer: below(ego4o.clean(), imuposer.clean()),
@@ -253,38 +309,54 @@ impl Comparison {
 impl CaptureReport {
     /// MPJPE per configuration, clean, of the plotted methods.
     pub fn plot(&self) -> String {
+        let configs = &self.scored.configs;
         grouped_bars(
             "Capture MPJPE per sensor configuration (clean virtual IMUs)",
             "mm",
-            &self.configs.keys().map(|c| c.to_string()).collect::<Vec<_>>(),
-            &PLOTTED.map(|m| (m.key().to_string(), self.configs.values().map(|s| s.of(m.clean()).mpjpe_mm).collect())),
+            &configs.keys().map(|c| c.to_string()).collect::<Vec<_>>(),
+            &PLOTTED.map(|m| (m.key().to_string(), configs.values().map(|s| s.of(m.clean()).mpjpe_mm).collect())),
         )
-    }
-
-    fn print_summary(&self) {
-        let (c, average) = (&self.comparison, &self.average);
-        let mpjpe = |m: MethodKey| average.of(m.clean()).mpjpe_mm;
-        println!(
-            "average MPJPE: mean pose {:.1}, IMUPoser {:.1}, Ego4o-IMU {:.1} mm (ratio {:.3}; noisy {:.3}); Ego4o below IMUPoser on {} of 24",
-            mpjpe(MethodKey::MeanPose),
-            mpjpe(MethodKey::Imuposer),
-            mpjpe(MethodKey::Ego4oImu),
-            c.mpjpe_ratio_ego4o_to_imuposer,
-            c.mpjpe_ratio_ego4o_to_imuposer_noisy,
-            c.configs_ego4o_below_imuposer,
-        );
-        println!(
-            "without optimisation: {:.1} mm (ratio {:.3}; noisy {:.3}); below IMUPoser on {} of 24 ({} noisy)",
-            mpjpe(MethodKey::Ego4oImuNoOptim),
-            c.mpjpe_ratio_no_optim_to_imuposer,
-            c.mpjpe_ratio_no_optim_to_imuposer_noisy,
-            c.configs_no_optim_below_imuposer,
-            c.configs_no_optim_below_imuposer_noisy,
-        );
     }
 
     /// The report's tables; `name` is the report's, whose `.svg` it shows.
     pub fn markdown(&self, name: &str) -> String {
+        let model_rows: Vec<Vec<String>> = [("ego4o_imu", &self.models.ego4o_imu), ("imuposer", &self.models.imuposer)]
+            .iter()
+            .map(|(m, facts)| {
+                vec![
+                    m.to_string(),
+                    format!("{:.2}", facts.weights_bytes as f64 / 1e6),
+                    format!("{:.0}", facts.train_seconds.unwrap_or(f64::NAN) / 60.0),
+                    facts.steps.map_or("null".to_string(), |s| s.to_string()),
+                ]
+            })
+            .collect();
+        let ood = match &self.ood {
+            Some(ood) => format!("# Out of distribution: {}\n\n{}", ood.scored.source, ood.markdown(None)),
+            None => String::new(),
+        };
+        format!(
+            "# Capture from virtual IMUs\n\nGenerated by `{}`.\n\
+             Windows of {WINDOW_FRAMES} frames (hop {WINDOW_FRAMES}); a clip shorter than a window is scored on its real frames in one\n\
+             window padded by holding its last pose. Each configuration keeps its slots of the window's virtual IMUs; `_noisy`\n\
+             columns pass them through `NoiseModel::consumer_devices()` (seed {}). The mean pose reads no sensor, so it has no\n\
+             noisy column.\n\n\
+             `ego4o_imu` is the paper's Ego4o-IMU: encoder, decoder, then test-time optimisation ({} L-BFGS\n\
+             iterations); `ego4o_imu_no_optim` is its \"w/o optim\" ablation, the encoder and decoder alone.\n\n\
+             # {}\n\n{}{ood}## Models\n\n{}",
+            command("eval", "capture"),
+            self.noise_seed,
+            self.optimisation.iterations,
+            self.scored.scored.source,
+            self.scored.markdown(Some(name)),
+            table(&["model", "weights (MB)", "training (min)", "steps"], &model_rows),
+        )
+    }
+}
+
+impl SetScores {
+    /// This set's comparison and tables; `plot` names the `.svg` shown with them.
+    fn markdown(&self, plot: Option<&str>) -> String {
         let keys: Vec<String> = self.average.keys().map(|k| k.to_string()).collect();
         let mut header = vec!["configuration"];
         header.extend(keys.iter().map(|k| k.as_str()));
@@ -313,41 +385,22 @@ impl CaptureReport {
                 ]
             })
             .collect();
-        let model_rows: Vec<Vec<String>> = [("ego4o_imu", &self.models.ego4o_imu), ("imuposer", &self.models.imuposer)]
-            .iter()
-            .map(|(m, facts)| {
-                vec![
-                    m.to_string(),
-                    format!("{:.2}", facts.weights_bytes as f64 / 1e6),
-                    format!("{:.0}", facts.train_seconds.unwrap_or(f64::NAN) / 60.0),
-                    facts.steps.map_or("null".to_string(), |s| s.to_string()),
-                ]
-            })
-            .collect();
         let c = &self.comparison;
+        let figure = plot.map_or(String::new(), |name| format!("![per-configuration MPJPE]({name}.svg)\n"));
         format!(
-            "# Capture from virtual IMUs\n\nGenerated by `{}`.\n\
-             {} windows of {WINDOW_FRAMES} frames (hop {WINDOW_FRAMES}) from {}; {} clips shorter than a window skipped.\n\
-             Each configuration keeps its slots of the window's virtual IMUs; `_noisy` columns pass them through\n\
-             `NoiseModel::consumer_devices()` (seed {}). The mean pose reads no sensor, so it has no noisy column.\n\
-             Ground-truth jitter: {:.3} km/s^3.\n\n\
-             `ego4o_imu` is the paper's Ego4o-IMU: encoder, decoder, then test-time optimisation ({} L-BFGS\n\
-             iterations); `ego4o_imu_no_optim` is its \"w/o optim\" ablation, the encoder and decoder alone.\n\n\
-             Ego4o-IMU / IMUPoser average MPJPE: **{:.3}** clean, {:.3} noisy (the paper: 0.91); Ego4o-IMU is below\n\
-             IMUPoser on {} of 24 configurations clean ({} noisy) and below the mean pose on {} of 24.\n\
-             Without optimisation: {:.3} clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n\
-             ## MPJPE (mm) per configuration\n\n{}\n![per-configuration MPJPE]({name}.svg)\n\n\
-             ## By number of sensors (MPJPE, mm)\n\n{}\n## Averages over the 24 configurations\n\n{}\n\
-             ## Models\n\n{}",
-            command("eval", "capture"),
-            self.windows,
-            self.source,
-            self.skipped_clips,
-            self.noise_seed,
+            "{} windows; {} clips shorter than a window padded, {} too short to use. Ground-truth jitter: {:.3} km/s^3.\n\n\
+             Ego4o-IMU / IMUPoser average MPJPE: **{:.3}** clean, {:.3} noisy (the paper: 0.91); Ego4o-IMU / mean pose:\n\
+             **{:.3}**. Ego4o-IMU is below IMUPoser on {} of 24 configurations clean ({} noisy) and below the mean pose on\n\
+             {} of 24. Without optimisation: {:.3} clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n\
+             ## MPJPE (mm) per configuration\n\n{}\n{figure}\n\
+             ## By number of sensors (MPJPE, mm)\n\n{}\n## Averages over the 24 configurations\n\n{}\n",
+            self.scored.windows,
+            self.scored.padded_clips,
+            self.scored.skipped_clips,
             self.gt_jitter_km_s3,
-            self.optimisation.iterations,
             c.mpjpe_ratio_ego4o_to_imuposer,
             c.mpjpe_ratio_ego4o_to_imuposer_noisy,
+            c.mpjpe_ratio_ego4o_to_mean_pose,
             c.configs_ego4o_below_imuposer,
             c.configs_ego4o_below_imuposer_noisy,
             c.configs_ego4o_below_mean_pose,
@@ -361,7 +414,6 @@ impl CaptureReport {
                 &["method", "MPJPE", "arms", "legs", "PA-MPJPE", "root", "jitter (km/s^3)", "orientation residual (deg)", "acceleration residual (m/s^2)"],
                 &average_rows
             ),
-            table(&["model", "weights (MB)", "training (min)", "steps"], &model_rows),
         )
     }
 }

@@ -53,10 +53,15 @@ impl CaptureReference {
 }
 
 /// What `eval capture-reference` makes.
-#[derive(Clone, Debug)]
+///
+/// Also its flags.
+#[derive(Clone, Debug, clap::Args)]
 pub struct CaptureReferenceOptions {
+    #[command(flatten)]
     pub weights: CaptureWeights,
+    #[command(flatten)]
     pub source: Source,
+    #[arg(long, default_value = "tests/fixtures/capture-reference.json")]
     pub out: PathBuf,
 }
 
@@ -99,11 +104,16 @@ pub struct DecodeReference {
 }
 
 /// What `eval decode-reference` makes.
-#[derive(Clone, Debug)]
+///
+/// Also its flags.
+#[derive(Clone, Debug, clap::Args)]
 pub struct DecodeReferenceOptions {
     /// The VQ-VAE's weights.
+    #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
     pub weights: PathBuf,
+    #[command(flatten)]
     pub source: Source,
+    #[arg(long, default_value = "tests/fixtures/vqvae-decode-reference.json")]
     pub out: PathBuf,
 }
 

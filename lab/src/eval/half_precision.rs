@@ -63,7 +63,7 @@ impl WeightsScore {
 pub fn run(options: &HalfPrecisionOptions) -> Result<HalfPrecisionReport> {
     let models = [options.full.model()?, options.half.model()?];
     let (test, split) = options.source.scored_windows()?;
-    let (truth, signals) = sensed(&test.windows)?;
+    let (truth, signals) = sensed(&test)?;
     let mut rng = SmallRng::seed_from_u64(0);
     let (mut error_m, mut apart_m, mut largest_m, mut pairs) = ([0.0f64; 2], 0.0f64, 0.0f32, 0usize);
     for config in CONFIGURATIONS {

@@ -1,97 +1,132 @@
-//! What the evaluations read: the test motion (the Bandai split or any folder) cut into windows,
+//! What the evaluations read: the test motion (a data set's split, the out-of-distribution one
+//! beside it, or any folder) cut into windows,
 //! the virtual sensors of each window, and the shipped capture model's weight files.
 
 use std::path::PathBuf;
 
 use ego4o::capture::{CaptureModel, Pipeline};
 use ego4o::motion::JointSequence;
-use ego4o::motion::representation::{Features, recover_joints};
+use ego4o::motion::representation::recover_joints;
 use ego4o::motion::window::{MOTION_FPS, WINDOW_FRAMES};
 use ego4o::sensors::ImuWindow;
 use ego4o::sensors::virtual_imu::sensed_window;
 
 use crate::Result;
 use crate::baselines::mean_pose::MeanPose;
-use crate::data::dataset::{WindowSet, bandai_split, folder_files, load_windows};
+use crate::data::dataset::{WindowSet, folder_files, load_windows};
+use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, Split, parse_parts};
 use crate::data::read_file;
-
-/// Which rows of the split are scored: `val` to choose settings without looking at the test set.
-// No doc comments on the variants: clap would print them in `--help`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum SplitPart {
-    Test,
-    Val,
-}
-
-impl SplitPart {
-    /// The split file's name for these rows.
-    pub fn name(self) -> &'static str {
-        match self {
-            SplitPart::Test => "test",
-            SplitPart::Val => "val",
-        }
-    }
-}
 
 /// Where test motion comes from.
 ///
-/// Also the `eval` commands' flags for it (flattened into each): every BVH / `.npy` under
-/// `folder`, else the `part` rows of the Bandai split file `split` over the data in `data`.
+/// Also the `eval` commands' flags for it (flattened into each): every motion file under
+/// `folder`, else the `part` split of the in-distribution data set of the manifest, and of the
+/// out-of-distribution one beside it.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Source {
-    /// Evaluate every BVH / `.npy` under this folder instead of the Bandai test split.
+    /// Evaluate every BVH / AMC / `.npy` under this folder instead of the data sets.
     #[arg(long)]
     pub folder: Option<PathBuf>,
-    /// Unpacked Bandai data (see `scripts/unpack-data`).
-    #[arg(long, default_value = "data/bandai")]
-    pub data: PathBuf,
-    #[arg(long, default_value = "../shared/data/bandai-namco/split.tsv")]
-    pub split: PathBuf,
-    /// Which rows of the split: `test`, or `val` to choose settings without looking at the test set.
+    /// The data set manifest: where each is unpacked, its splits and licence.
+    #[arg(long, default_value = DEFAULT_MANIFEST)]
+    pub manifest: PathBuf,
+    /// Which split: `test`, or `val` to choose settings without looking at the test set.
     #[arg(long, value_enum, default_value = "test")]
-    pub part: SplitPart,
+    pub part: Split,
+    /// The in-distribution data set.
+    #[arg(long, default_value = "bandai")]
+    pub dataset: String,
+    /// The out-of-distribution data set, scored beside it (`none` to skip).
+    #[arg(long, default_value = "hdm05")]
+    pub ood: String,
+    /// The motion whose mean pose is the sensorless reference: the models' training data.
+    #[arg(long, default_value = "bandai:train")]
+    pub mean_pose_from: String,
 }
 
 impl Source {
+    fn manifest(&self) -> Result<Manifest> {
+        Ok(Manifest::load(&self.manifest)?)
+    }
+
+    fn windows_of(&self, dataset: &str) -> Result<(WindowSet, String)> {
+        let part = Part { dataset: dataset.to_string(), split: self.part };
+        let windows = self.manifest()?.scoring_windows(&part)?;
+        println!("{part}: {}", windows.summary());
+        Ok((windows, part.to_string()))
+    }
+
     /// The windows scored (hop 64, no mirroring) and a description of where they came from.
     pub fn scored_windows(&self) -> Result<(WindowSet, String)> {
-        let (files, source) = match &self.folder {
-            Some(folder) => (folder_files(folder)?, folder.display().to_string()),
-            None => (bandai_split(&self.data, &self.split, self.part.name())?, format!("Bandai {} split", self.part.name())),
-        };
-        let windows = load_windows(&files, WINDOW_FRAMES, false)?;
-        println!("{} windows from {source} ({} clips too short)", windows.windows.len(), windows.skipped.len());
-        Ok((windows, source))
+        match &self.folder {
+            Some(folder) => {
+                let windows = load_windows(&folder_files(folder)?, WINDOW_FRAMES, false)?;
+                println!("{}: {}", folder.display(), windows.summary());
+                Ok((windows, folder.display().to_string()))
+            }
+            None => self.windows_of(&self.dataset),
+        }
+    }
+
+    /// The out-of-distribution windows, unless a folder is scored or `--ood none`.
+    pub fn ood_windows(&self) -> Result<Option<(WindowSet, String)>> {
+        if self.folder.is_some() || self.ood == "none" {
+            return Ok(None);
+        }
+        self.windows_of(&self.ood).map(Some)
     }
 
     /// [`Self::scored_windows`], or `count` of them spread evenly over the split (so a quick run
     /// sees every kind of motion, not the first clips only; the description says so).
     pub fn spread_windows(&self, count: Option<usize>) -> Result<(WindowSet, String)> {
-        let (mut test, mut source) = self.scored_windows()?;
-        if let Some(count) = count.filter(|&c| c > 0 && c < test.windows.len()) {
-            let total = test.windows.len();
-            test.windows = (0..count).map(|i| test.windows[i * total / count].clone()).collect();
-            source += &format!(" ({count} of its {total} windows, evenly spread)");
-        }
-        Ok((test, source))
+        let (test, source) = self.scored_windows()?;
+        Ok(spread(test, source, count))
     }
 
-    /// The mean pose of the Bandai train split's windows (hop 8, mirrored): the same windows the
-    /// learned models saw.
+    /// The mean pose of the training windows (hop 8, mirrored) of `mean_pose_from`: the same
+    /// windows the learned models saw.
     pub fn train_mean_pose(&self) -> Result<MeanPose> {
-        let train_set = load_windows(&bandai_split(&self.data, &self.split, "train")?, 8, true)?;
+        let parts = parse_parts(&self.mean_pose_from)?;
+        let train_set = load_windows(&self.manifest()?.files_of(&parts)?, 8, true)?;
         let train_joints = train_set.windows.iter().map(|w| recover_joints(w, MOTION_FPS)).collect::<ego4o::Result<Vec<_>>>()?;
         Ok(MeanPose::fit(&train_joints)?)
     }
 }
 
-/// Ground-truth joints and clean signals of all five slots for each window.
-pub fn sensed(windows: &[Features]) -> Result<(Vec<JointSequence>, Vec<ImuWindow>)> {
-    let mut truth = Vec::with_capacity(windows.len());
-    let mut signals = Vec::with_capacity(windows.len());
-    for window in windows {
+/// What a report scored: where the windows came from, how many, and the clips padded or too
+/// short to use (flattened into each report's set).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ScoredSet {
+    pub source: String,
+    pub windows: usize,
+    /// Clips shorter than a window, scored on their real frames in one padded window.
+    pub padded_clips: usize,
+    pub skipped_clips: usize,
+}
+
+impl ScoredSet {
+    pub fn of(set: &WindowSet, source: String) -> Self {
+        Self { source, windows: set.windows.len(), padded_clips: set.padded.len(), skipped_clips: set.skipped.len() }
+    }
+}
+
+/// `count` windows spread evenly over `set` (all of them without a count); the description says so.
+pub fn spread(mut set: WindowSet, mut source: String, count: Option<usize>) -> (WindowSet, String) {
+    if let Some(count) = count.filter(|&c| c > 0 && c < set.windows.len()) {
+        let total = set.windows.len();
+        set.select(&(0..count).map(|i| i * total / count).collect::<Vec<_>>());
+        source += &format!(" ({count} of its {total} windows, evenly spread)");
+    }
+    (set, source)
+}
+
+/// Ground-truth joints (the real frames only) and clean signals of all five slots for each window.
+pub fn sensed(set: &WindowSet) -> Result<(Vec<JointSequence>, Vec<ImuWindow>)> {
+    let mut truth = Vec::with_capacity(set.windows.len());
+    let mut signals = Vec::with_capacity(set.windows.len());
+    for (window, &valid) in set.windows.iter().zip(&set.valid) {
         let (joints, window_signals) = sensed_window(window)?;
-        truth.push(joints);
+        truth.push(joints.slice(0, valid.min(joints.frames())));
         signals.push(window_signals);
     }
     Ok((truth, signals))

@@ -85,7 +85,7 @@ pub fn jitter(motion: &JointSequence) -> f64 {
 
 /// The similarity transform (Horn's quaternion method) that best maps `source` onto `target`,
 /// applied to `source`.
-fn procrustes(source: &[Vec3], target: &[Vec3]) -> Vec<DVec3> {
+pub fn procrustes(source: &[Vec3], target: &[Vec3]) -> Vec<DVec3> {
     let n = source.len() as f64;
     let mean = |points: &[Vec3]| points.iter().map(|p| p.as_dvec3()).sum::<DVec3>() / n;
     let (source_mean, target_mean) = (mean(source), mean(target));

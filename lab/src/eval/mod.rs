@@ -3,9 +3,10 @@
 //! [`inputs`] reads test windows and weights; [`capture`] scores capture methods on the 24
 //! configurations ([`ego4o_imu`] holds the optimised and ablated Ego4o-IMU methods); each report
 //! is a struct that serialises to its `reports/<name>.json` and renders its `.md`:
-//! [`vqvae`], [`capture_report`], [`optim_budget`], [`half_precision`]; [`fixtures`] writes the
-//! wasm parity tests' references.
+//! [`vqvae`], [`capture_report`], [`optim_budget`], [`half_precision`], [`real`] (real IMU
+//! streams against real ground truth); [`fixtures`] writes the wasm parity tests' references.
 
+pub mod augmentations;
 pub mod capture;
 pub mod capture_report;
 pub mod ego4o_imu;
@@ -14,4 +15,5 @@ pub mod half_precision;
 pub mod inputs;
 pub mod metrics;
 pub mod optim_budget;
+pub mod real;
 pub mod vqvae;

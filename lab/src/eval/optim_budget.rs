@@ -57,7 +57,7 @@ pub fn run(options: &BudgetOptions) -> Result<BudgetReport> {
     let ego4o = options.weights.model()?;
     let pipelines = thread_pipelines(&options.weights)?;
     let (test, source) = options.source.spread_windows(Some(options.windows))?;
-    let (truth, signals) = sensed(&test.windows)?;
+    let (truth, signals) = sensed(&test)?;
     let noise = NoiseModel::consumer_devices();
     let plain_method = [Method { key: MethodKey::Ego4oImuNoOptim, capturer: &ego4o }];
     let plain = evaluate_capture(&plain_method, &truth, &signals, &noise, options.seed)?.average_where(|_| true);

@@ -8,6 +8,7 @@ use burn::tensor::Bytes;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use super::validation::ValidationPoint;
 use crate::data::read_file;
 use ego4o::{Error, Result};
 
@@ -15,9 +16,20 @@ use ego4o::{Error, Result};
 #[derive(Debug, Default, Serialize, Deserialize)]
 pub struct LoopState {
     pub step: usize,
-    /// (step, validation MPJPE in mm).
+    /// (step, validation MPJPE in mm: the mean over the validation sets).
     pub validation: Vec<(usize, f64)>,
+    /// Each validation set's figure at each validation step.
+    #[serde(default)]
+    pub validation_by_set: Vec<ValidationPoint>,
     pub seconds: f64,
+}
+
+impl LoopState {
+    /// Records a validation point.
+    pub fn validated(&mut self, point: ValidationPoint) {
+        self.validation.push((point.step, point.mean()));
+        self.validation_by_set.push(point);
+    }
 }
 
 pub struct Checkpoint {

@@ -27,6 +27,14 @@ impl CodebookEma {
         Self { size, dim, decay, dead_fraction, counts: vec![0.0; size], sums: vec![0.0; size * dim], initialised: false }
     }
 
+    /// Starts the averages at trained codes `[size, dim]` (a fine-tune), each counted once, as a
+    /// fresh codebook's random seeds are.
+    pub fn start_from(&mut self, codes: &[f32]) {
+        self.sums.copy_from_slice(&codes[..self.size * self.dim]);
+        self.counts.fill(1.0);
+        self.initialised = true;
+    }
+
     /// Folds in one batch of latents `[n, dim]` and their chosen codes; returns the new codes
     /// and how many were re-seeded from the batch.
     pub fn update(&mut self, latents: &[f32], indices: &[usize], rng: &mut SmallRng) -> (Vec<f32>, usize) {

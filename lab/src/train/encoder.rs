@@ -19,7 +19,8 @@ use serde::{Deserialize, Serialize};
 use super::checkpoint::{Checkpoint, LoopState, learning_rate};
 use super::loss::{feature_loss, finite_value};
 use crate::data::dataset::WindowSet;
-use super::record::TrainRecord;
+use super::record::{DataFacts, TrainRecord};
+use super::validation::{ValidationSets, validate};
 use crate::eval::capture::rotating_configuration_mpjpe;
 use ego4o::capture::model::{CaptureModel, CodeSelection, EncoderWithDecoder};
 use ego4o::encoder::gumbel::{gumbel_softmax, mix_codes};
@@ -59,6 +60,10 @@ pub struct EncoderTrainConfig {
     /// Train the decoder with the encoder (it then ships in the encoder's weight file).
     #[serde(default)]
     pub tune_decoder: bool,
+    /// With `init_from`: start from the prior's decoder, not the init file's tuned one (the
+    /// prior was retrained and its codes moved).
+    #[serde(default)]
+    pub decoder_from_prior: bool,
     pub gumbel_tau: f64,
     /// Gumbel noise on the logits before selection. Off, soft selection trains exactly the
     /// expected code that [`CodeSelection::Expected`] decodes at test time.
@@ -80,7 +85,7 @@ fn unit_weight() -> f64 {
     1.0
 }
 
-/// Windows with their joints, clean virtual signals of all five slots and target codes.
+/// Windows with their joints (the real frames), clean virtual signals of all five slots and target codes.
 pub struct EncoderData {
     pub features: Vec<Features>,
     pub joints: Vec<JointSequence>,
@@ -91,14 +96,15 @@ pub struct EncoderData {
 
 pub fn prepare(set: &WindowSet, prior: &VqVaeBundle) -> Result<EncoderData> {
     let mut data = EncoderData { features: Vec::new(), joints: Vec::new(), signals: Vec::new(), codes: Vec::new() };
-    for chunk in set.windows.chunks(256) {
+    for (chunk, valid) in set.windows.chunks(256).zip(set.valid.chunks(256)) {
         for codes in prior.encode_codes(chunk)? {
             data.codes.push(codes.into_iter().flatten().collect());
         }
-        for window in chunk {
+        for (window, &valid) in chunk.iter().zip(valid) {
             let (joints, signals) = sensed_window(window)?;
             data.signals.push(signals);
-            data.joints.push(joints);
+            // Validation scores a padded window's real frames only.
+            data.joints.push(joints.slice(0, valid.min(joints.frames())));
             data.features.push(window.clone());
         }
     }
@@ -112,14 +118,14 @@ struct Batch {
     features: Tensor<3>,
 }
 
-fn make_batch(config: &EncoderTrainConfig, data: &EncoderData, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
+fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
     let (tokens, per_token) = (config.model.tokens, config.model.token_inputs());
     let mut values = Vec::new();
     let mut present = Vec::new();
     let mut targets = vec![Vec::new(); PART_ROWS];
     let mut features = Vec::new();
     for _ in 0..config.batch {
-        let pick = rng.random_range(0..data.signals.len());
+        let pick = set.draw(rng);
         let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
         let noisy = rng.random::<f32>() < config.noisy_fraction;
         let window = data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?;
@@ -151,7 +157,8 @@ pub struct TrainInputs<'a> {
     pub prior_path: &'a Path,
     pub prior_bytes: &'a [u8],
     pub train_set: &'a WindowSet,
-    pub validation_set: &'a WindowSet,
+    pub validation_sets: &'a ValidationSets,
+    pub data: &'a DataFacts,
 }
 
 /// Trains and returns the encoder's weight file and record; resumes from `run_dir`.
@@ -161,10 +168,13 @@ pub fn train(
     run_dir: &Path,
     command: &str,
 ) -> Result<(Vec<u8>, TrainRecord<EncoderTrainConfig>)> {
-    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_set } = inputs;
+    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_sets, data } = inputs;
     let started_prep = Instant::now();
     let train_data = prepare(train_set, &prior)?;
-    let validation_data = prepare(validation_set, &prior)?;
+    let validation_data = validation_sets
+        .iter()
+        .map(|(name, set)| Ok((name.clone(), prepare(set, &prior)?)))
+        .collect::<Result<Vec<_>>>()?;
     println!("prepared signals and target codes in {:.0} s", started_prep.elapsed().as_secs_f64());
     let checkpoint = Checkpoint::in_dir(run_dir)?;
     let device = Device::flex().autodiff();
@@ -179,7 +189,10 @@ pub fn train(
     };
     let mut network = match &config.init_from {
         Some(path) => {
-            let start = CaptureModel::from_bytes(&read_file(path)?, prior_bytes)?;
+            let mut start = CaptureModel::from_bytes(&read_file(path)?, prior_bytes)?;
+            if config.decoder_from_prior {
+                start = CaptureModel::new(start.config.clone(), start.encoder, VqVaeBundle::from_bytes(prior_bytes)?, None);
+            }
             if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
                 return Err(Error::Model(format!("{path} has another encoder size than this run")));
             }
@@ -213,7 +226,7 @@ pub fn train(
     while state.step < config.steps {
         let step = state.step;
         let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
-        let batch = make_batch(config, &train_data, &prior, &mut rng, &device)?;
+        let batch = make_batch(config, train_set, &train_data, &prior, &mut rng, &device)?;
         let logits = network.encoder.forward(batch.imu, batch.present);
         let mut classification = Vec::new();
         let mut selected = Vec::new();
@@ -239,15 +252,16 @@ pub fn train(
         let done = state.step == config.steps;
         if state.step % config.validate_every == 0 || done {
             let model = capture_model(&network)?;
-            let error_mm = rotating_configuration_mpjpe(&model, &validation_data.joints, &validation_data.signals)?;
-            state.validation.push((state.step, error_mm));
+            let point = validate(state.step, &validation_data, |data| rotating_configuration_mpjpe(&model, &data.joints, &data.signals))?;
             println!(
-                "step {} loss {loss_value:.4} (codes {:.4}, reconstruction {:.4}) val MPJPE {error_mm:.1} mm ({:.0} s)",
+                "step {} loss {loss_value:.4} (codes {:.4}, reconstruction {:.4}) val MPJPE {} ({:.0} s)",
                 state.step,
                 classification.into_scalar::<f32>(),
                 reconstruction.into_scalar::<f32>(),
+                point.describe(),
                 started.elapsed().as_secs_f64()
             );
+            state.validated(point);
         }
         if state.step % config.checkpoint_every == 0 || done {
             state.seconds = started.elapsed().as_secs_f64();
@@ -256,11 +270,13 @@ pub fn train(
         }
     }
     let model = capture_model(&network)?;
-    let data = "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored, as virtual IMUs";
-    let mut record = TrainRecord::new(config.clone(), command, data, train_set);
+    let data = DataFacts { data: format!("{}, as virtual IMUs", data.data), licence: data.licence.clone() };
+    let mut record = TrainRecord::new(config.clone(), command, &data, train_set);
     record.prior = Some(prior_path.display().to_string());
+    record.init = config.init_from.clone();
     record.steps_done = state.step;
     record.seconds = started.elapsed().as_secs_f64();
     record.validation = state.validation;
+    record.validation_by_set = state.validation_by_set;
     Ok((model.encoder_bytes(Precision::Full)?, record))
 }

@@ -15,6 +15,8 @@ use super::checkpoint::{Checkpoint, LoopState, learning_rate};
 use super::loss::{feature_loss, finite_value};
 use super::encoder::EncoderData;
 use super::record::TrainRecord;
+use super::validation::validate;
+use crate::data::dataset::WindowSet;
 use crate::eval::capture::rotating_configuration_mpjpe;
 use crate::baselines::imuposer::{FRAME_INPUTS, ImuPoser, ImuPoserBundle, ImuPoserConfig, frame_inputs};
 use ego4o::motion::normalise::Normaliser;
@@ -39,18 +41,31 @@ pub struct ImuPoserTrainConfig {
     pub checkpoint_every: usize,
 }
 
+/// What the baseline trains on and from.
+pub struct TrainInputs<'a> {
+    /// The VQ-VAE's normaliser: the baseline predicts the same normalised features.
+    pub normaliser: Normaliser,
+    pub train_set: &'a WindowSet,
+    pub train_data: &'a EncoderData,
+    pub validation_data: &'a [(String, EncoderData)],
+    /// The weight file of a baseline to fine-tune.
+    pub init: Option<Vec<u8>>,
+}
+
 pub fn train(
     config: &ImuPoserTrainConfig,
-    normaliser: Normaliser,
-    train_data: &EncoderData,
-    validation_data: &EncoderData,
+    inputs: TrainInputs,
     run_dir: &Path,
     record: TrainRecord<ImuPoserTrainConfig>,
 ) -> Result<(Vec<u8>, TrainRecord<ImuPoserTrainConfig>)> {
+    let TrainInputs { normaliser, train_set, train_data, validation_data, init } = inputs;
     let checkpoint = Checkpoint::in_dir(run_dir)?;
     let device = Device::flex().autodiff();
     device.seed(config.seed);
-    let mut model = ImuPoser::new(&config.model, &device);
+    let mut model = match init {
+        Some(bytes) => ImuPoserBundle::from_bytes(&bytes)?.model.to_device(&device).train(),
+        None => ImuPoser::new(&config.model, &device),
+    };
     let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
     let mut state = LoopState::default();
     if checkpoint.exists() {
@@ -67,7 +82,7 @@ pub fn train(
         let mut inputs = Vec::with_capacity(config.batch * frames * FRAME_INPUTS);
         let mut targets = Vec::with_capacity(config.batch * frames * FEATURE_DIM);
         for _ in 0..config.batch {
-            let pick = rng.random_range(0..train_data.signals.len());
+            let pick = train_set.draw(&mut rng);
             let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
             let noisy = rng.random::<f32>() < config.noisy_fraction;
             let window = train_data.signals[pick].keep(&slots, noisy.then_some(&config.noise), &mut rng)?;
@@ -85,9 +100,9 @@ pub fn train(
         let done = state.step == config.steps;
         if state.step % config.validate_every == 0 || done {
             let bundle = ImuPoserBundle::new(config.model.clone(), normaliser.clone(), model.clone());
-            let error_mm = rotating_configuration_mpjpe(&bundle, &validation_data.joints, &validation_data.signals)?;
-            state.validation.push((state.step, error_mm));
-            println!("step {} loss {loss_value:.4} val MPJPE {error_mm:.1} mm ({:.0} s)", state.step, started.elapsed().as_secs_f64());
+            let point = validate(state.step, validation_data, |data| rotating_configuration_mpjpe(&bundle, &data.joints, &data.signals))?;
+            println!("step {} loss {loss_value:.4} val MPJPE {} ({:.0} s)", state.step, point.describe(), started.elapsed().as_secs_f64());
+            state.validated(point);
         }
         if state.step % config.checkpoint_every == 0 || done {
             state.seconds = started.elapsed().as_secs_f64();
@@ -99,5 +114,6 @@ pub fn train(
     record.steps_done = state.step;
     record.seconds = started.elapsed().as_secs_f64();
     record.validation = state.validation;
+    record.validation_by_set = state.validation_by_set;
     Ok((ImuPoserBundle::new(config.model.clone(), normaliser, model).to_bytes()?, record))
 }

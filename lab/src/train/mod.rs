@@ -9,4 +9,5 @@ pub mod imuposer;
 pub mod loss;
 pub mod record;
 pub mod runs;
+pub mod validation;
 pub mod vqvae;

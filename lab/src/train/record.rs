@@ -3,9 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::validation::ValidationPoint;
 use crate::data::dataset::WindowSet;
-
-pub const BANDAI_LICENCE: &str = "CC BY-NC 4.0 (non-commercial); weights trained on it inherit that limit";
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct TrainRecord<C> {
@@ -14,29 +13,44 @@ pub struct TrainRecord<C> {
     /// The frozen model this one was trained against, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prior: Option<String>,
+    /// The weights this run started from (a fine-tune), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init: Option<String>,
     pub data: String,
     pub data_licence: String,
     pub data_hash: String,
     pub train_windows: usize,
     pub steps_done: usize,
     pub seconds: f64,
-    /// (step, validation MPJPE in mm).
+    /// (step, validation MPJPE in mm: the mean over the validation sets).
     pub validation: Vec<(usize, f64)>,
+    /// Each validation set's figure at each validation step.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub validation_by_set: Vec<ValidationPoint>,
+}
+
+/// What a run trained on: the data sets' titles and parts, and their licences.
+#[derive(Clone, Debug)]
+pub struct DataFacts {
+    pub data: String,
+    pub licence: String,
 }
 
 impl<C> TrainRecord<C> {
-    pub fn new(config: C, command: &str, data: &str, train_set: &WindowSet) -> Self {
+    pub fn new(config: C, command: &str, data: &DataFacts, train_set: &WindowSet) -> Self {
         Self {
             config,
             command: command.to_string(),
             prior: None,
-            data: data.to_string(),
-            data_licence: BANDAI_LICENCE.to_string(),
+            init: None,
+            data: data.data.clone(),
+            data_licence: data.licence.clone(),
             data_hash: train_set.data_hash.clone(),
             train_windows: train_set.windows.len(),
             steps_done: 0,
             seconds: 0.0,
             validation: Vec::new(),
+            validation_by_set: Vec::new(),
         }
     }
 }

@@ -6,16 +6,23 @@ use std::path::{Path, PathBuf};
 use ego4o::capture::{CaptureModel, CodeSelection};
 use ego4o::encoder::EncoderConfig;
 use ego4o::prior::{Variant, VqVaeBundle, VqVaeConfig};
+use ego4o::motion::normalise::StdScope;
 use ego4o::sensors::noise::NoiseModel;
 use ego4o::weights::Precision;
 
 use super::encoder::{self, EncoderTrainConfig};
 use super::imuposer::{self, ImuPoserTrainConfig};
-use super::record::TrainRecord;
+use super::record::{DataFacts, TrainRecord};
+use super::validation::ValidationSets;
 use super::vqvae::{self, TrainConfig};
 use crate::Result;
 use crate::baselines::imuposer::ImuPoserConfig;
-use crate::data::dataset::{WindowSet, bandai_split, load_windows};
+use rand::SeedableRng;
+use rand::rngs::SmallRng;
+
+use crate::data::augment::Augmentation;
+use crate::data::dataset::{WindowSet, load_augmented_windows};
+use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, parse_parts};
 use crate::data::read_file;
 
 /// What every training run takes.
@@ -34,11 +41,22 @@ pub struct RunOptions {
     /// Seed of initialisation and sampling (VQ-VAE 7, encoder 11 unless given).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Unpacked Bandai data (see `scripts/unpack-data`).
-    #[arg(long, default_value = "data/bandai")]
-    pub data: PathBuf,
-    #[arg(long, default_value = "../shared/data/bandai-namco/split.tsv")]
-    pub split: PathBuf,
+    /// The data set manifest: where each is unpacked, its splits and licence.
+    #[arg(long, default_value = DEFAULT_MANIFEST)]
+    pub manifest: PathBuf,
+    /// What to train on, `<dataset>:<split>` joined by commas; `*N` after a part makes
+    /// training draw its windows N times as often, `+time-warp`, `+bone-perturbation` and
+    /// `+part-recombination` augment it (`bandai:train,hdm05:train*20+time-warp`).
+    #[arg(long, default_value = "bandai:train")]
+    pub train: String,
+    /// What to validate on, joined by commas: each set is scored on its own and checkpoints are
+    /// judged by their equally weighted mean.
+    #[arg(long, default_value = "bandai:val")]
+    pub val: String,
+    /// Start from these weights of the same model (a fine-tune) instead of a fresh
+    /// initialisation; a VQ-VAE keeps their normaliser.
+    #[arg(long)]
+    pub init: Option<PathBuf>,
     /// Checkpoints go here; a run there is resumed.
     #[arg(long)]
     pub run_dir: Option<PathBuf>,
@@ -48,18 +66,52 @@ pub struct RunOptions {
 }
 
 impl RunOptions {
-    /// Train windows every `hop` frames with mirrored copies, and validation windows.
-    fn windows(&self, hop: usize) -> Result<(WindowSet, WindowSet)> {
+    /// Train windows every `hop` frames with mirrored copies, each validation set's windows, and
+    /// what the record says of the data.
+    fn windows(&self, hop: usize) -> Result<(WindowSet, ValidationSets, DataFacts)> {
         let started = std::time::Instant::now();
-        let train_set = load_windows(&bandai_split(&self.data, &self.split, "train")?, hop, true)?;
-        let validation_set = load_windows(&bandai_split(&self.data, &self.split, "val")?, 64, false)?;
-        println!(
-            "{} train windows, {} validation windows, loaded in {:.0} s",
-            train_set.windows.len(),
-            validation_set.windows.len(),
-            started.elapsed().as_secs_f64()
-        );
-        Ok((train_set, validation_set))
+        let manifest = Manifest::load(&self.manifest)?;
+        let mut train_parts = Vec::new();
+        let mut train_set: Option<WindowSet> = None;
+        let mut recombine = Vec::new();
+        for spec in self.train.split(',') {
+            let spec: TrainPart = spec.parse()?;
+            let set = load_augmented_windows(&manifest.files(&spec.part)?, hop, true, &spec.augment)?;
+            println!("train {} (x{}, {:?}): {}", spec.part, spec.repeat, spec.augment, set.summary());
+            let start = train_set.as_ref().map_or(0, |s| s.windows.len());
+            let count = set.windows.len();
+            match train_set.as_mut() {
+                None if spec.repeat == 1 => train_set = Some(set),
+                None => {
+                    let mut first = WindowSet { data_hash: set.data_hash.clone(), ..WindowSet::default() };
+                    first.append(set, spec.repeat);
+                    train_set = Some(first);
+                }
+                Some(so_far) => so_far.append(set, spec.repeat),
+            }
+            if spec.augment.contains(&Augmentation::PartRecombination) {
+                recombine.push((start, start + count, spec.repeat));
+            }
+            train_parts.push(spec.part);
+        }
+        let mut train_set = train_set.ok_or("no train parts")?;
+        let mut rng = SmallRng::seed_from_u64(RECOMBINATION_SEED);
+        for (from, to, repeat) in recombine {
+            train_set.recombine_arms(from, to, repeat, &mut rng)?;
+        }
+        let validation_parts = parse_parts(&self.val)?;
+        let validation_sets = validation_parts
+            .iter()
+            .map(|part| {
+                let set = manifest.scoring_windows(part)?;
+                println!("validate on {part}: {}", set.summary());
+                Ok((part.to_string(), set))
+            })
+            .collect::<Result<ValidationSets>>()?;
+        let (titles, licence) = manifest.describe(&train_parts)?;
+        let facts = DataFacts { data: format!("{titles}; train windows mirrored; drawn as `{}`", self.train), licence };
+        println!("{} train windows, loaded in {:.0} s", train_set.windows.len(), started.elapsed().as_secs_f64());
+        Ok((train_set, validation_sets, facts))
     }
 
     /// The run folder and output path, defaulting to `runs/<name>` and `weights/<name>`.
@@ -75,6 +127,32 @@ impl RunOptions {
     }
 }
 
+/// Seed of part recombination's choice of partners.
+const RECOMBINATION_SEED: u64 = 29;
+
+/// One part of `--train`: `hdm05:train*8+time-warp+part-recombination` draws HDM05's train
+/// windows 8 times as often as once each, with those augmentations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainPart {
+    pub part: Part,
+    pub repeat: usize,
+    pub augment: Vec<Augmentation>,
+}
+
+impl std::str::FromStr for TrainPart {
+    type Err = Box<dyn std::error::Error>;
+    fn from_str(text: &str) -> Result<Self> {
+        let mut pieces = text.trim().split('+');
+        let head = pieces.next().unwrap_or_default();
+        let (part, repeat) = match head.split_once('*') {
+            Some((part, repeat)) => (part, repeat.parse::<usize>().map_err(|_| format!("'{text}': the repeat is not a count"))?),
+            None => (head, 1),
+        };
+        let augment = pieces.map(|a| a.parse()).collect::<ego4o::Result<Vec<Augmentation>>>()?;
+        Ok(Self { part: part.parse()?, repeat, augment })
+    }
+}
+
 /// The encoder's loss and how its codes reach the decoder.
 #[derive(Clone, Debug)]
 pub struct EncoderLoss {
@@ -87,10 +165,10 @@ pub struct EncoderLoss {
     /// Leave out the Gumbel noise.
     pub no_gumbel_noise: bool,
     pub learning_rate: f64,
-    /// Start from these encoder weights (a fine-tune) instead of a fresh initialisation.
-    pub init: Option<PathBuf>,
     /// Fine-tune the decoder with the encoder (codebooks stay frozen).
     pub tune_decoder: bool,
+    /// Start from the prior's decoder even when the init file carries a tuned one.
+    pub decoder_from_prior: bool,
 }
 
 /// Writes `<out>.bin` and its record `<out>.json`.
@@ -105,7 +183,7 @@ fn write_weights(out: &Path, bytes: &[u8], record: &impl serde::Serialize) -> Re
 }
 
 /// Trains the VQ-VAE motion prior (defaults: 6,000 steps, seed 7); `command` goes in the record.
-pub fn train_vqvae(variant: Variant, run: &RunOptions, command: &str) -> Result<()> {
+pub fn train_vqvae(variant: Variant, std_scope: StdScope, run: &RunOptions, command: &str) -> Result<()> {
     let name = match variant {
         Variant::PartAware => "part_aware",
         Variant::Holistic => "holistic",
@@ -126,10 +204,13 @@ pub fn train_vqvae(variant: Variant, run: &RunOptions, command: &str) -> Result<
         validate_every: 500,
         checkpoint_every: 250,
         hop: 4,
+        std_scope,
     };
-    let (train_set, validation_set) = run.windows(config.hop)?;
+    let (train_set, validation_sets, data) = run.windows(config.hop)?;
     let (run_dir, out) = run.paths(&format!("vqvae-{name}-{}", run.size));
-    let (bundle, record) = vqvae::train(&config, &train_set, &validation_set, &run_dir, command)?;
+    let init = run.init.as_ref().map(|path| Ok::<_, Box<dyn std::error::Error>>((path.display().to_string(), VqVaeBundle::from_bytes(&read_file(path)?)?))).transpose()?;
+    let inputs = vqvae::TrainInputs { train_set: &train_set, validation_sets: &validation_sets, data: &data, init };
+    let (bundle, record) = vqvae::train(&config, inputs, &run_dir, command)?;
     write_weights(&out, &bundle.to_bytes()?, &record)
 }
 
@@ -154,8 +235,9 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, run: &RunOptions, command
         classification_weight: loss.classification_weight,
         reconstruction_weight: loss.reconstruction_weight,
         position_weight: loss.position_weight,
-        init_from: loss.init.as_ref().map(|p| p.display().to_string()),
+        init_from: run.init.as_ref().map(|p| p.display().to_string()),
         tune_decoder: loss.tune_decoder,
+        decoder_from_prior: loss.decoder_from_prior,
         gumbel_tau: 1.0,
         gumbel_noise: !loss.no_gumbel_noise,
         noisy_fraction: 0.5,
@@ -164,14 +246,15 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, run: &RunOptions, command
         validate_every: 500,
         checkpoint_every: 250,
     };
-    let (train_set, validation_set) = run.windows(8)?;
+    let (train_set, validation_sets, data) = run.windows(8)?;
     let (run_dir, out) = run.paths(&format!("encoder-{}", run.size));
     let inputs = encoder::TrainInputs {
         prior: bundle,
         prior_path: prior,
         prior_bytes: &prior_bytes,
         train_set: &train_set,
-        validation_set: &validation_set,
+        validation_sets: &validation_sets,
+        data: &data,
     };
     let (bytes, record) = encoder::train(&config, inputs, &run_dir, command)?;
     write_weights(&out, &bytes, &record)
@@ -200,12 +283,19 @@ pub fn train_imuposer(prior: &Path, run: &RunOptions, command: &str) -> Result<(
         validate_every: 500,
         checkpoint_every: 250,
     };
-    let (train_set, validation_set) = run.windows(8)?;
-    let (train_data, validation_data) = (encoder::prepare(&train_set, &bundle)?, encoder::prepare(&validation_set, &bundle)?);
+    let (train_set, validation_sets, data) = run.windows(8)?;
+    let train_data = encoder::prepare(&train_set, &bundle)?;
+    let validation_data = validation_sets
+        .iter()
+        .map(|(name, set)| Ok((name.clone(), encoder::prepare(set, &bundle)?)))
+        .collect::<Result<Vec<_>>>()?;
     let (run_dir, out) = run.paths(&format!("imuposer-{}", run.size));
-    let data = "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored, as virtual IMUs";
-    let record = TrainRecord::new(config.clone(), command, data, &train_set);
-    let (bytes, record) = imuposer::train(&config, bundle.normaliser.clone(), &train_data, &validation_data, &run_dir, record)?;
+    let data = DataFacts { data: format!("{}, as virtual IMUs", data.data), licence: data.licence };
+    let mut record = TrainRecord::new(config.clone(), command, &data, &train_set);
+    record.init = run.init.as_ref().map(|p| p.display().to_string());
+    let init = run.init.as_ref().map(read_file).transpose()?;
+    let inputs = imuposer::TrainInputs { normaliser: bundle.normaliser.clone(), train_set: &train_set, train_data: &train_data, validation_data: &validation_data, init };
+    let (bytes, record) = imuposer::train(&config, inputs, &run_dir, record)?;
     write_weights(&out, &bytes, &record)
 }
 
@@ -230,4 +320,21 @@ pub fn half_precision(encoder: &Path, prior: &Path, command: &str) -> Result<()>
         write_weights(&source.with_extension("f16.bin"), &bytes, &record)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn train_parts_read_repeat_and_augmentations() {
+        let spec: TrainPart = "hdm05:train*8+time-warp+part-recombination".parse().unwrap();
+        assert_eq!(spec.part.to_string(), "hdm05:train");
+        assert_eq!(spec.repeat, 8);
+        assert_eq!(spec.augment, [Augmentation::TimeWarp, Augmentation::PartRecombination]);
+        let plain: TrainPart = " bandai:train".parse().unwrap();
+        assert_eq!((plain.repeat, plain.augment.len()), (1, 0));
+        assert!("hdm05:train*x".parse::<TrainPart>().is_err());
+        assert!("hdm05:train+flip".parse::<TrainPart>().unwrap_err().to_string().contains("unknown augmentation 'flip'"));
+    }
 }

@@ -9,17 +9,18 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{Checkpoint, learning_rate};
 use super::codebook_ema::CodebookEma;
 use super::loss::{feature_loss, finite_value};
 use crate::data::dataset::WindowSet;
-use super::record::TrainRecord;
+use super::record::{DataFacts, TrainRecord};
+use super::validation::{ValidationPoint, ValidationSets, validate};
 use crate::eval::vqvae::score_reconstruction;
 use ego4o::prior::{VqVae, VqVaeBundle, VqVaeConfig};
-use ego4o::motion::normalise::Normaliser;
+use ego4o::motion::normalise::{Normaliser, StdScope};
 use ego4o::motion::representation::FEATURE_DIM;
 use ego4o::motion::window::WINDOW_FRAMES;
 use ego4o::{Error, Result};
@@ -45,6 +46,9 @@ pub struct TrainConfig {
     pub checkpoint_every: usize,
     /// Training windows start every this many frames.
     pub hop: usize,
+    /// How a fresh normaliser shares its std (fitted on the training draws).
+    #[serde(default)]
+    pub std_scope: StdScope,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -52,7 +56,19 @@ struct CheckpointState {
     step: usize,
     emas: Vec<CodebookEma>,
     validation: Vec<(usize, f64)>,
+    #[serde(default)]
+    validation_by_set: Vec<ValidationPoint>,
     seconds: f64,
+}
+
+/// What a VQ-VAE trains on and from.
+pub struct TrainInputs<'a> {
+    pub train_set: &'a WindowSet,
+    pub validation_sets: &'a ValidationSets,
+    pub data: &'a DataFacts,
+    /// Weights to fine-tune (their path for the record): their normaliser stays, so models
+    /// trained against them still read its features.
+    pub init: Option<(String, VqVaeBundle)>,
 }
 
 fn batch_tensor(set: &WindowSet, normaliser: &Normaliser, picks: &[usize], device: &Device) -> Tensor<3> {
@@ -70,30 +86,34 @@ fn host_vec<T: burn::tensor::Element>(tensor: TensorData) -> Result<Vec<T>> {
 
 /// Mean reconstruction MPJPE (mm) of the first `limit` windows.
 pub fn validation_mpjpe(bundle: &VqVaeBundle, set: &WindowSet, limit: usize) -> Result<f64> {
-    Ok(score_reconstruction(bundle, &set.windows[..limit.min(set.windows.len())])?.mpjpe_mm)
+    let count = limit.min(set.windows.len());
+    Ok(score_reconstruction(bundle, &set.windows[..count], &set.valid[..count])?.mpjpe_mm)
 }
 
 /// Trains and returns the bundle and its record; resumes from `run_dir` when a checkpoint is there.
-pub fn train(
-    config: &TrainConfig,
-    train_set: &WindowSet,
-    validation_set: &WindowSet,
-    run_dir: &Path,
-    command: &str,
-) -> Result<(VqVaeBundle, TrainRecord<TrainConfig>)> {
+pub fn train(config: &TrainConfig, inputs: TrainInputs, run_dir: &Path, command: &str) -> Result<(VqVaeBundle, TrainRecord<TrainConfig>)> {
+    let TrainInputs { train_set, validation_sets, data, init } = inputs;
     let checkpoint = Checkpoint::in_dir(run_dir)?;
     let device = Device::flex().autodiff();
     device.seed(config.seed);
-    let normaliser = Normaliser::fit(&train_set.windows)?;
-    let mut model = VqVae::new(&config.model, &device);
-    let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
     let (books, size, dim) = config.model.codebooks();
-    let mut state = CheckpointState {
-        step: 0,
-        emas: (0..books).map(|_| CodebookEma::new(size, dim, config.ema_decay, config.dead_fraction)).collect(),
-        validation: Vec::new(),
-        seconds: 0.0,
+    let mut emas: Vec<CodebookEma> = (0..books).map(|_| CodebookEma::new(size, dim, config.ema_decay, config.dead_fraction)).collect();
+    let (normaliser, mut model, init_path) = match init {
+        Some((path, bundle)) => {
+            if bundle.config != config.model {
+                return Err(Error::Model(format!("{path} is another VQ-VAE configuration than this run's")));
+            }
+            // The moving averages start at the trained codes, as if each had been used evenly.
+            for (ema, book) in emas.iter_mut().zip(&bundle.model.codebooks) {
+                ema.start_from(&host_vec::<f32>(book.codes.val().into_data())?);
+            }
+            (bundle.normaliser, bundle.model.to_device(&device).train(), Some(path))
+        }
+        // Fitted on what training draws, so a set drawn more often than its size counts as often.
+        None => (Normaliser::fit(train_set.draws(), config.std_scope)?, VqVae::new(&config.model, &device), None),
     };
+    let mut optimizer: ModuleOptimizer = AdamConfig::new().init();
+    let mut state = CheckpointState { step: 0, emas, validation: Vec::new(), validation_by_set: Vec::new(), seconds: 0.0 };
     if checkpoint.exists() {
         let (saved, loaded_optimizer, loaded_state) = checkpoint.load(optimizer)?;
         model = VqVaeBundle::from_bytes(&saved)?.model.to_device(&device).train();
@@ -108,7 +128,7 @@ pub fn train(
     while state.step < config.steps {
         let step = state.step;
         let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
-        let picks: Vec<usize> = (0..config.batch).map(|_| rng.random_range(0..train_set.windows.len())).collect();
+        let picks: Vec<usize> = (0..config.batch).map(|_| train_set.draw(&mut rng)).collect();
         let input = batch_tensor(train_set, &normaliser, &picks, &device);
         let output = model.forward(input.clone());
         let loss = feature_loss(output.reconstruction, input, config.position_weight) + output.commitment.mul_scalar(config.commitment);
@@ -137,14 +157,16 @@ pub fn train(
         let done = state.step == config.steps;
         if state.step % config.validate_every == 0 || done {
             let bundle = VqVaeBundle::new(config.model.clone(), normaliser.clone(), model.clone());
-            let error_mm = validation_mpjpe(&bundle, validation_set, 512)?;
-            state.validation.push((state.step, error_mm));
+            let point = validate(state.step, validation_sets, |set| validation_mpjpe(&bundle, set, 512))?;
             // Plain println: logs of runs under nohup keep it, where a hidden bar would not.
             println!(
-                "step {} loss {loss_value:.4} reseeded {reseeded} val MPJPE {error_mm:.1} mm ({:.0} s)",
+                "step {} loss {loss_value:.4} reseeded {reseeded} val MPJPE {} ({:.0} s)",
                 state.step,
+                point.describe(),
                 started.elapsed().as_secs_f64()
             );
+            state.validation.push((point.step, point.mean()));
+            state.validation_by_set.push(point);
         }
         if state.step % config.checkpoint_every == 0 || done {
             state.seconds = started.elapsed().as_secs_f64();
@@ -153,9 +175,11 @@ pub fn train(
         }
     }
     progress.finish();
-    let mut record = TrainRecord::new(config.clone(), command, "Bandai-Namco-Research-Motiondataset 1 and 2, train rows of split.tsv, mirrored", train_set);
+    let mut record = TrainRecord::new(config.clone(), command, data, train_set);
+    record.init = init_path;
     record.steps_done = state.step;
     record.seconds = started.elapsed().as_secs_f64();
     record.validation = state.validation;
+    record.validation_by_set = state.validation_by_set;
     Ok((VqVaeBundle::new(config.model.clone(), normaliser, model), record))
 }

@@ -35,9 +35,11 @@ impl Blender {
         self.next_emit = frame;
     }
 
-    /// Adds a captured window (canonical joints, `WINDOW_FRAMES x 22`) at absolute frame `start`,
-    /// turned to `heading` and placed so its root continues the motion given out and held so far.
+    /// Adds a captured window (canonical joints, up to `WINDOW_FRAMES x 22`: fewer at the end of a
+    /// short recording) at absolute frame `start`, turned to `heading` and placed so its root
+    /// continues the motion given out and held so far.
     pub(super) fn add_window(&mut self, start: usize, heading: f32, canonical: &[Vec3]) {
+        let frames = (canonical.len() / JOINT_COUNT).min(WINDOW_FRAMES);
         let turn = Quat::from_rotation_y(heading);
         let turned: Vec<Vec3> = canonical.iter().map(|&p| turn * p).collect();
         let root = |k: usize| turned[k * JOINT_COUNT];
@@ -57,10 +59,10 @@ impl Blender {
             known.iter().map(|&(f, world)| world - root(f - start)).sum::<Vec3>() / known.len() as f32
         };
         let shift = Vec3::new(shift.x, 0.0, shift.z);
-        while self.next_emit + self.held.len() < start + WINDOW_FRAMES {
+        while self.next_emit + self.held.len() < start + frames {
             self.held.push_back(([Vec3::ZERO; JOINT_COUNT], 0.0));
         }
-        for k in 0..WINDOW_FRAMES {
+        for k in 0..frames {
             let frame = start + k;
             if frame < self.next_emit {
                 continue;

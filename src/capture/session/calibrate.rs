@@ -101,6 +101,11 @@ fn check_still(slot: Slot, samples: &[&WorldSample], format: &StreamFormat) -> R
     let spread = (samples.iter().map(|s| (s.acceleration - mean).length_squared()).sum::<f32>() / count).sqrt();
     let offset = mean.length();
     let code = slot.code();
+    // Motion first: a device moved during the segment also averages away from rest, which is not
+    // a unit mistake.
+    if spread > 2.0 {
+        return Err(Error::Stream(format!("slot {code}: the device moved during calibration ({spread:.1} m/s^2 spread); hold still")));
+    }
     if offset > 3.0 {
         let about_gravity = (offset - GRAVITY).abs() < 0.5;
         let hint = match (about_gravity, mean.y > 0.0, format.includes_gravity) {
@@ -109,9 +114,6 @@ fn check_still(slot: Slot, samples: &[&WorldSample], format: &StreamFormat) -> R
             _ => "check the unit (m/s2 or g) and the frame (device or earth)",
         };
         return Err(Error::Stream(format!("slot {code}: at rest the acceleration reads {offset:.1} m/s^2 without gravity; {hint}")));
-    }
-    if spread > 2.0 {
-        return Err(Error::Stream(format!("slot {code}: the device moved during calibration ({spread:.1} m/s^2 spread); hold still")));
     }
     Ok(())
 }

@@ -6,13 +6,15 @@
 //! through the [`Pipeline`] (refined on request); overlapping windows are blended into one motion
 //! ([`blend`]) and a frame is given out once `lag_frames` newer frames have been seen.
 //! [`calibrate`] makes each device's pose while held still its bone's, and the heading faced the
-//! world's +Z; until a calibration, devices are taken to be aligned with their bones.
+//! world's +Z; until a calibration, devices are taken to be aligned with their bones. Where every
+//! device holds still, the body does not travel ([`stillness`]).
 
 mod blend;
 mod calibrate;
 mod config;
 mod frames;
 mod ingest;
+mod stillness;
 mod windows;
 
 use glam::Vec3;
@@ -23,7 +25,7 @@ pub use config::{OptimiseConfig, SessionConfig, SessionOptions};
 
 use super::Pipeline;
 use crate::motion::skeleton::JOINT_COUNT;
-use crate::motion::window::WINDOW_FRAMES;
+use crate::motion::window::{MIN_PADDED_FRAMES, WINDOW_FRAMES};
 use crate::optimise::Stop;
 use crate::sensors::stream::StreamFormat;
 use crate::sensors::{PerSlot, Slot};
@@ -171,10 +173,11 @@ impl CaptureSession {
         self.resample(&mut output);
         while self.next_window + WINDOW_FRAMES <= self.frames.end() {
             let start = self.next_window;
-            self.capture_window(start, pipeline, &mut output)?;
+            self.capture_window(start, WINDOW_FRAMES, pipeline, &mut output)?;
             output.emit(&mut self.blender, start + WINDOW_FRAMES - self.options.lag_frames);
             self.next_window += self.options.hop_frames;
-            self.frames.forget_before(self.next_window);
+            // Stillness looks a few frames before a window's start.
+            self.frames.forget_before(self.next_window.saturating_sub(stillness::LOOK_BACK_FRAMES));
         }
         Ok(output)
     }
@@ -184,23 +187,30 @@ impl CaptureSession {
     pub fn finish(&mut self, pipeline: &Pipeline) -> Result<SessionOutput> {
         let mut output = self.step(pipeline)?;
         let covered = (self.next_window + WINDOW_FRAMES).saturating_sub(self.options.hop_frames);
-        let end = self.frames.end();
-        if end > covered.max(self.blender.next_emit()) && self.frames.len() >= WINDOW_FRAMES {
-            self.capture_window(end - WINDOW_FRAMES, pipeline, &mut output)?;
+        let (end, run) = (self.frames.end(), self.frames.len());
+        if run >= WINDOW_FRAMES && end > covered.max(self.blender.next_emit()) {
+            self.capture_window(end - WINDOW_FRAMES, WINDOW_FRAMES, pipeline, &mut output)?;
+        } else if run < WINDOW_FRAMES && run >= MIN_PADDED_FRAMES && end > self.blender.next_emit() {
+            // A recording (or the run after a gap) shorter than one window: one window held
+            // still after its last frame, of which only the recorded frames are given out.
+            self.capture_window(end - run, run, pipeline, &mut output)?;
         }
         output.emit(&mut self.blender, usize::MAX);
         self.next_window = end;
         Ok(output)
     }
 
-    /// Captures the window at absolute frame `start` into the blend.
-    fn capture_window(&mut self, start: usize, pipeline: &Pipeline, output: &mut SessionOutput) -> Result<()> {
+    /// Captures the window at absolute frame `start` into the blend, its first `frames` frames
+    /// (all but at the end of a recording shorter than a window).
+    fn capture_window(&mut self, start: usize, frames: usize, pipeline: &Pipeline, output: &mut SessionOutput) -> Result<()> {
         let (window, heading) = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, start)?;
         let captured = pipeline.capture_window(&window, self.options.optimise.as_ref())?;
         output.encode_ms += captured.encode_ms;
         output.optimise_ms += captured.optimise_ms();
         output.stop = captured.stop();
-        self.blender.add_window(start, heading, captured.joints().positions());
+        let mut positions = captured.joints().positions()[..frames * JOINT_COUNT].to_vec();
+        stillness::hold_root_when_still(&mut positions, &stillness::still_frames(&self.frames, start));
+        self.blender.add_window(start, heading, &positions);
         output.codes = captured.capture.codes;
         self.windows += 1;
         output.windows += 1;

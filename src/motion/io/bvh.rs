@@ -9,7 +9,9 @@
 use glam::{Mat3, Vec3};
 
 use crate::motion::JointSequence;
+use crate::motion::io::joint_map::JointMap;
 use crate::motion::skeleton::JOINT_COUNT;
+use crate::error::TextFormat;
 use crate::{Error, Result};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,116 +48,6 @@ pub enum LengthUnit {
     Inches,
 }
 
-/// Where an SMPL-22 joint comes from in a source skeleton.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum JointSource {
-    Joint(&'static str),
-    /// Halfway between two source joints (Bandai has no joint for spine2).
-    Midpoint(&'static str, &'static str),
-}
-
-/// A map from a source skeleton's joint names onto the 22 SMPL joints, in SMPL order.
-#[derive(Clone, Debug)]
-pub struct JointMap {
-    pub name: &'static str,
-    pub sources: [JointSource; JOINT_COUNT],
-}
-
-impl JointMap {
-    /// Bandai-Namco Research Motiondataset 1 and 2.
-    pub fn bandai() -> Self {
-        use JointSource::{Joint, Midpoint};
-        Self {
-            name: "bandai",
-            sources: [
-                Joint("Hips"),
-                Joint("UpperLeg_L"),
-                Joint("UpperLeg_R"),
-                Joint("Spine"),
-                Joint("LowerLeg_L"),
-                Joint("LowerLeg_R"),
-                Midpoint("Spine", "Chest"),
-                Joint("Foot_L"),
-                Joint("Foot_R"),
-                Joint("Chest"),
-                Joint("Toes_L"),
-                Joint("Toes_R"),
-                Joint("Neck"),
-                Joint("Shoulder_L"),
-                Joint("Shoulder_R"),
-                Joint("Head"),
-                Joint("UpperArm_L"),
-                Joint("UpperArm_R"),
-                Joint("LowerArm_L"),
-                Joint("LowerArm_R"),
-                Joint("Hand_L"),
-                Joint("Hand_R"),
-            ],
-        }
-    }
-
-    /// The CMU motion capture database's BVH conversion (Hips, LowerBack, Spine, Spine1, ...).
-    pub fn cmu() -> Self {
-        use JointSource::Joint;
-        Self {
-            name: "cmu",
-            sources: [
-                Joint("Hips"),
-                Joint("LeftUpLeg"),
-                Joint("RightUpLeg"),
-                Joint("LowerBack"),
-                Joint("LeftLeg"),
-                Joint("RightLeg"),
-                Joint("Spine"),
-                Joint("LeftFoot"),
-                Joint("RightFoot"),
-                Joint("Spine1"),
-                Joint("LeftToeBase"),
-                Joint("RightToeBase"),
-                Joint("Neck"),
-                Joint("LeftShoulder"),
-                Joint("RightShoulder"),
-                Joint("Head"),
-                Joint("LeftArm"),
-                Joint("RightArm"),
-                Joint("LeftForeArm"),
-                Joint("RightForeArm"),
-                Joint("LeftHand"),
-                Joint("RightHand"),
-            ],
-        }
-    }
-
-    /// The built-in map whose joints all exist in `bvh`, Bandai first.
-    pub fn detect(bvh: &Bvh) -> Result<Self> {
-        let maps = [Self::bandai(), Self::cmu()];
-        for map in &maps {
-            if map.resolve(bvh).is_ok() {
-                return Ok(map.clone());
-            }
-        }
-        Err(Error::JointMap(format!(
-            "no built-in joint map (bandai, cmu) fits the joints [{}]",
-            bvh.joint_names().collect::<Vec<_>>().join(", ")
-        )))
-    }
-
-    fn resolve(&self, bvh: &Bvh) -> Result<Vec<(usize, usize)>> {
-        let find = |name: &str| {
-            bvh.joints.iter().position(|j| j.name == name).ok_or_else(|| {
-                Error::JointMap(format!("the '{}' map needs joint '{name}', absent here", self.name))
-            })
-        };
-        self.sources
-            .iter()
-            .map(|source| match source {
-                JointSource::Joint(name) => find(name).map(|i| (i, i)),
-                JointSource::Midpoint(a, b) => Ok((find(a)?, find(b)?)),
-            })
-            .collect()
-    }
-}
-
 /// Whitespace-separated words with the line each came from.
 struct Words<'a> {
     words: Vec<(usize, &'a str)>,
@@ -180,7 +72,7 @@ impl<'a> Words<'a> {
     }
 
     fn error(&self, problem: impl Into<String>) -> Error {
-        Error::Bvh { line: self.line(), problem: problem.into() }
+        Error::malformed(TextFormat::Bvh, self.line(), problem)
     }
 
     fn next(&mut self) -> Result<&'a str> {
@@ -266,6 +158,12 @@ impl Bvh {
         self.joints.iter().map(|j| j.name.as_str())
     }
 
+    /// The built-in BVH map (Bandai, then CMU's BVH conversion) whose joints all exist here.
+    pub fn joint_map(&self) -> Result<JointMap> {
+        let names: Vec<&str> = self.joint_names().collect();
+        JointMap::detect(&[JointMap::bandai(), JointMap::cmu()], &names)
+    }
+
     pub fn frames(&self) -> usize {
         if self.channel_count == 0 { 0 } else { self.values.len() / self.channel_count }
     }
@@ -340,7 +238,8 @@ impl Bvh {
 
     /// SMPL-22 joint positions in metres at the file's frame rate.
     pub fn to_joints(&self, map: &JointMap, unit: LengthUnit) -> Result<JointSequence> {
-        let sources = map.resolve(self)?;
+        let names: Vec<&str> = self.joint_names().collect();
+        let sources = map.resolve(&names)?;
         let scale = self.metres_per_unit(unit);
         let mut positions = Vec::with_capacity(self.frames() * JOINT_COUNT);
         for frame in 0..self.frames() {

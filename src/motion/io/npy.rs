@@ -16,9 +16,7 @@ pub struct Array {
 /// Reads an f32 or f64 array from `.npy` bytes.
 pub fn read_array(bytes: &[u8]) -> Result<Array> {
     let file = NpyFile::new(bytes).map_err(|e| Error::Npy(format!("header: {e}")))?;
-    if file.order() != Order::C {
-        return Err(Error::Npy("Fortran-ordered arrays are not supported".into()));
-    }
+    let order = file.order();
     let shape: Vec<usize> = file.shape().iter().map(|&d| d as usize).collect();
     let expected: usize = shape.iter().product();
     let type_name = match file.dtype() {
@@ -37,7 +35,34 @@ pub fn read_array(bytes: &[u8]) -> Result<Array> {
             values.len()
         )));
     }
+    let values = match order {
+        Order::C => values,
+        // MATLAB's exports (UTD-MHAD's) are column-major.
+        Order::Fortran => c_order(&shape, &values),
+    };
     Ok(Array { shape, values })
+}
+
+/// A column-major array's values in row-major order.
+fn c_order(shape: &[usize], column_major: &[f32]) -> Vec<f32> {
+    let mut strides = vec![1; shape.len()];
+    for axis in 1..shape.len() {
+        strides[axis] = strides[axis - 1] * shape[axis - 1];
+    }
+    let mut index = vec![0; shape.len()];
+    let mut values = Vec::with_capacity(column_major.len());
+    for _ in 0..column_major.len() {
+        values.push(column_major[index.iter().zip(&strides).map(|(i, s)| i * s).sum::<usize>()]);
+        // The next row-major index: the last axis fastest.
+        for axis in (0..shape.len()).rev() {
+            index[axis] += 1;
+            if index[axis] < shape[axis] {
+                break;
+            }
+            index[axis] = 0;
+        }
+    }
+    values
 }
 
 /// Reads a `(T, 22, 3)` joint array, HumanML3D's `new_joints` layout, at `fps`.

@@ -1,0 +1,217 @@
+//! sp-sw-har against its activity labels: whether the body captured from the phone and the watch
+//! does, in each labelled segment, what the label says.
+
+use std::path::Path;
+
+use glam::Vec3;
+use serde::Serialize;
+
+use super::{Calibration, FRAME_MS, Refused, replay};
+use crate::Result;
+use crate::data::sp_sw_har::{self, Activity, Device, LabelledSample};
+use crate::data::utd_mhad::InertialSample;
+use crate::report::OrderedMap;
+use ego4o::capture::Pipeline;
+use ego4o::capture::session::Pose;
+use ego4o::motion::skeleton::JOINT_COUNT;
+use ego4o::motion::window::MOTION_FPS;
+use ego4o::sensors::Slot;
+
+/// The sp-sw-har thresholds: a seated pelvis is less than this above the lowest foot joint, m.
+pub const SEATED_PELVIS_M: f64 = 0.65;
+/// Seated knees bend more than this on average, degrees.
+pub const SEATED_KNEE_DEGREES: f64 = 45.0;
+/// Standing up raises the pelvis (and sitting down lowers it) by more than this, m.
+pub const RISE_M: f64 = 0.15;
+/// Walking moves the pelvis forward along the body's facing faster than this, m/s.
+pub const WALKING_SPEED_M_S: f64 = 0.25;
+/// Walking swaps the leading foot at least this often.
+pub const FOOT_SWAPS: usize = 2;
+/// Turning changes the heading by more than this, degrees.
+pub const TURN_DEGREES: f64 = 45.0;
+/// Segments shorter than this are not scored, frames (half a second).
+const MIN_SEGMENT_FRAMES: usize = 10;
+
+/// One label's check over its segments.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    pub segments: usize,
+    /// Share of segments that pass.
+    pub agree: f64,
+    /// The measured value, averaged over segments.
+    pub mean: f64,
+    /// What a segment must be above (or, for `pelvis_low` and `lowers`, below).
+    pub threshold: f64,
+}
+
+/// The body measures of one frame that the label checks read.
+#[derive(Clone, Copy, Debug)]
+struct Posture {
+    /// Pelvis above the lowest foot joint, m.
+    pelvis_height: f32,
+    /// Mean of both knees' flexion, degrees.
+    knee_degrees: f32,
+    /// Horizontal unit vector the hips face.
+    facing: Vec3,
+    pelvis: Vec3,
+    /// Left ankle ahead of the right along the facing, m.
+    left_ahead: f32,
+}
+
+fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
+    let lowest = [7, 8, 10, 11].iter().map(|&j| pose[j].y).fold(f32::MAX, f32::min);
+    let flexion = |hip: usize, knee: usize, ankle: usize| (pose[knee] - pose[hip]).angle_between(pose[ankle] - pose[knee]).to_degrees();
+    let facing = ((pose[1] - pose[2]).cross(Vec3::Y) * Vec3::new(1.0, 0.0, 1.0)).normalize_or_zero();
+    Posture {
+        pelvis_height: pose[0].y - lowest,
+        knee_degrees: (flexion(1, 4, 7) + flexion(2, 5, 8)) / 2.0,
+        facing,
+        pelvis: pose[0],
+        left_ahead: (pose[7] - pose[8]).dot(facing),
+    }
+}
+
+/// A labelled segment's measure for each check of its label: (check, value, passes).
+fn checks(activity: Activity, frames: &[Posture]) -> Vec<(&'static str, f64, bool)> {
+    let n = frames.len();
+    let mean = |f: fn(&Posture) -> f32| frames.iter().map(|p| f(p) as f64).sum::<f64>() / n as f64;
+    let ends = |f: fn(&Posture) -> f32| {
+        let k = (n / 4).clamp(1, 5);
+        let average = |part: &[Posture]| part.iter().map(|p| f(p) as f64).sum::<f64>() / k as f64;
+        (average(&frames[..k]), average(&frames[n - k..]))
+    };
+    match activity {
+        Activity::Seated => {
+            let (height, knees) = (mean(|p| p.pelvis_height), mean(|p| p.knee_degrees));
+            vec![("pelvis_low", height, height < SEATED_PELVIS_M), ("knees_bent", knees, knees > SEATED_KNEE_DEGREES)]
+        }
+        Activity::StandingUp | Activity::SittingDown => {
+            let (start, end) = ends(|p| p.pelvis_height);
+            let change = end - start;
+            match activity {
+                Activity::StandingUp => vec![("rises", change, change > RISE_M)],
+                _ => vec![("lowers", change, change < -RISE_M)],
+            }
+        }
+        Activity::Walking => {
+            let facing = frames.iter().map(|p| p.facing).sum::<Vec3>().normalize_or_zero();
+            let seconds = (n - 1) as f64 / MOTION_FPS as f64;
+            let speed = (frames[n - 1].pelvis - frames[0].pelvis).dot(facing) as f64 / seconds;
+            // A swap counts once the other foot leads by 5 cm, so jitter about zero does not.
+            let (mut leading, mut swaps) = (0.0f32, 0);
+            for p in frames {
+                if p.left_ahead.abs() > 0.05 {
+                    if leading != 0.0 && p.left_ahead.signum() != leading {
+                        swaps += 1;
+                    }
+                    leading = p.left_ahead.signum();
+                }
+            }
+            vec![("forward", speed, speed > WALKING_SPEED_M_S), ("feet_alternate", swaps as f64, swaps >= FOOT_SWAPS)]
+        }
+        Activity::Turning => {
+            let mut turned = 0.0f32;
+            for pair in frames.windows(2) {
+                let (a, b) = (pair[0].facing, pair[1].facing);
+                turned += a.cross(b).y.atan2(a.dot(b));
+            }
+            let degrees = turned.to_degrees().abs() as f64;
+            vec![("turns", degrees, degrees > TURN_DEGREES)]
+        }
+    }
+}
+
+fn threshold(check: &str) -> f64 {
+    match check {
+        "pelvis_low" => SEATED_PELVIS_M,
+        "knees_bent" => SEATED_KNEE_DEGREES,
+        "rises" => RISE_M,
+        "lowers" => -RISE_M,
+        "forward" => WALKING_SPEED_M_S,
+        "feet_alternate" => FOOT_SWAPS as f64,
+        _ => TURN_DEGREES,
+    }
+}
+
+/// One execution: the phone taken to be in the right pocket and the watch on the left wrist (the
+/// data does not say which), a seated calibration over the end of the opening seated segment,
+/// then the labelled segments' checks.
+fn spsw_execution(pipeline: &Pipeline, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<Vec<(Activity, Vec<(&'static str, f64, bool)>)>> {
+    let (Some((first_phone, last_phone)), Some((first_watch, last_watch))) = (phone.first().zip(phone.last()), watch.first().zip(watch.last())) else {
+        return Err("a device has no samples".into());
+    };
+    let (start, end) = (first_phone.sample.time_ms.max(first_watch.sample.time_ms), last_phone.sample.time_ms.min(last_watch.sample.time_ms));
+    let stood = phone.iter().find(|row| row.activity != Activity::Seated).map(|row| row.sample.time_ms).ok_or("the phone is seated throughout")?;
+    let seated_s = (stood - start) / 1000.0;
+    if seated_s < 0.3 {
+        return Err(format!("the opening seated segment lasts {seated_s:.2} s, too short to calibrate").into());
+    }
+    let samples = |rows: &[LabelledSample]| -> Vec<InertialSample> { rows.iter().map(|r| r.sample).filter(|s| s.time_ms >= start && s.time_ms <= end).collect() };
+    let (phone_samples, watch_samples) = (samples(phone), samples(watch));
+    let calibration = Calibration { pose: Pose::Seated, at_ms: stood, seconds: (seated_s - 0.05).min(1.0) };
+    let replayed = replay(pipeline, &[(Slot::RightHip, &phone_samples), (Slot::LeftWrist, &watch_samples)], calibration)?;
+    let label_at = |time_ms: f64| phone.iter().take_while(|row| row.sample.time_ms <= time_ms).last().map(|row| row.activity);
+    let mut segments: Vec<(Activity, Vec<Posture>)> = Vec::new();
+    for (i, frame) in replayed.frames.iter().enumerate() {
+        let time = replayed.origin_ms + i as f64 * FRAME_MS;
+        let (Some(pose), Some(activity)) = (frame, label_at(time)) else { continue };
+        match segments.last_mut() {
+            Some((current, postures)) if *current == activity => postures.push(posture(pose)),
+            _ => segments.push((activity, vec![posture(pose)])),
+        }
+    }
+    Ok(segments.into_iter().filter(|(_, p)| p.len() >= MIN_SEGMENT_FRAMES).map(|(activity, p)| (activity, checks(activity, &p))).collect())
+}
+
+/// sp-sw-har's part of the report.
+pub(super) struct LabelScores {
+    pub executions: usize,
+    pub checks: OrderedMap<String, OrderedMap<String, Check>>,
+    pub refused: Vec<Refused>,
+}
+
+/// `executions` of sp-sw-har under `root` (all, or this many spread over the list): each label's
+/// checks, and the executions the session refused.
+pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<usize>) -> Result<LabelScores> {
+    let mut executions = sp_sw_har::executions(root)?;
+    if let Some(count) = count.filter(|&c| c > 0 && c < executions.len()) {
+        let stride = executions.len() as f64 / count as f64;
+        executions = (0..count).map(|i| executions[(i as f64 * stride) as usize].clone()).collect();
+    }
+    let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
+    let mut spsw_refused = Vec::new();
+    for execution in &executions {
+        let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, execution, device));
+        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| spsw_execution(pipeline, &phone, &watch));
+        match outcome {
+            Ok(segments) => {
+                for (activity, results) in segments {
+                    for (check, value, passes) in results {
+                        match by_check.iter_mut().find(|(key, _)| *key == (activity, check)) {
+                            Some((_, values)) => values.push((value, passes)),
+                            None => by_check.push(((activity, check), vec![(value, passes)])),
+                        }
+                    }
+                }
+            }
+            Err(error) => spsw_refused.push(Refused { recording: execution.clone(), error: error.to_string() }),
+        }
+    }
+    println!("sp-sw-har: {} executions scored, {} refused", executions.len() - spsw_refused.len(), spsw_refused.len());
+    by_check.sort_by_key(|((activity, check), _)| (*activity, *check));
+    let mut spsw: Vec<(String, OrderedMap<String, Check>)> = Vec::new();
+    for ((activity, check), values) in by_check {
+        let n = values.len() as f64;
+        let summary = Check {
+            segments: values.len(),
+            agree: values.iter().filter(|(_, passes)| *passes).count() as f64 / n,
+            mean: values.iter().map(|(v, _)| *v).sum::<f64>() / n,
+            threshold: threshold(check),
+        };
+        match spsw.iter_mut().find(|(label, _)| label == activity.label()) {
+            Some((_, checks)) => checks.0.push((check.to_string(), summary)),
+            None => spsw.push((activity.label().to_string(), OrderedMap(vec![(check.to_string(), summary)]))),
+        }
+    }
+    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), refused: spsw_refused })
+}

@@ -1,0 +1,248 @@
+//! Capture from real IMU streams (`eval real`), through what a page uses: accelerometer and
+//! gyroscope -> the orientation filter -> calibration -> the streaming session, with the session's
+//! default options (no test-time optimisation).
+//!
+//! UTD-MHAD (a real wrist or thigh IMU beside a Kinect skeleton) is scored against the Kinect
+//! joints at the SMPL landmarks, beside two references that read no sensor: the person's own
+//! first frame held, and the package fed a motionless sensor. sp-sw-har (a phone in the pocket
+//! and a watch) is scored by whether the body does what each labelled segment says ([`labels`]);
+//! [`utd`] scores UTD-MHAD.
+
+mod labels;
+mod utd;
+
+use std::path::PathBuf;
+
+use glam::Vec3;
+use serde::Serialize;
+
+use super::inputs::CaptureWeights;
+use crate::Result;
+use crate::data::utd_mhad::{self, InertialSample};
+use crate::report::{OrderedMap, command, table, write_report};
+use ego4o::capture::Pipeline;
+use ego4o::capture::session::{CaptureSession, Pose, SessionOptions, SessionOutput};
+use ego4o::motion::skeleton::JOINT_COUNT;
+use ego4o::motion::window::MOTION_FPS;
+use ego4o::sensors::orientation_filter::OrientationFilter;
+use ego4o::sensors::stream::{OrientationFormat, StreamFormat};
+use ego4o::sensors::{PerSlot, Slot};
+
+pub use labels::Check;
+pub use utd::{TrialScores, UtdGroup};
+
+/// Samples between two calls of `step()`, as a page calls it on a timer.
+const STEP_EVERY: usize = 25;
+const FRAME_MS: f64 = 1000.0 / MOTION_FPS as f64;
+
+/// What `eval real` reads and writes.
+///
+/// Also its flags.
+#[derive(Clone, Debug, clap::Args)]
+pub struct RealOptions {
+    #[command(flatten)]
+    pub weights: CaptureWeights,
+    /// The unpacked UTD-MHAD folder (`inertial/`, `skeleton/`).
+    #[arg(long, default_value = "data/utd-mhad")]
+    pub utd: PathBuf,
+    /// UTD-MHAD subjects scored: 5 and 6 are its validation subjects (1-4 are for adaptation).
+    #[arg(long, value_delimiter = ',', default_value = "5,6")]
+    pub subjects: Vec<u32>,
+    /// The unpacked sp-sw-har folder (`executions_info.csv`, `sNN/`).
+    #[arg(long, default_value = "data/sp-sw-har/DATA")]
+    pub spsw: PathBuf,
+    /// Score only this many sp-sw-har executions, spread over the list (quick checks).
+    #[arg(long)]
+    pub executions: Option<usize>,
+    #[arg(long, default_value = "reports")]
+    pub reports: PathBuf,
+    #[arg(long, default_value = "real")]
+    pub name: String,
+}
+
+/// A stream captured by the session: frame `i` (20 fps) lies at `origin_ms + 50 i`; frames a gap
+/// skipped are `None`.
+struct Replayed {
+    origin_ms: f64,
+    frames: Vec<Option<[Vec3; JOINT_COUNT]>>,
+    /// Samples the session refused (each with its error, as a page would see it).
+    refused: usize,
+}
+
+/// When and how a replay calibrates.
+#[derive(Clone, Copy)]
+struct Calibration {
+    pose: Pose,
+    /// Calibrate once the samples reach this time...
+    at_ms: f64,
+    /// ...over this many seconds before it.
+    seconds: f64,
+}
+
+/// Replays each slot's samples in time order through a fresh session as a page would: each
+/// device's orientation from its own filter, a calibration, `step()` every few samples and
+/// `finish()` at the end.
+fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibration: Calibration) -> Result<Replayed> {
+    let format = StreamFormat { includes_gravity: true, orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() };
+    let slots: Vec<&str> = streams.iter().map(|(slot, _)| slot.code()).collect();
+    let mut session = CaptureSession::new(&slots.join("+"), PerSlot::filled(format), SessionOptions::default())?;
+    let mut events: Vec<(usize, &InertialSample)> = streams.iter().enumerate().flat_map(|(i, (_, samples))| samples.iter().map(move |s| (i, s))).collect();
+    events.sort_by(|a, b| a.1.time_ms.total_cmp(&b.1.time_ms));
+    let mut filters = vec![OrientationFilter::default(); streams.len()];
+    let (mut origin_ms, mut newest_ms, mut refused) = (None, f64::MIN, 0);
+    let mut frames = Vec::new();
+    for (n, &(stream, sample)) in events.iter().enumerate() {
+        let orientation = filters[stream].update(sample.time_ms, sample.acceleration, sample.rate)?;
+        if origin_ms.is_none() && sample.time_ms >= calibration.at_ms {
+            session.calibrate(calibration.pose, calibration.seconds, None)?;
+            origin_ms = Some(newest_ms);
+        }
+        let quaternion = [orientation.x, orientation.y, orientation.z, orientation.w];
+        match session.push(streams[stream].0, sample.time_ms, &sample.acceleration.to_array(), &quaternion) {
+            Ok(()) => newest_ms = newest_ms.max(sample.time_ms),
+            Err(_) => refused += 1,
+        }
+        if origin_ms.is_some() && n % STEP_EVERY == 0 {
+            place(session.step(pipeline)?, &mut frames);
+        }
+    }
+    let origin_ms = origin_ms.ok_or_else(|| format!("the samples end before {} ms, where calibration was to start", calibration.at_ms))?;
+    place(session.finish(pipeline)?, &mut frames);
+    Ok(Replayed { origin_ms, frames, refused })
+}
+
+/// Puts a step's frames at their absolute indices.
+fn place(output: SessionOutput, frames: &mut Vec<Option<[Vec3; JOINT_COUNT]>>) {
+    for (offset, joints) in output.joints.chunks_exact(JOINT_COUNT).enumerate() {
+        let index = output.first_frame + offset;
+        if frames.len() <= index {
+            frames.resize(index + 1, None);
+        }
+        frames[index] = Some(std::array::from_fn(|j| joints[j]));
+    }
+}
+
+/// A trial the session could not capture, and the error a page would have seen.
+#[derive(Clone, Debug, Serialize)]
+pub struct Refused {
+    pub recording: String,
+    pub error: String,
+}
+
+/// `reports/real.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct RealReport {
+    pub encoder: String,
+    pub prior: String,
+    pub utd_subjects: Vec<u32>,
+    /// Per action group (and `all`).
+    pub utd: OrderedMap<String, UtdGroup>,
+    /// Per action, by number.
+    pub utd_actions: OrderedMap<String, UtdGroup>,
+    pub utd_refused: Vec<Refused>,
+    pub spsw_executions: usize,
+    /// Per label, per check.
+    pub spsw: OrderedMap<String, OrderedMap<String, Check>>,
+    pub spsw_refused: Vec<Refused>,
+}
+
+/// Runs both data sets through the session and writes `<name>.json` and `.md`.
+pub fn run(options: &RealOptions) -> Result<RealReport> {
+    let pipeline = options.weights.pipeline()?;
+    let utd = utd::score_trials(&pipeline, &options.utd, &options.subjects)?;
+    let labels = labels::score_executions(&pipeline, &options.spsw, options.executions)?;
+    let report = RealReport {
+        encoder: options.weights.encoder.display().to_string(),
+        prior: options.weights.prior.display().to_string(),
+        utd_subjects: options.subjects.clone(),
+        utd: utd.groups,
+        utd_actions: utd.actions,
+        utd_refused: utd.refused,
+        spsw_executions: labels.executions,
+        spsw: labels.checks,
+        spsw_refused: labels.refused,
+    };
+    write_report(&options.reports, &options.name, &report, &report.markdown())?;
+    println!("{}", report.markdown());
+    Ok(report)
+}
+
+impl RealReport {
+    pub fn markdown(&self) -> String {
+        let correlation = |c: Option<f64>| c.map_or("-".to_string(), |c| format!("{c:.2}"));
+        let method_rows = |group: &str, g: &UtdGroup| -> Vec<Vec<String>> {
+            [("sensor", &g.sensor), ("first frame held", &g.first_frame), ("motionless sensor", &g.motionless)]
+                .iter()
+                .map(|&(method, s)| {
+                    let first = method == "sensor";
+                    vec![
+                        if first { format!("{group} ({})", g.trials) } else { String::new() },
+                        method.to_string(),
+                        format!("{:.0}", s.mpjpe_sim_mm),
+                        format!("{:.0}", s.pa_mpjpe_mm),
+                        format!("{:.0}", s.limb_mm),
+                        correlation(s.height_correlation),
+                        correlation(s.speed_correlation),
+                        format!("{:.3}", s.pelvis_speed_m_s),
+                        if first { format!("{:.0}% / {:.0}%", 100.0 * g.limb_beats_first_frame, 100.0 * g.body_beats_first_frame) } else { String::new() },
+                    ]
+                })
+                .collect()
+        };
+        let header = ["group (trials)", "method", "MPJPE sim (mm)", "PA-MPJPE (mm)", "sensed limb (mm)", "height r", "speed r", "pelvis speed (m/s)", "limb / body beat first frame"];
+        let groups: Vec<Vec<String>> = self.utd.iter().flat_map(|(key, g)| method_rows(key, g)).collect();
+        let actions: Vec<Vec<String>> = self
+            .utd_actions
+            .iter()
+            .map(|(action, g)| {
+                let number: usize = action.parse().unwrap_or(1);
+                vec![
+                    format!("{action} {}", utd_mhad::ACTIONS[number.clamp(1, 27) - 1]),
+                    g.trials.to_string(),
+                    format!("{:.0}", g.sensor.limb_mm),
+                    format!("{:.0}", g.first_frame.limb_mm),
+                    format!("{:.0}", g.motionless.limb_mm),
+                    format!("{:.0}%", 100.0 * g.limb_beats_first_frame),
+                    format!("{:.0} / {:.0}", g.sensor.mpjpe_sim_mm, g.first_frame.mpjpe_sim_mm),
+                ]
+            })
+            .collect();
+        let checks: Vec<Vec<String>> = self
+            .spsw
+            .iter()
+            .flat_map(|(label, checks)| checks.iter().map(move |(check, c)| vec![label.clone(), check.clone(), c.segments.to_string(), format!("{:.0}%", 100.0 * c.agree), format!("{:.2}", c.mean), format!("{}", c.threshold)]))
+            .collect();
+        let refused = |list: &[Refused]| -> String {
+            if list.is_empty() {
+                return "none".to_string();
+            }
+            list.iter().map(|r| format!("- {}: {}", r.recording, r.error)).collect::<Vec<_>>().join("\n")
+        };
+        format!(
+            "# Capture from real IMU streams\n\nGenerated by `{}`, with `{}` and `{}`: each recording through the streaming\n\
+             session as a page feeds it (the orientation filter on the accelerometer and gyroscope, a calibration, the\n\
+             session's default options, no test-time optimisation).\n\n\
+             ## UTD-MHAD, subjects {:?}\n\nA real IMU on the right wrist (actions 1-21) or right thigh (22-27), calibrated standing\n\
+             over the trial's first 0.4 s of stillness (within its first half); scored against the Kinect skeleton at 17 SMPL landmarks over the frames after calibration.\n\
+             References that read no sensor: the person's own first frame held, and the package fed the same device held\n\
+             motionless. `limb / body beat first frame`: share of trials whose sensed limb (right elbow and wrist, or right\n\
+             knee and ankle) is closer to the truth than the held frame's, and whose whole body is at most the held frame's.\n\n{}\n\
+             Per action (sensed limb, mm):\n\n{}\nRefused:\n{}\n\n\
+             ## sp-sw-har, {} executions\n\nThe phone in the right pocket, the watch on the left wrist, calibrated seated over the end of the\n\
+             opening seated segment; each labelled segment of at least 0.5 s checked: `pelvis_low` (pelvis above the lowest foot\n\
+             joint, m, below the threshold), `knees_bent` (mean knee flexion, degrees), `rises` / `lowers` (pelvis height change, m),\n\
+             `forward` (pelvis progression along the hips' facing, m/s), `feet_alternate` (times the leading ankle swaps),\n\
+             `turns` (heading change, degrees).\n\n{}\nRefused:\n{}\n",
+            command("eval", "real"),
+            self.encoder,
+            self.prior,
+            self.utd_subjects,
+            table(&header, &groups),
+            table(&["action", "trials", "sensor", "first frame", "motionless", "limb beats first frame", "body sim (sensor / first frame)"], &actions),
+            refused(&self.utd_refused),
+            self.spsw_executions,
+            table(&["label", "check", "segments", "agree", "mean", "threshold"], &checks),
+            refused(&self.spsw_refused),
+        )
+    }
+}

@@ -1,0 +1,267 @@
+//! UTD-MHAD against its Kinect skeleton: each trial captured from its own IMU and from the same
+//! device held motionless, beside the person's first frame held, scored at the SMPL landmarks.
+
+use std::path::Path;
+
+use glam::{DVec3, Vec3};
+use serde::Serialize;
+
+use super::{Calibration, FRAME_MS, Refused, Replayed, replay};
+use crate::Result;
+use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, Recording, Trial};
+use crate::eval::metrics::procrustes;
+use crate::report::OrderedMap;
+use ego4o::capture::Pipeline;
+use ego4o::capture::session::Pose;
+use ego4o::motion::skeleton::JOINT_COUNT;
+use ego4o::motion::window::MOTION_FPS;
+use ego4o::sensors::Slot;
+
+/// UTD-MHAD calibrates standing over the first stretch this long in which the device holds
+/// still, within the first half of the trial (many trials open mid-motion), ms.
+const UTD_CALIBRATION_MS: f64 = 400.0;
+/// Holding still, as a page waiting to calibrate would judge it from the raw device: mean
+/// gyroscope rate below this, rad/s...
+const STILL_RATE: f32 = 0.3;
+/// ...and the accelerometer's magnitude varying less than this (std), m/s^2.
+const STILL_ACCELERATION_STD: f32 = 0.5;
+/// The same device held motionless: every sample the mean of the calibration segment's
+/// acceleration, no rotation.
+fn motionless(samples: &[InertialSample], calibration: Calibration) -> Vec<InertialSample> {
+    let held: Vec<&InertialSample> = samples.iter().filter(|s| s.time_ms < calibration.at_ms && s.time_ms >= calibration.at_ms - calibration.seconds * 1000.0).collect();
+    let still = held.iter().map(|s| s.acceleration).sum::<Vec3>() / held.len().max(1) as f32;
+    samples.iter().map(|s| InertialSample { acceleration: still, rate: Vec3::ZERO, ..*s }).collect()
+}
+
+/// One method on one trial (or averaged over trials), mm.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct TrialScores {
+    /// After one similarity transform (rotation, translation, scale) for the whole trial.
+    pub mpjpe_sim_mm: f64,
+    /// After a similarity transform per frame.
+    pub pa_mpjpe_mm: f64,
+    /// The sensed limb's joints (right elbow and wrist, or right knee and ankle) after the trial's
+    /// transform.
+    pub limb_mm: f64,
+    /// Pearson correlation of the sensed joint's (right wrist's, right knee's) height with the
+    /// truth's; `None` where either does not vary (a held frame).
+    pub height_correlation: Option<f64>,
+    /// The same for its speed.
+    pub speed_correlation: Option<f64>,
+    /// The output pelvis's mean speed, m/s, as given out (before any alignment): what a still
+    /// sensor should keep near zero.
+    pub pelvis_speed_m_s: f64,
+}
+
+/// The mapped joints of each frame.
+type Mapped = [Vec3; KINECT_TO_SMPL.len()];
+
+fn mapped_index(smpl: usize) -> usize {
+    KINECT_TO_SMPL.iter().position(|&(_, s)| s == smpl).expect("the sensed joints are mapped")
+}
+
+/// The sensed limb's SMPL joints, and the one whose height and speed are correlated.
+fn sensed_joints(slot: Slot) -> ([usize; 2], usize) {
+    match slot {
+        Slot::RightWrist => ([19, 21], 21),
+        _ => ([5, 8], 5),
+    }
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
+    let n = a.len().min(b.len()) as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        ab += (x - ma) * (y - mb);
+        aa += (x - ma).powi(2);
+        bb += (y - mb).powi(2);
+    }
+    (aa > 1e-12 && bb > 1e-12).then(|| ab / (aa * bb).sqrt())
+}
+
+/// Scores predicted against true mapped joints, frame by frame.
+fn score(predicted: &[Mapped], truth: &[Mapped], slot: Slot) -> TrialScores {
+    let flat = |frames: &[Mapped]| frames.iter().flatten().copied().collect::<Vec<Vec3>>();
+    let (points, targets) = (flat(predicted), flat(truth));
+    let aligned: Vec<DVec3> = procrustes(&points, &targets);
+    let error = |i: usize| (aligned[i] - targets[i].as_dvec3()).length();
+    let joints = KINECT_TO_SMPL.len();
+    let mpjpe_sim = (0..aligned.len()).map(error).sum::<f64>() / aligned.len() as f64;
+    let pa = predicted
+        .iter()
+        .zip(truth)
+        .map(|(p, t)| procrustes(p, t).iter().zip(t).map(|(a, g)| (*a - g.as_dvec3()).length()).sum::<f64>() / joints as f64)
+        .sum::<f64>()
+        / predicted.len() as f64;
+    let (limb, sensed) = sensed_joints(slot);
+    let limb: Vec<usize> = limb.iter().map(|&j| mapped_index(j)).collect();
+    let limb_error = (0..predicted.len()).flat_map(|f| limb.iter().map(move |&k| f * joints + k)).map(error).sum::<f64>() / (predicted.len() * limb.len()) as f64;
+    let sensed = mapped_index(sensed);
+    let track = |positions: &dyn Fn(usize) -> DVec3| -> (Vec<f64>, Vec<f64>) {
+        let heights = (0..predicted.len()).map(|f| positions(f).y).collect();
+        let speeds = (1..predicted.len()).map(|f| (positions(f) - positions(f - 1)).length() * MOTION_FPS as f64).collect();
+        (heights, speeds)
+    };
+    let (heights, speeds) = track(&|f| aligned[f * joints + sensed]);
+    let (true_heights, true_speeds) = track(&|f| targets[f * joints + sensed].as_dvec3());
+    let pelvis = mapped_index(0);
+    let pelvis_speed = predicted.windows(2).map(|pair| (pair[1][pelvis] - pair[0][pelvis]).length() as f64).sum::<f64>() * MOTION_FPS as f64 / (predicted.len() - 1) as f64;
+    TrialScores {
+        pelvis_speed_m_s: pelvis_speed,
+        mpjpe_sim_mm: mpjpe_sim * 1000.0,
+        pa_mpjpe_mm: pa * 1000.0,
+        limb_mm: limb_error * 1000.0,
+        height_correlation: pearson(&heights, &true_heights),
+        speed_correlation: pearson(&speeds, &true_speeds),
+    }
+}
+
+/// One UTD-MHAD trial under the three methods.
+#[derive(Clone, Debug, Serialize)]
+pub struct UtdTrial {
+    pub trial: String,
+    pub action: u32,
+    pub group: ActionGroup,
+    pub frames: usize,
+    /// Where in the trial the calibration ended (scoring starts there), ms.
+    pub calibrated_at_ms: f64,
+    /// Samples of the trial's IMU the session refused.
+    pub samples_refused: usize,
+    pub sensor: TrialScores,
+    pub first_frame: TrialScores,
+    pub motionless: TrialScores,
+}
+
+/// The first stretch of [`UTD_CALIBRATION_MS`] in the first half of `samples` in which the device
+/// holds still: calibrate standing at its end.
+fn still_calibration(samples: &[InertialSample]) -> Option<Calibration> {
+    let per_stretch = (UTD_CALIBRATION_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize;
+    let half = samples.len() / 2;
+    (per_stretch..=half.max(per_stretch)).find_map(|end| {
+        let stretch = samples.get(end - per_stretch..end)?;
+        let n = stretch.len() as f32;
+        let rate = stretch.iter().map(|s| s.rate.length()).sum::<f32>() / n;
+        let norms: Vec<f32> = stretch.iter().map(|s| s.acceleration.length()).collect();
+        let mean = norms.iter().sum::<f32>() / n;
+        let std = (norms.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / n).sqrt();
+        let at_ms = samples.get(end)?.time_ms;
+        (rate < STILL_RATE && std < STILL_ACCELERATION_STD).then_some(Calibration { pose: Pose::Standing, at_ms, seconds: UTD_CALIBRATION_MS / 1000.0 - 0.02 })
+    })
+}
+
+/// Captures one trial from its sensor and from a motionless one, and scores both and the held
+/// first frame over the frames the session gave out.
+fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording) -> Result<UtdTrial> {
+    let slot = trial.slot();
+    let calibration = still_calibration(&recording.inertial).ok_or("the device never holds still for 0.4 s in the first half of the trial, to calibrate")?;
+    let sensor = replay(pipeline, &[(slot, &recording.inertial)], calibration)?;
+    let still = motionless(&recording.inertial, calibration);
+    let still = replay(pipeline, &[(slot, &still)], calibration)?;
+    let span = recording.span_ms();
+    // Frames both captures gave out, within the recording.
+    let frames: Vec<usize> = (0..sensor.frames.len().min(still.frames.len()))
+        .filter(|&i| sensor.origin_ms + i as f64 * FRAME_MS <= span && sensor.frames[i].is_some() && still.frames[i].is_some())
+        .collect();
+    if frames.len() < 2 {
+        return Err(format!("{}: {} frames captured", trial.name(), frames.len()).into());
+    }
+    let map = |pose: &[Vec3; JOINT_COUNT]| -> Mapped { KINECT_TO_SMPL.map(|(_, smpl)| pose[smpl]) };
+    let truth: Vec<Mapped> = frames.iter().map(|&i| recording.truth_at(sensor.origin_ms + i as f64 * FRAME_MS)).collect();
+    let captured = |replayed: &Replayed| -> Vec<Mapped> { frames.iter().map(|&i| map(replayed.frames[i].as_ref().expect("kept frames were given out"))).collect() };
+    let held = vec![truth[0]; truth.len()];
+    Ok(UtdTrial {
+        trial: trial.name(),
+        action: trial.action,
+        group: trial.group(),
+        frames: frames.len(),
+        samples_refused: sensor.refused,
+        calibrated_at_ms: calibration.at_ms,
+        sensor: score(&captured(&sensor), &truth, slot),
+        first_frame: score(&held, &truth, slot),
+        motionless: score(&captured(&still), &truth, slot),
+    })
+}
+
+/// Trials of one group (or all), averaged.
+#[derive(Clone, Debug, Serialize)]
+pub struct UtdGroup {
+    pub trials: usize,
+    pub sensor: TrialScores,
+    pub first_frame: TrialScores,
+    pub motionless: TrialScores,
+    /// Share of trials whose sensed limb is closer to the truth than the held first frame's.
+    pub limb_beats_first_frame: f64,
+    /// Share of trials whose whole body (`mpjpe_sim_mm`) is at most the held first frame's.
+    pub body_beats_first_frame: f64,
+}
+
+fn mean_scores<'a>(scores: impl Iterator<Item = &'a TrialScores>) -> TrialScores {
+    let scores: Vec<&TrialScores> = scores.collect();
+    let n = scores.len() as f64;
+    let mean = |f: fn(&TrialScores) -> f64| scores.iter().map(|s| f(s)).sum::<f64>() / n;
+    let mean_some = |f: fn(&TrialScores) -> Option<f64>| {
+        let values: Vec<f64> = scores.iter().filter_map(|s| f(s)).collect();
+        (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+    };
+    TrialScores {
+        mpjpe_sim_mm: mean(|s| s.mpjpe_sim_mm),
+        pa_mpjpe_mm: mean(|s| s.pa_mpjpe_mm),
+        limb_mm: mean(|s| s.limb_mm),
+        height_correlation: mean_some(|s| s.height_correlation),
+        speed_correlation: mean_some(|s| s.speed_correlation),
+        pelvis_speed_m_s: mean(|s| s.pelvis_speed_m_s),
+    }
+}
+
+fn group_of(trials: &[&UtdTrial]) -> UtdGroup {
+    let n = trials.len() as f64;
+    let share = |beats: fn(&UtdTrial) -> bool| trials.iter().filter(|t| beats(t)).count() as f64 / n;
+    UtdGroup {
+        trials: trials.len(),
+        sensor: mean_scores(trials.iter().map(|t| &t.sensor)),
+        first_frame: mean_scores(trials.iter().map(|t| &t.first_frame)),
+        motionless: mean_scores(trials.iter().map(|t| &t.motionless)),
+        limb_beats_first_frame: share(|t| t.sensor.limb_mm < t.first_frame.limb_mm),
+        body_beats_first_frame: share(|t| t.sensor.mpjpe_sim_mm <= t.first_frame.mpjpe_sim_mm),
+    }
+}
+
+/// UTD-MHAD's part of the report.
+pub(super) struct UtdScores {
+    pub groups: OrderedMap<String, UtdGroup>,
+    pub actions: OrderedMap<String, UtdGroup>,
+    pub refused: Vec<Refused>,
+}
+
+/// Every trial of `subjects` under `root`: the groups' and actions' scores, and the trials the
+/// session refused.
+pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Result<UtdScores> {
+    let mut scored = Vec::new();
+    let mut utd_refused = Vec::new();
+    let trials = utd_mhad::trials(root, subjects)?;
+    for trial in &trials {
+        match trial.load().and_then(|recording| utd_trial(pipeline, trial, &recording)) {
+            Ok(result) => scored.push(result),
+            Err(error) => utd_refused.push(Refused { recording: trial.name(), error: error.to_string() }),
+        }
+    }
+    println!("UTD-MHAD: {} trials scored, {} refused", scored.len(), utd_refused.len());
+    let of = |keep: &dyn Fn(&UtdTrial) -> bool| -> Vec<&UtdTrial> { scored.iter().filter(|t| keep(t)).collect() };
+    let mut utd: Vec<(String, UtdGroup)> = ActionGroup::ALL
+        .iter()
+        .map(|&group| (group, of(&|t: &UtdTrial| t.group == group)))
+        .filter(|(_, trials)| !trials.is_empty())
+        .map(|(group, trials)| (group.key().to_string(), group_of(&trials)))
+        .collect();
+    if !scored.is_empty() {
+        utd.push(("all".to_string(), group_of(&of(&|_| true))));
+    }
+    let utd_actions: OrderedMap<String, UtdGroup> = (1..=27u32)
+        .map(|action| (action, of(&|t: &UtdTrial| t.action == action)))
+        .filter(|(_, trials)| !trials.is_empty())
+        .map(|(action, trials)| (action.to_string(), group_of(&trials)))
+        .collect();
+
+    Ok(UtdScores { groups: OrderedMap(utd), actions: utd_actions, refused: utd_refused })
+}

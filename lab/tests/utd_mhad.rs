@@ -1,0 +1,38 @@
+//! Real UTD-MHAD trials through the reader: MATLAB's column-major arrays in row-major order, the
+//! IMU in m/s^2 and rad/s, the Kinect skeleton in a world with Y up and the subject facing +Z.
+
+use std::path::PathBuf;
+
+use ego4o::sensors::Slot;
+use ego4o::sensors::stream::GRAVITY;
+use ego4o_lab::data::utd_mhad::{ActionGroup, KINECT_TO_SMPL, trials};
+
+fn root() -> PathBuf {
+    PathBuf::from(format!("{}/../data/utd-mhad", env!("CARGO_MANIFEST_DIR")))
+}
+
+fn landmark(smpl: usize) -> usize {
+    KINECT_TO_SMPL.iter().position(|&(_, s)| s == smpl).unwrap()
+}
+
+#[test]
+fn a_trial_reads_in_metres_with_y_up_facing_plus_z() {
+    let all = trials(&root(), &[1]).unwrap();
+    assert_eq!(all.len(), 107, "27 actions x 4 takes of subject 1, one take missing from the data");
+    let wave = all.iter().find(|t| t.action == 3 && t.take == 1).unwrap();
+    assert_eq!((wave.slot(), wave.group()), (Slot::RightWrist, ActionGroup::Arm));
+    let recording = wave.load().unwrap();
+    // 50 Hz; at rest the accelerometer feels about 1 g, and the gyroscope little.
+    assert!((recording.inertial[1].time_ms - 20.0).abs() < 1e-9);
+    let felt = recording.inertial[0].acceleration.length();
+    assert!((felt - GRAVITY).abs() < 1.5, "first sample {felt} m/s^2");
+    assert!(recording.inertial.iter().all(|s| s.rate.length() < 40.0), "rates in rad/s");
+    let pose = recording.truth_at(0.0);
+    let (pelvis, head) = (pose[landmark(0)], pose[landmark(15)]);
+    assert!((0.4..0.9).contains(&(head.y - pelvis.y)), "head {head}, pelvis {pelvis}");
+    // Facing +Z with Y up puts the left hip at +X of the right one, the feet below.
+    assert!(pose[landmark(1)].x > pose[landmark(2)].x, "left hip {} right hip {}", pose[landmark(1)], pose[landmark(2)]);
+    assert!(pose[landmark(7)].y < pelvis.y - 0.6);
+    let sit = trials(&root(), &[1]).unwrap().into_iter().find(|t| t.action == 24).unwrap();
+    assert_eq!((sit.slot(), sit.group()), (Slot::RightHip, ActionGroup::SitStand));
+}
