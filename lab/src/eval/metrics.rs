@@ -52,13 +52,14 @@ pub fn max_joint_distance(a: &JointSequence, b: &JointSequence) -> f32 {
 
 /// Mean joint distance after the best similarity transform of each predicted frame.
 pub fn pa_mpjpe(predicted: &JointSequence, truth: &JointSequence) -> f64 {
-    mean_frame_error(predicted, truth, |p, g| {
-        let aligned = procrustes(p, g);
-        (0..JOINT_COUNT)
-            .map(|j| (aligned[j] - g[j].as_dvec3()).length())
-            .sum::<f64>()
-            / JOINT_COUNT as f64
-    })
+    mean_frame_error(predicted, truth, aligned_pose_error)
+}
+
+/// One pose's mean joint distance from the truth after the similarity transform that best maps it
+/// there, in metres (any number of joints).
+pub fn aligned_pose_error(predicted: &[Vec3], truth: &[Vec3]) -> f64 {
+    let aligned = procrustes(predicted, truth);
+    aligned.iter().zip(truth).map(|(a, g)| (*a - g.as_dvec3()).length()).sum::<f64>() / truth.len() as f64
 }
 
 /// Mean pelvis distance (global drift), in metres.

@@ -53,6 +53,12 @@ impl Frames {
         &self.frames[index - self.start]
     }
 
+    /// The frame at `index`, or past the last frame made the last one held (devices at rest):
+    /// how a window over the end of a recording shorter than a window reads.
+    pub(super) fn held(&self, index: usize) -> &Frame {
+        self.get(index.min(self.end().saturating_sub(1)))
+    }
+
     /// The time of the next frame, once the origin is known.
     pub(super) fn next_time_ms(&self) -> Option<f64> {
         self.origin_ms.map(|origin| origin + self.end() as f64 * FRAME_MS)

@@ -20,10 +20,9 @@ const STILL_MARGIN: usize = 4;
 pub(super) const LOOK_BACK_FRAMES: usize = STILL_MARGIN + 1;
 
 /// Which frames of the window at absolute `start` have every worn device still (past the last
-/// frame made, the last is held, as the window holds it).
+/// frame made, [`Frames::held`], as the window reads them).
 pub(super) fn still_frames(frames: &Frames, start: usize) -> Vec<bool> {
-    let last = frames.end().saturating_sub(1);
-    let at = |f: usize| frames.get(f.min(last));
+    let at = |f: usize| frames.held(f);
     let steady = |a: &Frame, b: &Frame| {
         a.iter().zip(b).all(|((acc_a, q_a), (acc_b, q_b))| q_a.angle_between(*q_b) < STILL_TURN && (*acc_a - *acc_b).length() < STILL_ACCELERATION_CHANGE)
     };

@@ -12,11 +12,10 @@ use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES};
 use crate::sensors::calibration::Calibration;
 use crate::sensors::{ImuSignal, ImuWindow, PerSlot, Slot};
 
-/// The window starting at absolute frame `start`, and the heading it was turned from. Past the
-/// last frame made, the last frame is held (devices at rest), for a recording shorter than a window.
+/// The window starting at absolute frame `start`, and the heading it was turned from (past the
+/// last frame made, [`Frames::held`]).
 pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibration, start: usize) -> Result<(ImuWindow, f32)> {
-    let last = frames.end().saturating_sub(1);
-    let frames: Vec<&Frame> = (start..start + WINDOW_FRAMES).map(|f| frames.get(f.min(last))).collect();
+    let frames: Vec<&Frame> = (start..start + WINDOW_FRAMES).map(|f| frames.held(f)).collect();
     let heading = heading(slots, calibration, &frames[..4]);
     let unturn = Mat3::from_rotation_y(-heading);
     let mut signals: PerSlot<Option<ImuSignal>> = Default::default();

@@ -135,8 +135,8 @@ fn threshold(check: &str) -> f64 {
 
 /// One execution: the phone taken to be in the right pocket and the watch on the left wrist (the
 /// data does not say which), a seated calibration over the end of the opening seated segment,
-/// then the labelled segments' checks.
-fn spsw_execution(pipeline: &Pipeline, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<Vec<(Activity, Vec<(&'static str, f64, bool)>)>> {
+/// then the labelled segments' checks, and the samples the session refused.
+fn spsw_execution(pipeline: &Pipeline, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<(Activity, Vec<(&'static str, f64, bool)>)>, usize)> {
     let (Some((first_phone, last_phone)), Some((first_watch, last_watch))) = (phone.first().zip(phone.last()), watch.first().zip(watch.last())) else {
         return Err("a device has no samples".into());
     };
@@ -160,7 +160,8 @@ fn spsw_execution(pipeline: &Pipeline, phone: &[LabelledSample], watch: &[Labell
             _ => segments.push((activity, vec![posture(pose)])),
         }
     }
-    Ok(segments.into_iter().filter(|(_, p)| p.len() >= MIN_SEGMENT_FRAMES).map(|(activity, p)| (activity, checks(activity, &p))).collect())
+    let checked = segments.into_iter().filter(|(_, p)| p.len() >= MIN_SEGMENT_FRAMES).map(|(activity, p)| (activity, checks(activity, &p))).collect();
+    Ok((checked, replayed.refused))
 }
 
 /// sp-sw-har's part of the report.
@@ -168,6 +169,8 @@ pub(super) struct LabelScores {
     pub executions: usize,
     pub checks: OrderedMap<String, OrderedMap<String, Check>>,
     pub refused: Vec<Refused>,
+    /// Samples the sessions of the scored executions refused.
+    pub samples_refused: usize,
 }
 
 /// `executions` of sp-sw-har under `root` (all, or this many spread over the list): each label's
@@ -179,12 +182,13 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
         executions = (0..count).map(|i| executions[(i as f64 * stride) as usize].clone()).collect();
     }
     let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
-    let mut spsw_refused = Vec::new();
+    let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, execution, device));
         let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| spsw_execution(pipeline, &phone, &watch));
         match outcome {
-            Ok(segments) => {
+            Ok((segments, refused)) => {
+                samples_refused += refused;
                 for (activity, results) in segments {
                     for (check, value, passes) in results {
                         match by_check.iter_mut().find(|(key, _)| *key == (activity, check)) {
@@ -213,5 +217,5 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
             None => spsw.push((activity.label().to_string(), OrderedMap(vec![(check.to_string(), summary)]))),
         }
     }
-    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), refused: spsw_refused })
+    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), refused: spsw_refused, samples_refused })
 }

@@ -65,7 +65,7 @@ pub struct RealOptions {
 struct Replayed {
     origin_ms: f64,
     frames: Vec<Option<[Vec3; JOINT_COUNT]>>,
-    /// Samples the session refused (each with its error, as a page would see it).
+    /// Samples the session refused with an error (counted; the replay goes on, as a page would).
     refused: usize,
 }
 
@@ -140,10 +140,13 @@ pub struct RealReport {
     /// Per action, by number.
     pub utd_actions: OrderedMap<String, UtdGroup>,
     pub utd_refused: Vec<Refused>,
+    /// Samples the sessions of the scored trials refused.
+    pub utd_samples_refused: usize,
     pub spsw_executions: usize,
     /// Per label, per check.
     pub spsw: OrderedMap<String, OrderedMap<String, Check>>,
     pub spsw_refused: Vec<Refused>,
+    pub spsw_samples_refused: usize,
 }
 
 /// Runs both data sets through the session and writes `<name>.json` and `.md`.
@@ -158,9 +161,11 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
         utd: utd.groups,
         utd_actions: utd.actions,
         utd_refused: utd.refused,
+        utd_samples_refused: utd.samples_refused,
         spsw_executions: labels.executions,
         spsw: labels.checks,
         spsw_refused: labels.refused,
+        spsw_samples_refused: labels.samples_refused,
     };
     write_report(&options.reports, &options.name, &report, &report.markdown())?;
     println!("{}", report.markdown());
@@ -227,21 +232,23 @@ impl RealReport {
              References that read no sensor: the person's own first frame held, and the package fed the same device held\n\
              motionless. `limb / body beat first frame`: share of trials whose sensed limb (right elbow and wrist, or right\n\
              knee and ankle) is closer to the truth than the held frame's, and whose whole body is at most the held frame's.\n\n{}\n\
-             Per action (sensed limb, mm):\n\n{}\nRefused:\n{}\n\n\
+             Per action (sensed limb, mm):\n\n{}\nSamples refused by the sessions of the scored trials: {}. Trials refused:\n{}\n\n\
              ## sp-sw-har, {} executions\n\nThe phone in the right pocket, the watch on the left wrist, calibrated seated over the end of the\n\
              opening seated segment; each labelled segment of at least 0.5 s checked: `pelvis_low` (pelvis above the lowest foot\n\
              joint, m, below the threshold), `knees_bent` (mean knee flexion, degrees), `rises` / `lowers` (pelvis height change, m),\n\
              `forward` (pelvis progression along the hips' facing, m/s), `feet_alternate` (times the leading ankle swaps),\n\
-             `turns` (heading change, degrees).\n\n{}\nRefused:\n{}\n",
+             `turns` (heading change, degrees).\n\n{}\nSamples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
             command("eval", "real"),
             self.encoder,
             self.prior,
             self.utd_subjects,
             table(&header, &groups),
             table(&["action", "trials", "sensor", "first frame", "motionless", "limb beats first frame", "body sim (sensor / first frame)"], &actions),
+            self.utd_samples_refused,
             refused(&self.utd_refused),
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold"], &checks),
+            self.spsw_samples_refused,
             refused(&self.spsw_refused),
         )
     }

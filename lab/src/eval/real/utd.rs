@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::{Calibration, FRAME_MS, Refused, Replayed, replay};
 use crate::Result;
 use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, Recording, Trial};
-use crate::eval::metrics::procrustes;
+use crate::eval::metrics::{aligned_pose_error, procrustes};
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
 use ego4o::capture::session::Pose;
@@ -88,12 +88,7 @@ fn score(predicted: &[Mapped], truth: &[Mapped], slot: Slot) -> TrialScores {
     let error = |i: usize| (aligned[i] - targets[i].as_dvec3()).length();
     let joints = KINECT_TO_SMPL.len();
     let mpjpe_sim = (0..aligned.len()).map(error).sum::<f64>() / aligned.len() as f64;
-    let pa = predicted
-        .iter()
-        .zip(truth)
-        .map(|(p, t)| procrustes(p, t).iter().zip(t).map(|(a, g)| (*a - g.as_dvec3()).length()).sum::<f64>() / joints as f64)
-        .sum::<f64>()
-        / predicted.len() as f64;
+    let pa = predicted.iter().zip(truth).map(|(p, t)| aligned_pose_error(p, t)).sum::<f64>() / predicted.len() as f64;
     let (limb, sensed) = sensed_joints(slot);
     let limb: Vec<usize> = limb.iter().map(|&j| mapped_index(j)).collect();
     let limb_error = (0..predicted.len()).flat_map(|f| limb.iter().map(move |&k| f * joints + k)).map(error).sum::<f64>() / (predicted.len() * limb.len()) as f64;
@@ -118,19 +113,14 @@ fn score(predicted: &[Mapped], truth: &[Mapped], slot: Slot) -> TrialScores {
 }
 
 /// One UTD-MHAD trial under the three methods.
-#[derive(Clone, Debug, Serialize)]
-pub struct UtdTrial {
-    pub trial: String,
-    pub action: u32,
-    pub group: ActionGroup,
-    pub frames: usize,
-    /// Where in the trial the calibration ended (scoring starts there), ms.
-    pub calibrated_at_ms: f64,
+struct UtdTrial {
+    action: u32,
+    group: ActionGroup,
     /// Samples of the trial's IMU the session refused.
-    pub samples_refused: usize,
-    pub sensor: TrialScores,
-    pub first_frame: TrialScores,
-    pub motionless: TrialScores,
+    samples_refused: usize,
+    sensor: TrialScores,
+    first_frame: TrialScores,
+    motionless: TrialScores,
 }
 
 /// The first stretch of [`UTD_CALIBRATION_MS`] in the first half of `samples` in which the device
@@ -171,12 +161,9 @@ fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording) -> Resul
     let captured = |replayed: &Replayed| -> Vec<Mapped> { frames.iter().map(|&i| map(replayed.frames[i].as_ref().expect("kept frames were given out"))).collect() };
     let held = vec![truth[0]; truth.len()];
     Ok(UtdTrial {
-        trial: trial.name(),
         action: trial.action,
         group: trial.group(),
-        frames: frames.len(),
         samples_refused: sensor.refused,
-        calibrated_at_ms: calibration.at_ms,
         sensor: score(&captured(&sensor), &truth, slot),
         first_frame: score(&held, &truth, slot),
         motionless: score(&captured(&still), &truth, slot),
@@ -232,6 +219,8 @@ pub(super) struct UtdScores {
     pub groups: OrderedMap<String, UtdGroup>,
     pub actions: OrderedMap<String, UtdGroup>,
     pub refused: Vec<Refused>,
+    /// Samples the sessions of the scored trials refused.
+    pub samples_refused: usize,
 }
 
 /// Every trial of `subjects` under `root`: the groups' and actions' scores, and the trials the
@@ -263,5 +252,6 @@ pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -
         .map(|(action, trials)| (action.to_string(), group_of(&trials)))
         .collect();
 
-    Ok(UtdScores { groups: OrderedMap(utd), actions: utd_actions, refused: utd_refused })
+    let samples_refused = scored.iter().map(|t| t.samples_refused).sum();
+    Ok(UtdScores { groups: OrderedMap(utd), actions: utd_actions, refused: utd_refused, samples_refused })
 }
