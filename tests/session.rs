@@ -297,3 +297,19 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     let message = moved.calibrate(Pose::Standing, 1.0, None).unwrap_err().to_string();
     assert!(message.contains("moved during calibration"), "{message}");
 }
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_hole_in_the_stream_counts_once_and_frames_go_on_after_it() {
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let mut session = phone_session("LW");
+    stand(&mut session, &[Slot::LeftWrist], PLAIN, 0.0);
+    session.step(&pipeline).unwrap();
+    // One second with no samples: about twenty frame times fall in it.
+    stand(&mut session, &[Slot::LeftWrist], PLAIN, 3000.0);
+    session.step(&pipeline).unwrap();
+    session.finish(&pipeline).unwrap();
+    let status = session.status();
+    assert_eq!(status.gaps, 1, "one hole of 1 s");
+    // The samples end at 4.99 s: frames are given out to there, past the hole (2 to 3 s).
+    assert!(status.frames_given_out >= 95, "{} frames given out", status.frames_given_out);
+}

@@ -511,6 +511,7 @@ async function boot() {
   try {
     await init();
     capture = new MotionCapture();
+    warmUp(capture);
     hooks.jointNames = jointNames();
     hooks.wasmReady = true;
     $("engine").textContent = "model ready";
@@ -524,6 +525,15 @@ async function boot() {
     showMessage(`The model could not be loaded: ${error.message}`);
   }
   registerServiceWorker();
+}
+
+/** One capture before Start: the first compiles the model's hot paths and grows the wasm heap
+ * (a few hundred ms on a slow device), which would otherwise hold up the first sensor events. */
+function warmUp(capture) {
+  const frames = 64;
+  const orientation = new Float32Array(frames * 4);
+  for (let f = 0; f < frames; f++) orientation[f * 4 + 3] = 1;
+  capture.captureWindow("RP", new Float32Array(frames * 3), orientation, 0).free();
 }
 
 window.ego4o = {

@@ -36,6 +36,10 @@ const SCREENSHOT = path.join(REPORTS_DIR, "pwa.png");
 const STILL_MS = 4500; // held still before the recording: calibration over 1.0 to 4.0 s
 const CALIBRATE_AT_MS = 1000;
 const WATCH_PUSH_MS = 100; // Sensor Logger's push period in this test
+/** The session's default maxGapMs: a longer interval between samples is a hole. */
+const MAX_GAP_MS = 250;
+/** The session keeps about this much of each device's stream, over which it shows the rate. */
+const RATE_SPAN_MS = 5000;
 const G = 9.80665;
 
 // ---------------------------------------------------------------------------------------------
@@ -177,7 +181,7 @@ function preparePage({ phone, watch, G }) {
     const [gx, gy, gz] = phone.gyro[i].map((v) => (v * 180) / Math.PI);
     return { acc: phone.acc[i], euler: e, rate: { alpha: gz, beta: gx, gamma: gy } };
   });
-  window.__test = { events, dt: phone.dt, dispatched: 0, first: null, last: null, done: false };
+  window.__test = { events, dt: phone.dt, dispatched: 0, stamps: [], done: false };
   const watchValues = orientations(watch).map(([x, y, z, w], i) => {
     const R = matrix([x, y, z, w]);
     // Gravity in the device frame is R^T (0, 0, g); Sensor Logger gives the rest, in g.
@@ -208,15 +212,16 @@ function dispatchPage({ startEpoch, stillMs }) {
     });
     window.dispatchEvent(motion);
     test.dispatched++;
-    test.first ??= motion.timeStamp;
-    test.last = motion.timeStamp;
+    test.stamps.push(motion.timeStamp);
   };
   const still = Math.floor(stillMs / test.dt);
-  // One event a task, as a device delivers them: when the page was busy, the late ones follow
-  // one by one (each with its own timeStamp) rather than in one burst.
+  // One event a task, the reading due now, as Chromium's sensor polling delivers them: readings
+  // due while the page was busy are lost, not queued (so a starved page sees fewer events and,
+  // past the gap limit, holes).
   const tick = () => {
     const now = performance.now() - start;
     if (next < total && next * test.dt <= now) {
+      next = Math.min(total - 1, Math.max(next, Math.floor(now / test.dt)));
       fire(next < still ? test.events[0] : test.events[next - still]);
       next++;
     }
@@ -224,6 +229,20 @@ function dispatchPage({ startEpoch, stillMs }) {
     setTimeout(tick, next * test.dt <= performance.now() - start ? 0 : 2);
   };
   setTimeout(tick, Math.max(0, start - performance.now()));
+}
+
+/** The phone's stream as dispatched (event timeStamps): rates overall and recently, holes. */
+function phoneStream(stamps) {
+  const rate = (from) => ((stamps.length - from - 1) * 1000) / (stamps.at(-1) - stamps[from]);
+  const recent = stamps.findIndex((t) => t >= stamps.at(-1) - RATE_SPAN_MS);
+  const intervals = stamps.slice(1).map((t, i) => t - stamps[i]);
+  return {
+    dispatched: stamps.length,
+    rateHz: rate(0),
+    recentRateHz: rate(recent),
+    holes: intervals.filter((d) => d > MAX_GAP_MS).length,
+    longestMs: Math.max(...intervals),
+  };
 }
 
 /** Node: posts the watch's samples to the push URL as Sensor Logger would, every WATCH_PUSH_MS. */
@@ -352,9 +371,10 @@ try {
     relay: window.ego4o.relay,
     relayState: document.getElementById("relay-state").textContent,
     marks: performance.getEntriesByName("ego4o-frame").length,
-    sent: { dispatched: window.__test.dispatched, rateHz: ((window.__test.dispatched - 1) * 1000) / (window.__test.last - window.__test.first) },
+    stamps: window.__test.stamps,
     errors: window.ego4o.errors,
   }));
+  live.sent = phoneStream(live.stamps);
   const phoneRow = live.status?.slots.find((s) => s.slot === "RP");
   const watchRow = live.status?.slots.find((s) => s.slot === "LW");
   const grows = rendered.slice(1).filter((n, i) => n > rendered[i]).length;
@@ -363,11 +383,13 @@ try {
   check("frames given out cover the recording", live.framesReceived >= 0.8 * recording.seconds * 20, `${live.framesReceived} frames for ${recording.seconds.toFixed(1)} s`);
   check("the last drawn joints are 22 finite points", Array.isArray(live.joints) && live.joints.length === 66 && live.joints.every(Number.isFinite));
   check("performance marks for drawn frames", live.marks > 0, `${live.marks} marks`);
-  check("phone rate shown near the rate sent", phoneRow && Math.abs(phoneRow.rateHz - live.sent.rateHz) / live.sent.rateHz < 0.2, `sent ${live.sent.rateHz.toFixed(1)} Hz, shown ${phoneRow?.rateHz.toFixed(1)} Hz`);
+  check("phone rate shown near the rate sent", phoneRow && Math.abs(phoneRow.rateHz - live.sent.recentRateHz) / live.sent.recentRateHz < 0.2, `sent ${live.sent.recentRateHz.toFixed(1)} Hz over the last ${RATE_SPAN_MS / 1000} s (${live.sent.rateHz.toFixed(1)} Hz overall), shown ${phoneRow?.rateHz.toFixed(1)} Hz`);
   check("the watch's relayed samples reached the page", watchRow && watchRow.samples >= 0.9 * posted.posted && live.relay?.samples > 0, `posted ${posted.posted} in ${posted.messages} pushes (${posted.failures} failed), page got ${live.relay?.samples} (${live.relay?.dropped} dropped), status ${watchRow?.samples}`);
   check("watch rate shown near the rate sent", watchRow && Math.abs(watchRow.rateHz - posted.rateHz) / posted.rateHz < 0.2, `sent ${posted.rateHz.toFixed(1)} Hz, shown ${watchRow?.rateHz.toFixed(1)} Hz`);
   check("the status table shows both devices", live.table.length === 2 && live.table.every((r) => Number(r[2]) > 0), JSON.stringify(live.table));
-  check("no gaps, no refused samples", live.status?.gaps === 0 && live.status?.pushErrors === 0, `${live.status?.gaps} gaps, ${live.status?.pushErrors} refused ${live.status?.lastPushError}`);
+  // Events are stamped when the page dispatches them: a page starved of CPU makes real holes in
+  // what it receives. The session must report exactly those, and refuse nothing.
+  check("every hole in the phone stream is reported, and nothing else; no refused samples", live.status?.gaps === live.sent.holes && live.status?.pushErrors === 0, `${live.status?.gaps} gaps for ${live.sent.holes} holes over ${MAX_GAP_MS} ms in the events dispatched (longest interval ${live.sent.longestMs.toFixed(0)} ms), ${live.status?.pushErrors} refused ${live.status?.lastPushError}`);
   const latencyValues = live.latencies.map((l) => l.latencyMs).sort((a, b) => a - b);
   const pick = (p) => latencyValues[Math.min(latencyValues.length - 1, Math.max(0, Math.ceil(p * latencyValues.length) - 1))];
   const steps = [...live.stepMs].sort((a, b) => a - b);
@@ -388,6 +410,8 @@ try {
     phone_rate_sent_hz: +live.sent.rateHz.toFixed(1),
     phone_rate_shown_hz: phoneRow ? +phoneRow.rateHz.toFixed(1) : null,
     phone_events: live.sent.dispatched,
+    phone_holes: live.sent.holes,
+    phone_longest_interval_ms: +live.sent.longestMs.toFixed(1),
     watch_rate_sent_hz: +posted.rateHz.toFixed(1),
     watch_rate_shown_hz: watchRow ? +watchRow.rateHz.toFixed(1) : null,
     watch_samples: watchRow?.samples ?? 0,
@@ -458,7 +482,8 @@ try {
     await page.evaluate(dispatchPage, { startEpoch: Date.now() + 200, stillMs: 0 });
     await page.waitForFunction(() => window.__test.done, null, { timeout: recording.seconds * 1000 + 30000 });
     await new Promise((r) => setTimeout(r, 1500));
-    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), sent: ((window.__test.dispatched - 1) * 1000) / (window.__test.last - window.__test.first) }));
+    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), stamps: window.__test.stamps }));
+    offline.sent = phoneStream(offline.stamps).rateHz;
     const values = [...offline.latencies].sort((a, b) => a - b);
     const at = (p) => values[Math.min(values.length - 1, Math.max(0, Math.ceil(p * values.length) - 1))];
     report.latency_phone_only = { median_ms: values.length ? +at(0.5).toFixed(1) : null, p95_ms: values.length ? +at(0.95).toFixed(1) : null, batches: values.length, phone_rate_sent_hz: +offline.sent.toFixed(1), phone_rate_shown_hz: +(offline.status?.slots[0].rateHz ?? 0).toFixed(1), note: "offline run, the phone alone, uncalibrated: the needed event is always a devicemotion event" };

@@ -16,13 +16,13 @@ pub(super) type Frame = Vec<(Vec3, Quat)>;
 const FRAME_MS: f64 = 1000.0 / MOTION_FPS as f64;
 
 /// How a call to [`Frames::resample`] ended.
-#[derive(Debug, PartialEq, Eq)]
+#[derive(Debug, PartialEq)]
 pub(super) enum Resampled {
     /// Every frame the samples cover is made.
     CaughtUp,
-    /// A slot has a hole longer than the gap limit at the next frame, which is skipped: frames go
-    /// on after it (from [`Frames::end`]).
-    Gap,
+    /// A slot has a hole longer than the gap limit, ending at `hole_end_ms`, at the next frame,
+    /// which is skipped: frames go on after it (from [`Frames::end`]).
+    Gap { hole_end_ms: f64 },
 }
 
 /// Frames by absolute index from `start`; where they end is the next frame to make.
@@ -75,10 +75,10 @@ impl Frames {
             for &slot in ingest.slots() {
                 match ingest.buffer(slot).at(time, max_gap_ms) {
                     AtTime::NotYet => return Resampled::CaughtUp,
-                    AtTime::Gap { .. } => {
+                    AtTime::Gap { to_ms, .. } => {
                         self.start = self.end() + 1;
                         self.frames.clear();
-                        return Resampled::Gap;
+                        return Resampled::Gap { hole_end_ms: to_ms };
                     }
                     AtTime::Sample(sample) => frame.push((facing * sample.acceleration, facing * sample.orientation)),
                 }

@@ -100,6 +100,8 @@ pub struct CaptureSession {
     blender: Blender,
     windows: usize,
     gaps: usize,
+    /// Where the last counted hole ends: a hole spans several frames but counts once.
+    last_hole_end_ms: Option<f64>,
 }
 
 impl CaptureSession {
@@ -125,6 +127,7 @@ impl CaptureSession {
             blender: Blender::default(),
             windows: 0,
             gaps: 0,
+            last_hole_end_ms: None,
         })
     }
 
@@ -220,8 +223,11 @@ impl CaptureSession {
     /// Makes the frames the samples cover; at a hole, gives out what is held and starts a new
     /// run of windows after it.
     fn resample(&mut self, output: &mut SessionOutput) {
-        while self.frames.resample(&self.ingest, self.body.facing, self.options.max_gap_ms) == Resampled::Gap {
-            self.gaps += 1;
+        while let Resampled::Gap { hole_end_ms } = self.frames.resample(&self.ingest, self.body.facing, self.options.max_gap_ms) {
+            if self.last_hole_end_ms != Some(hole_end_ms) {
+                self.gaps += 1;
+                self.last_hole_end_ms = Some(hole_end_ms);
+            }
             output.emit(&mut self.blender, usize::MAX);
             let after = self.frames.end();
             self.next_window = after;
