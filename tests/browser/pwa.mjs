@@ -408,6 +408,7 @@ try {
   };
   report.live = {
     phone_rate_sent_hz: +live.sent.rateHz.toFixed(1),
+    phone_rate_sent_recent_hz: +live.sent.recentRateHz.toFixed(1),
     phone_rate_shown_hz: phoneRow ? +phoneRow.rateHz.toFixed(1) : null,
     phone_events: live.sent.dispatched,
     phone_holes: live.sent.holes,
