@@ -181,7 +181,7 @@ function preparePage({ phone, watch, G }) {
     const [gx, gy, gz] = phone.gyro[i].map((v) => (v * 180) / Math.PI);
     return { acc: phone.acc[i], euler: e, rate: { alpha: gz, beta: gx, gamma: gy } };
   });
-  window.__test = { events, dt: phone.dt, dispatched: 0, stamps: [], done: false };
+  window.__test = { events, dt: phone.dt, stamps: [], done: false };
   const watchValues = orientations(watch).map(([x, y, z, w], i) => {
     const R = matrix([x, y, z, w]);
     // Gravity in the device frame is R^T (0, 0, g); Sensor Logger gives the rest, in g.
@@ -211,7 +211,6 @@ function dispatchPage({ startEpoch, stillMs }) {
       interval: test.dt,
     });
     window.dispatchEvent(motion);
-    test.dispatched++;
     test.stamps.push(motion.timeStamp);
   };
   const still = Math.floor(stillMs / test.dt);

@@ -16,13 +16,13 @@ pub(super) type Frame = Vec<(Vec3, Quat)>;
 const FRAME_MS: f64 = 1000.0 / MOTION_FPS as f64;
 
 /// How a call to [`Frames::resample`] ended.
-#[derive(Debug, PartialEq)]
+#[derive(Debug, PartialEq, Eq)]
 pub(super) enum Resampled {
     /// Every frame the samples cover is made.
     CaughtUp,
-    /// A slot has a hole longer than the gap limit, ending at `hole_end_ms`, at the next frame,
-    /// which is skipped: frames go on after it (from [`Frames::end`]).
-    Gap { hole_end_ms: f64 },
+    /// A slot has a hole longer than the gap limit at the next frame: the frames in it are
+    /// skipped, and frames go on after it (from [`Frames::end`]).
+    Gap,
 }
 
 /// Frames by absolute index from `start`; where they end is the next frame to make.
@@ -61,7 +61,11 @@ impl Frames {
 
     /// The time of the next frame, once the origin is known.
     pub(super) fn next_time_ms(&self) -> Option<f64> {
-        self.origin_ms.map(|origin| origin + self.end() as f64 * FRAME_MS)
+        self.time_ms(self.end())
+    }
+
+    fn time_ms(&self, index: usize) -> Option<f64> {
+        self.origin_ms.map(|origin| origin + index as f64 * FRAME_MS)
     }
 
     /// Makes every frame the samples cover, turned by `facing`, stopping at a hole longer than
@@ -76,9 +80,15 @@ impl Frames {
                 match ingest.buffer(slot).at(time, max_gap_ms) {
                     AtTime::NotYet => return Resampled::CaughtUp,
                     AtTime::Gap { to_ms, .. } => {
-                        self.start = self.end() + 1;
+                        // The whole hole at once, so that one hole is one gap: frames resume at
+                        // the first frame time after the sample that ends it.
+                        let mut resume = self.end() + 1;
+                        while self.time_ms(resume).is_some_and(|t| t <= to_ms) {
+                            resume += 1;
+                        }
+                        self.start = resume;
                         self.frames.clear();
-                        return Resampled::Gap { hole_end_ms: to_ms };
+                        return Resampled::Gap;
                     }
                     AtTime::Sample(sample) => frame.push((facing * sample.acceleration, facing * sample.orientation)),
                 }

@@ -100,8 +100,6 @@ pub struct CaptureSession {
     blender: Blender,
     windows: usize,
     gaps: usize,
-    /// Where the last counted hole ends: a hole spans several frames but counts once.
-    last_hole_end_ms: Option<f64>,
 }
 
 impl CaptureSession {
@@ -127,7 +125,6 @@ impl CaptureSession {
             blender: Blender::default(),
             windows: 0,
             gaps: 0,
-            last_hole_end_ms: None,
         })
     }
 
@@ -223,11 +220,8 @@ impl CaptureSession {
     /// Makes the frames the samples cover; at a hole, gives out what is held and starts a new
     /// run of windows after it.
     fn resample(&mut self, output: &mut SessionOutput) {
-        while let Resampled::Gap { hole_end_ms } = self.frames.resample(&self.ingest, self.body.facing, self.options.max_gap_ms) {
-            if self.last_hole_end_ms != Some(hole_end_ms) {
-                self.gaps += 1;
-                self.last_hole_end_ms = Some(hole_end_ms);
-            }
+        while self.frames.resample(&self.ingest, self.body.facing, self.options.max_gap_ms) == Resampled::Gap {
+            self.gaps += 1;
             output.emit(&mut self.blender, usize::MAX);
             let after = self.frames.end();
             self.next_window = after;
