@@ -19,6 +19,28 @@ fn js_error(error: crate::Error) -> JsError {
     JsError::new(&error.to_string())
 }
 
+/// The first number in `value` (an options object, nested a few levels at most) that is NaN or
+/// infinite, named by its path.
+fn non_finite_number(value: &JsValue, path: &str, depth: usize) -> Option<String> {
+    if let Some(number) = value.as_f64() {
+        let written = match number {
+            n if n.is_nan() => "NaN",
+            f64::INFINITY => "Infinity",
+            f64::NEG_INFINITY => "-Infinity",
+            _ => return None,
+        };
+        return Some(format!("{path} is {written}, not a finite number"));
+    }
+    if depth > 3 || !value.is_object() {
+        return None;
+    }
+    js_sys::Object::entries(value.unchecked_ref()).iter().find_map(|entry| {
+        let pair: Array = entry.unchecked_into();
+        let key = pair.get(0).as_string().unwrap_or_default();
+        non_finite_number(&pair.get(1), &format!("{path}.{key}"), depth + 1)
+    })
+}
+
 /// The VQ-VAE decoder: part codes to a window of SMPL-22 joints.
 #[wasm_bindgen]
 pub struct MotionDecoder {
@@ -130,8 +152,13 @@ impl MotionCapture {
     /// A streaming session over live samples (see `SessionOptions` in the type definitions).
     #[wasm_bindgen(js_name = startSession)]
     pub fn start_session(&self, options: SessionOptionsJs) -> Result<LiveSession, JsError> {
+        let options: JsValue = options.into();
+        // JSON would turn NaN and Infinity into null, which reads as "use the default".
+        if let Some(problem) = non_finite_number(&options, "options", 0) {
+            return Err(JsError::new(&format!("session options: {problem}")));
+        }
         // Through JSON so misspelt option names are refused rather than ignored.
-        let text = js_sys::JSON::stringify(&options.into())
+        let text = js_sys::JSON::stringify(&options)
             .ok()
             .and_then(|text| text.as_string())
             .ok_or_else(|| JsError::new("session options: give a plain object such as { slots: \"LP+LW\" }"))?;

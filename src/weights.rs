@@ -73,9 +73,25 @@ pub fn load<M: Module>(module: M, record: ModuleRecord) -> Result<M> {
         .map_err(|e| Error::Model(format!("weights do not fit the config: {e:?}")))
 }
 
+/// A config read from a weight file's header, checked before any module is built from it: burn's
+/// constructors assert (and a huge width exhausts memory), so a corrupt or hostile header must be
+/// refused first.
+pub trait CheckedConfig {
+    fn check(&self) -> Result<()>;
+}
+
+/// Refuses a header value outside `range`, naming it.
+pub fn check_within<T: PartialOrd + std::fmt::Display>(name: &str, value: T, range: std::ops::RangeInclusive<T>) -> Result<()> {
+    if range.contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::Model(format!("the header's {name} is {value}, outside {}..={}", range.start(), range.end())))
+    }
+}
+
 /// A model that ships as a [`Bundle`]: built from its config, named by its file magic.
 pub trait BundledModel: Module + Sized {
-    type Config: Clone + std::fmt::Debug + Serialize + DeserializeOwned;
+    type Config: Clone + std::fmt::Debug + Serialize + DeserializeOwned + CheckedConfig;
     const MAGIC: &'static [u8; 8];
     fn build(config: &Self::Config, device: &Device) -> Self;
 }
@@ -123,6 +139,7 @@ impl<M: BundledModel> Bundle<M> {
     /// Loads onto a given device (the backend benchmark compares CPU backends).
     pub fn from_bytes_on(bytes: &[u8], device: Device) -> Result<Self> {
         let (header, record): (BundleHeader<M::Config>, _) = unpack(M::MAGIC, bytes)?;
+        header.config.check()?;
         let normaliser = Normaliser::new(header.normaliser.mean, header.normaliser.std)?;
         let model = load(M::build(&header.config, &device), record)?;
         Ok(Self { config: header.config, normaliser, model, device })

@@ -200,3 +200,57 @@ fn rotation_channels_compose_in_declared_order() {
     assert!(bvh.world_positions(2).is_err());
     assert!((frames[1] - glam::Vec3::new(0.0, 90.0, -10.0)).length() < 1e-4, "{:?}", frames[1]);
 }
+
+/// `TINY_BVH` with its motion section replaced.
+fn tiny_bvh_with_motion(motion: &str) -> String {
+    format!("{}{motion}", &TINY_BVH[..TINY_BVH.find("MOTION").unwrap()])
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_bvh_frame_count_sizes_nothing_before_the_frames_are_there() {
+    // Found by fuzzing: 4e9 declared frames aborted on a 96 GB allocation, u64::MAX overflowed it.
+    for frames in ["4000000000", "18446744073709551615"] {
+        let text = tiny_bvh_with_motion(&format!("MOTION\nFrames: {frames}\nFrame Time: 0.03\n0 0 0 0 0 0 0 0 0\n"));
+        let message = Bvh::parse(&text).unwrap_err().to_string();
+        assert!(message.contains("line 17"), "{message}");
+    }
+    let text = tiny_bvh_with_motion("MOTION\nFrames: 300000\nFrame Time: 0.03\n0 0 0 0 0 0 0 0 0\n");
+    assert!(Bvh::parse(&text).unwrap_err().to_string().contains("truncated"));
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_hierarchy_nested_twenty_thousand_deep_is_refused_without_recursion() {
+    let depth = 20_000;
+    let mut text = String::from("HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\n");
+    for joint in 1..depth {
+        text.push_str(&format!("JOINT J{joint}\n{{\nOFFSET 0 1 0\n"));
+    }
+    text.push_str(&"}\n".repeat(depth));
+    text.push_str("MOTION\nFrames: 0\nFrame Time: 0.03\n");
+    let message = Bvh::parse(&text).unwrap_err().to_string();
+    assert!(message.contains("more than 1024 joints"), "{message}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_clip_that_would_resample_past_the_frame_limit_is_an_error() {
+    // Found by fuzzing: `Frame Time: 1000` took gigabytes to resample to 20 fps.
+    let slow = JointSequence::from_flat(0.001, &vec![0.5f32; 20 * 22 * 3]).unwrap();
+    let message = slow.resample(20.0).unwrap_err().to_string();
+    assert!(message.contains("more than the limit of 360000"), "{message}");
+    assert!((20_000..=20_001).contains(&slow.slice(0, 2).resample(20.0).unwrap().frames()));
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn an_npy_header_of_unclosed_brackets_is_refused_at_once() {
+    // Found by fuzzing: 20 unclosed dicts held the header parser over 20 s.
+    let header = format!("{{'descr': {}", "{'a': ".repeat(20));
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    let message = read_array(&bytes).unwrap_err().to_string();
+    assert!(message.contains("more than 4 deep"), "{message}");
+
+    let mut huge = npy_header("(100000000, 22, 3)");
+    huge.extend([0u8; 64]);
+    assert!(read_array(&huge).unwrap_err().to_string().contains("truncated"));
+}

@@ -313,3 +313,36 @@ fn a_hole_in_the_stream_counts_once_and_frames_go_on_after_it() {
     // The samples end at 4.99 s: frames are given out to there, past the hole (2 to 3 s).
     assert!(status.frames_given_out >= 95, "{} frames given out", status.frames_given_out);
 }
+
+#[wasm_bindgen_test(unsupported = test)]
+fn hostile_timestamps_and_limits_are_refused_and_the_session_goes_on() {
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let mut session = phone_session("LW");
+    stand(&mut session, &[Slot::LeftWrist], PLAIN, 0.0);
+    session.step(&pipeline).unwrap();
+    let still = ([0.0, 0.0, GRAVITY], [0.0, 0.0, 0.0, 1.0]);
+    // Found by fuzzing: a sample 1e12 ms ahead made step() walk the gap one frame at a time.
+    let jump = session.push(Slot::LeftWrist, 1990.0 + 1e12, &still.0, &still.1).unwrap_err().to_string();
+    assert!(jump.contains("more than an hour"), "{jump}");
+    // A 50-minute pause is a hole skipped whole: one step, one gap, frames go on after it.
+    stand(&mut session, &[Slot::LeftWrist], PLAIN, 3_000_000.0);
+    let started = std::time::Instant::now();
+    session.step(&pipeline).unwrap();
+    session.finish(&pipeline).unwrap();
+    assert!(started.elapsed().as_secs_f64() < 5.0, "{:?}", started.elapsed());
+    let status = session.status();
+    assert_eq!(status.gaps, 1);
+    // Frame indices count from the first sample: the samples after the pause end at frame 60,039.
+    assert!((60_035..=60_040).contains(&status.frames_given_out), "{} frames given out", status.frames_given_out);
+
+    // maxGapMs that would bridge hours, or is not a number, is refused.
+    for max_gap_ms in [1e300, f64::NAN, 0.0] {
+        let options = SessionOptions { max_gap_ms, ..SessionOptions::default() };
+        let message = CaptureSession::new("LP", PerSlot::filled(StreamFormat::default()), options).unwrap_err().to_string();
+        assert!(message.contains("maxGapMs"), "{message}");
+    }
+    // Pushes without step() are refused past a bound, not buffered until memory runs out.
+    let mut unstepped = phone_session("LP");
+    let refused = (0..40_000).find_map(|i| unstepped.push(Slot::LeftHip, i as f64, &still.0, &still.1).err());
+    assert!(refused.is_some_and(|e| e.to_string().contains("call step()")));
+}

@@ -14,7 +14,7 @@ use crate::encoder::input::token_inputs;
 pub use crate::encoder::config::CodeSelection;
 use crate::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
 use crate::prior::{MotionDecoder, VqVaeBundle};
-use crate::weights::{self, Precision};
+use crate::weights::{self, CheckedConfig, Precision};
 use crate::motion::JointSequence;
 use crate::sensors::ImuWindow;
 use crate::{Error, Result};
@@ -104,6 +104,7 @@ impl CaptureModel {
     pub fn from_bytes(encoder: &[u8], prior: &[u8]) -> Result<Self> {
         let prior = VqVaeBundle::from_bytes(prior)?;
         let (header, record): (Header, _) = weights::unpack(MAGIC, encoder)?;
+        header.config.check()?;
         if prior.model.codebooks.len() != PART_ROWS || prior.config.codebook_size != header.config.codebook_size {
             return Err(Error::Model("the encoder was trained for another VQ-VAE (codebook count or size differ)".into()));
         }

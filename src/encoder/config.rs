@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::{MODALITY_TOKENS, PART_ROWS};
+use crate::motion::window::WINDOW_FRAMES;
 use crate::prior::config::{MatrixProduct, Operand, VqVaeConfig};
+use crate::weights::{CheckedConfig, check_within};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EncoderConfig {
@@ -39,6 +41,31 @@ pub enum CodeSelection {
     /// The probability-weighted mean of each codebook's codes: the latent that hedges between
     /// codes the sensors cannot tell apart; trained through soft Gumbel-softmax.
     Expected,
+}
+
+impl CheckedConfig for EncoderConfig {
+    fn check(&self) -> crate::Result<()> {
+        check_within("d_model", self.d_model, 1..=1024)?;
+        check_within("heads", self.heads, 1..=16)?;
+        if self.d_model % self.heads != 0 {
+            return Err(crate::Error::Model(format!("the header's d_model {} is not a multiple of its {} heads", self.d_model, self.heads)));
+        }
+        check_within("trunk_layers", self.trunk_layers, 1..=12)?;
+        check_within("trunk_ff", self.trunk_ff, 1..=8192)?;
+        check_within("head_layers", self.head_layers, 1..=12)?;
+        check_within("head_ff", self.head_ff, 1..=8192)?;
+        // Not written `0.0..1.0` so that NaN fails too.
+        check_within("dropout", self.dropout, 0.0..=0.99)?;
+        check_within("codebook_size", self.codebook_size, 1..=8192)?;
+        check_within("frames_per_token", self.frames_per_token, 1..=WINDOW_FRAMES)?;
+        if self.tokens * self.frames_per_token != WINDOW_FRAMES {
+            return Err(crate::Error::Model(format!(
+                "the header's {} tokens of {} frames are not one {WINDOW_FRAMES}-frame window",
+                self.tokens, self.frames_per_token
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl EncoderConfig {

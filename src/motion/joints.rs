@@ -5,6 +5,10 @@ use glam::Vec3;
 use super::skeleton::{JOINT_COUNT, MIRROR};
 use crate::{Error, Result};
 
+/// The most frames a sequence may hold: an hour at 100 fps, 95 MB of positions. Bounds the memory
+/// of any clip a file or a resampling can make, so a header's frame count or frame time cannot.
+pub const MAX_FRAMES: usize = 360_000;
+
 /// Joint positions, frame-major: `positions[frame * 22 + joint]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointSequence {
@@ -23,6 +27,10 @@ impl JointSequence {
                 "{} positions are not whole frames of {JOINT_COUNT} joints",
                 positions.len()
             )));
+        }
+        let frames = positions.len() / JOINT_COUNT;
+        if frames > MAX_FRAMES {
+            return Err(Error::Shape(format!("{frames} frames, more than the limit of {MAX_FRAMES}")));
         }
         if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
             return Err(Error::NonFinite {
@@ -94,8 +102,17 @@ impl JointSequence {
         if frames < 2 {
             return Err(Error::TooShort { frames, needed: 2 });
         }
-        let duration = (frames - 1) as f32 / self.fps;
-        let out_frames = (duration * fps).floor() as usize + 1;
+        if !(fps.is_finite() && fps > 0.0) {
+            return Err(Error::Shape(format!("frame rate {fps} is not a positive number")));
+        }
+        let duration = (frames - 1) as f64 / self.fps as f64;
+        let out_frames = (duration * fps as f64).floor() + 1.0;
+        if out_frames > MAX_FRAMES as f64 {
+            return Err(Error::Shape(format!(
+                "{duration:.0} s at {fps} fps is {out_frames:.0} frames, more than the limit of {MAX_FRAMES}"
+            )));
+        }
+        let out_frames = out_frames as usize;
         let mut positions = Vec::with_capacity(out_frames * JOINT_COUNT);
         for out in 0..out_frames {
             let source = out as f32 * self.fps / fps;
@@ -119,3 +136,4 @@ impl JointSequence {
         Self { fps: self.fps, positions }
     }
 }
+

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::weights::{CheckedConfig, check_within};
+
 /// Whether each body part has its own encoder and codebook (the paper's) or one holistic
 /// encoder and codebook covers the whole body (the ablation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -29,6 +31,24 @@ pub struct VqVaeConfig {
     pub res_blocks: usize,
     /// Dilation of the residual blocks grows by this factor (T2M-GPT's 3).
     pub dilation_growth: usize,
+}
+
+/// The widest layer and largest codebook a header may ask for: twice the paper's sizes.
+const MAX_WIDTH: usize = 1024;
+const MAX_CODEBOOK: usize = 8192;
+
+impl CheckedConfig for VqVaeConfig {
+    fn check(&self) -> crate::Result<()> {
+        check_within("codebook_size", self.codebook_size, 1..=MAX_CODEBOOK)?;
+        check_within("code_dim", self.code_dim, 1..=MAX_WIDTH)?;
+        check_within("part_width", self.part_width, 1..=MAX_WIDTH)?;
+        check_within("holistic_width", self.holistic_width, 1..=MAX_WIDTH)?;
+        check_within("decoder_width", self.decoder_width, 1..=MAX_WIDTH)?;
+        // A window's 64 frames must give at least one token.
+        check_within("down_blocks", self.down_blocks, 0..=6)?;
+        check_within("res_blocks", self.res_blocks, 0..=6)?;
+        check_within("dilation_growth", self.dilation_growth, 1..=4)
+    }
 }
 
 impl VqVaeConfig {

@@ -21,6 +21,10 @@ use quantizer::Codebook;
 
 use crate::motion::representation::{BodyPart, FEATURE_DIM};
 
+/// The most tokens one decode takes: 1,024 tokens are 3.4 minutes of motion, a few seconds of
+/// work in wasm; more would hold a page (and `books * tokens` must not wrap in 32-bit wasm).
+pub const MAX_DECODE_TOKENS: usize = 1024;
+
 #[derive(Module, Debug)]
 pub struct VqVae {
     encoders: Vec<MotionEncoder>,
@@ -121,7 +125,10 @@ impl VqVae {
     /// refusing a wrong count or a code outside its codebook.
     pub fn code_indices(&self, codes: &[u32], tokens: usize, device: &Device) -> crate::Result<Vec<Tensor<1, Int>>> {
         let books = self.codebooks.len();
-        if tokens == 0 || codes.len() != books * tokens {
+        if tokens == 0 || tokens > MAX_DECODE_TOKENS {
+            return Err(crate::Error::Codes(format!("{tokens} tokens; one decode takes 1 to {MAX_DECODE_TOKENS}")));
+        }
+        if codes.len() != books * tokens {
             return Err(crate::Error::Codes(format!(
                 "{} codes given; {books} codebooks x {tokens} tokens need {}",
                 codes.len(),

@@ -14,6 +14,9 @@ const MIN_FIRST_ACCELERATION: f32 = 3.0;
 /// Wearable gyroscopes measure up to about 2,000 degrees/s (35 rad/s): more is degrees taken for
 /// radians.
 const MAX_RATE: f32 = 40.0;
+/// Wearable accelerometers saturate at 16 to 32 g: beyond 100 g a reading is a unit mistake or
+/// corrupt (and squaring it in the filter would overflow).
+const MAX_ACCELERATION: f32 = 100.0 * GRAVITY;
 
 #[derive(Clone, Debug)]
 pub struct OrientationFilter {
@@ -41,6 +44,12 @@ impl OrientationFilter {
             return Err(Error::Stream(format!(
                 "an angular rate of {:.0} rad/s is beyond any wearable gyroscope: the filter takes rad/s (degrees/s times pi/180)",
                 rate.length()
+            )));
+        }
+        if acceleration.abs().max_element() > MAX_ACCELERATION {
+            return Err(Error::Stream(format!(
+                "an acceleration of {:.3e} m/s^2 is beyond any wearable accelerometer (at most 100 g)",
+                acceleration.abs().max_element()
             )));
         }
         let Some(orientation) = self.orientation else {
@@ -110,5 +119,10 @@ mod tests {
         // Nothing was kept: the same filter starts on the first good sample.
         let start = filter.update(0.0, Vec3::Z * GRAVITY, Vec3::ZERO).unwrap();
         assert!(start.angle_between(Quat::IDENTITY) < 1e-4);
+        // Found by fuzzing: a rate of 1e38 rad/s, or an acceleration of 1e38, gave NaN forever after.
+        assert!(filter.update(10.0, Vec3::Z * GRAVITY, Vec3::new(1e38, 0.0, 0.0)).is_err());
+        assert!(filter.update(10.0, Vec3::new(1e38, 0.0, 0.0), Vec3::ZERO).is_err());
+        let next = filter.update(20.0, Vec3::Z * GRAVITY, Vec3::ZERO).unwrap();
+        assert!(next.is_finite() && next.angle_between(Quat::IDENTITY) < 1e-3);
     }
 }

@@ -27,6 +27,14 @@ pub enum AtTime {
     Gap { from_ms: f64, to_ms: f64 },
 }
 
+/// The furthest a sample may be ahead of the previous one: an hour. Farther is a clock fault or a
+/// hostile push; refused (nothing kept), it cannot make a session bridge or skip years of frames.
+pub const MAX_JUMP_MS: f64 = 3_600_000.0;
+/// The most samples a device's buffer holds: five minutes at 100 Hz. Frames are made (and old
+/// samples forgotten) by the session's `step()`; a page that never calls it gets an error, not an
+/// ever-growing heap.
+pub const MAX_BUFFERED_SAMPLES: usize = 30_000;
+
 /// One device's recent samples, oldest first.
 #[derive(Clone, Debug, Default)]
 pub struct SampleBuffer {
@@ -40,16 +48,26 @@ impl SampleBuffer {
         if !sample.time_ms.is_finite() {
             return Err(Error::Stream(format!("timestamp {} is not a number of milliseconds", sample.time_ms)));
         }
+        let full = self.samples.len() >= MAX_BUFFERED_SAMPLES;
         match self.samples.back_mut() {
             Some(last) if sample.time_ms < last.time_ms => Err(Error::Stream(format!(
                 "timestamp {} ms is before the previous sample's {} ms; give samples in time order",
                 sample.time_ms, last.time_ms
+            ))),
+            Some(last) if sample.time_ms - last.time_ms > MAX_JUMP_MS => Err(Error::Stream(format!(
+                "timestamp {} ms is {:.0} s after the previous sample's {} ms, more than an hour: a clock fault (start a new session after a real pause)",
+                sample.time_ms,
+                (sample.time_ms - last.time_ms) / 1000.0,
+                last.time_ms
             ))),
             Some(last) if sample.time_ms == last.time_ms => {
                 last.acceleration = last.acceleration.lerp(sample.acceleration, 0.5);
                 last.orientation = last.orientation.slerp(sample.orientation, 0.5);
                 Ok(())
             }
+            _ if full => Err(Error::Stream(format!(
+                "{MAX_BUFFERED_SAMPLES} samples wait for capture; call step() as samples arrive"
+            ))),
             _ => {
                 self.samples.push_back(sample);
                 Ok(())

@@ -95,6 +95,11 @@ throwsWith(() => session.push("H", 1010, [0, 9.8, 0], [0, 0, 0, 1]), "slot H is 
 throwsWith(() => session.push("RP", 1010, [0, 9.8], [0, 0, 0, 1]), "3 values");
 throwsWith(() => capture.startSession({ slots: "" }), "unknown sensor slot ''");
 throwsWith(() => capture.startSession({ slots: "RP", hopFrame: 8 }), "unknown field");
+// Found by fuzzing: NaN and Infinity became defaults on their way through JSON.
+throwsWith(() => capture.startSession({ slots: "RP", hopFrames: NaN }), "options.hopFrames is NaN");
+throwsWith(() => capture.startSession({ slots: "RP", optimise: { iterations: Infinity } }), "options.optimise.iterations is Infinity");
+throwsWith(() => capture.startSession({ slots: "RP", maxGapMs: 1e300 }), "maxGapMs");
+throwsWith(() => session.push("RP", 1010 + 1e12, [0, 9.8, 0], [0, 0, 0, 1]), "more than an hour");
 session.push("RP", 1010, [0, 9.8, 0], [0, 0, 0, 1]);
 assert.deepStrictEqual(session.status().samples, [2, 0]);
 

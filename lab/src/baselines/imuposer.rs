@@ -9,7 +9,7 @@ use burn::tensor::activation::relu;
 use serde::{Deserialize, Serialize};
 
 use ego4o::encoder::input::ACCELERATION_SCALE;
-use ego4o::weights::{Bundle, BundledModel};
+use ego4o::weights::{Bundle, BundledModel, CheckedConfig, check_within};
 use ego4o::motion::JointSequence;
 use ego4o::motion::representation::{FEATURE_DIM, Features, recover_joints};
 use ego4o::motion::window::MOTION_FPS;
@@ -23,6 +23,12 @@ pub const FRAME_INPUTS: usize = 60;
 pub struct ImuPoserConfig {
     /// Hidden size of each LSTM direction (512 in the original).
     pub hidden: usize,
+}
+
+impl CheckedConfig for ImuPoserConfig {
+    fn check(&self) -> ego4o::Result<()> {
+        check_within("hidden", self.hidden, 1..=2048)
+    }
 }
 
 impl ImuPoserConfig {

@@ -53,7 +53,7 @@ impl Source {
         let part = Part { dataset: dataset.to_string(), split: self.part };
         let windows = self.manifest()?.scoring_windows(&part)?;
         println!("{part}: {}", windows.summary());
-        Ok((windows, part.to_string()))
+        scoreable(windows, part.to_string())
     }
 
     /// The windows scored (hop 64, no mirroring) and a description of where they came from.
@@ -62,7 +62,7 @@ impl Source {
             Some(folder) => {
                 let windows = load_windows(&folder_files(folder)?, WINDOW_FRAMES, false)?;
                 println!("{}: {}", folder.display(), windows.summary());
-                Ok((windows, folder.display().to_string()))
+                scoreable(windows, folder.display().to_string())
             }
             None => self.windows_of(&self.dataset),
         }
@@ -91,6 +91,15 @@ impl Source {
         let train_joints = train_set.windows.iter().map(|w| recover_joints(w, MOTION_FPS)).collect::<ego4o::Result<Vec<_>>>()?;
         Ok(MeanPose::fit(&train_joints)?)
     }
+}
+
+/// The windows with their source, or an error when there are none: a report over nothing would
+/// print an error of 0 mm.
+fn scoreable(windows: WindowSet, source: String) -> Result<(WindowSet, String)> {
+    if windows.windows.is_empty() {
+        return Err(format!("{source}: no clip gives a window to score ({})", windows.summary()).into());
+    }
+    Ok((windows, source))
 }
 
 /// What a report scored: where the windows came from, how many, and the clips padded or too

@@ -68,6 +68,19 @@ impl Frames {
         self.origin_ms.map(|origin| origin + index as f64 * FRAME_MS)
     }
 
+    /// The first frame index whose time is after `time_ms` (computed, not stepped to: a hole can
+    /// be an hour of frames).
+    fn first_frame_after(&self, time_ms: f64) -> usize {
+        let Some(origin) = self.origin_ms else { return 0 };
+        let mut index = ((time_ms - origin) / FRAME_MS).floor().max(0.0) as usize;
+        // Rounding can land one frame short or one past.
+        index = index.saturating_sub(1);
+        while self.time_ms(index).is_some_and(|t| t <= time_ms) {
+            index += 1;
+        }
+        index
+    }
+
     /// Makes every frame the samples cover, turned by `facing`, stopping at a hole longer than
     /// `max_gap_ms`.
     pub(super) fn resample(&mut self, ingest: &Ingest, facing: Quat, max_gap_ms: f64) -> Resampled {
@@ -82,11 +95,7 @@ impl Frames {
                     AtTime::Gap { to_ms, .. } => {
                         // The whole hole at once, so that one hole is one gap: frames resume at
                         // the first frame time after the sample that ends it.
-                        let mut resume = self.end() + 1;
-                        while self.time_ms(resume).is_some_and(|t| t <= to_ms) {
-                            resume += 1;
-                        }
-                        self.start = resume;
+                        self.start = self.first_frame_after(to_ms).max(self.end() + 1);
                         self.frames.clear();
                         return Resampled::Gap;
                     }

@@ -37,6 +37,10 @@ use ingest::Ingest;
 
 /// Frames waiting for a window beyond this mean the caller never calls [`CaptureSession::step`].
 const MAX_PENDING_FRAMES: usize = 16 * WINDOW_FRAMES;
+/// The longest hole a session may be asked to interpolate across, ms: past a few seconds an
+/// interpolated sensor is invented motion (and a huge limit would make a session bridge hours of
+/// frames one at a time).
+const MAX_GAP_LIMIT_MS: f64 = 10_000.0;
 
 /// Frames given out by one [`CaptureSession::step`].
 #[derive(Clone, Debug, Default)]
@@ -112,8 +116,8 @@ impl CaptureSession {
         if options.lag_frames > WINDOW_FRAMES - options.hop_frames {
             return Err(Error::Stream(format!("lagFrames {} must be at most {} with this hop", options.lag_frames, WINDOW_FRAMES - options.hop_frames)));
         }
-        if !(options.max_gap_ms.is_finite() && options.max_gap_ms > 0.0) {
-            return Err(Error::Stream(format!("maxGapMs {} must be a positive number", options.max_gap_ms)));
+        if !(options.max_gap_ms > 0.0 && options.max_gap_ms <= MAX_GAP_LIMIT_MS) {
+            return Err(Error::Stream(format!("maxGapMs {} must be above 0 and at most {MAX_GAP_LIMIT_MS}", options.max_gap_ms)));
         }
         Ok(Self {
             options,

@@ -6,9 +6,12 @@
 //! replace the matching components of its offset (Bandai's non-root joints repeat their offsets
 //! there; a root's carry the global translation). The world is Y up.
 
+use std::collections::HashSet;
+
 use glam::{Mat3, Vec3};
 
 use crate::motion::JointSequence;
+use crate::motion::joints::MAX_FRAMES;
 use crate::motion::io::joint_map::JointMap;
 use crate::motion::skeleton::JOINT_COUNT;
 use crate::error::TextFormat;
@@ -85,6 +88,10 @@ impl<'a> Words<'a> {
         Ok(word)
     }
 
+    fn remaining(&self) -> usize {
+        self.words.len() - self.at
+    }
+
     fn peek(&self) -> Option<&'a str> {
         self.words.get(self.at).map(|(_, w)| *w)
     }
@@ -124,19 +131,24 @@ impl Bvh {
         let mut words = Words::new(text);
         words.expect("HIERARCHY")?;
         words.expect("ROOT")?;
-        let mut joints = Vec::new();
-        parse_joint(&mut words, &mut joints, None)?;
+        let joints = parse_hierarchy(&mut words)?;
         words.expect("MOTION")?;
         words.expect("Frames:")?;
+        let frames_line = words.line();
         let frames = words.count()?;
+        if frames > MAX_FRAMES {
+            let problem = format!("{frames} frames, more than the limit of {MAX_FRAMES}");
+            return Err(Error::malformed(TextFormat::Bvh, frames_line, problem));
+        }
         words.expect("Frame")?;
         words.expect("Time:")?;
         let frame_time = words.number()?;
         if frame_time <= 0.0 {
             return Err(words.error(format!("frame time {frame_time} is not positive")));
         }
-        let channel_count: usize = joints.iter().map(|j: &BvhJoint| j.channels.len()).sum();
-        let mut values = Vec::with_capacity(frames * channel_count);
+        let channel_count: usize = joints.iter().map(|j| j.channels.len()).sum();
+        // The declared count sizes nothing: a file holds at most one value per remaining word.
+        let mut values = Vec::with_capacity(frames.saturating_mul(channel_count).min(words.remaining()));
         for frame in 0..frames {
             for _ in 0..channel_count {
                 if words.peek().is_none() {
@@ -250,9 +262,51 @@ impl Bvh {
     }
 }
 
-fn parse_joint(words: &mut Words, joints: &mut Vec<BvhJoint>, parent: Option<usize>) -> Result<()> {
+/// The most joints a hierarchy may declare (Bandai has 21, a full-hand rig a few hundred): bounds
+/// the work of a file that nests joints thousands deep.
+const MAX_JOINTS: usize = 1024;
+
+/// The joint hierarchy after `ROOT`, read with a stack of the open joints rather than recursion,
+/// so no nesting depth can overflow the call stack.
+fn parse_hierarchy(words: &mut Words) -> Result<Vec<BvhJoint>> {
+    let mut names = HashSet::new();
+    let mut joints = vec![parse_joint_header(words, None, &mut names)?];
+    let mut open = vec![0usize];
+    while let Some(&parent) = open.last() {
+        match words.next()? {
+            "JOINT" => {
+                if joints.len() == MAX_JOINTS {
+                    return Err(words.error(format!("more than {MAX_JOINTS} joints")));
+                }
+                open.push(joints.len());
+                joints.push(parse_joint_header(words, Some(parent), &mut names)?);
+            }
+            "End" => {
+                words.expect("Site")?;
+                words.expect("{")?;
+                words.expect("OFFSET")?;
+                for _ in 0..3 {
+                    words.number()?;
+                }
+                words.expect("}")?;
+            }
+            "}" => {
+                open.pop();
+            }
+            other => {
+                words.at -= 1;
+                return Err(words.error(format!("expected JOINT, End Site or '}}', found '{other}'")));
+            }
+        }
+    }
+    Ok(joints)
+}
+
+/// A joint's name, `{`, offset and channels; its children and `}` follow.
+fn parse_joint_header(words: &mut Words, parent: Option<usize>, names: &mut HashSet<String>) -> Result<BvhJoint> {
     let name = words.next()?.to_string();
-    if joints.iter().any(|j| j.name == name) {
+    if !names.insert(name.clone()) {
+        words.at -= 1;
         return Err(words.error(format!("joint '{name}' is declared twice")));
     }
     words.expect("{")?;
@@ -261,7 +315,12 @@ fn parse_joint(words: &mut Words, joints: &mut Vec<BvhJoint>, parent: Option<usi
     let mut channels = Vec::new();
     if words.peek() == Some("CHANNELS") {
         words.next()?;
-        for _ in 0..words.count()? {
+        let count = words.count()?;
+        if count > 6 {
+            words.at -= 1;
+            return Err(words.error(format!("{count} channels; a joint has at most 6")));
+        }
+        for _ in 0..count {
             let channel = match words.next()? {
                 "Xposition" => Channel::Position(0),
                 "Yposition" => Channel::Position(1),
@@ -277,25 +336,5 @@ fn parse_joint(words: &mut Words, joints: &mut Vec<BvhJoint>, parent: Option<usi
             channels.push(channel);
         }
     }
-    let index = joints.len();
-    joints.push(BvhJoint { name, parent, offset, channels });
-    loop {
-        match words.next()? {
-            "JOINT" => parse_joint(words, joints, Some(index))?,
-            "End" => {
-                words.expect("Site")?;
-                words.expect("{")?;
-                words.expect("OFFSET")?;
-                for _ in 0..3 {
-                    words.number()?;
-                }
-                words.expect("}")?;
-            }
-            "}" => return Ok(()),
-            other => {
-                words.at -= 1;
-                return Err(words.error(format!("expected JOINT, End Site or '}}', found '{other}'")));
-            }
-        }
-    }
+    Ok(BvhJoint { name, parent, offset, channels })
 }

@@ -13,16 +13,59 @@ pub struct Array {
     pub values: Vec<f32>,
 }
 
+/// The longest header read: numpy writes under 200 bytes for the arrays read here.
+const MAX_HEADER_BYTES: usize = 4096;
+/// The deepest bracket nesting a header may have: its dict holds a shape tuple (depth 2).
+const MAX_HEADER_NESTING: usize = 4;
+
+/// Refuses a header too long or nested too deep before the header parser sees it (its work grows
+/// quickly with nesting).
+fn check_header(bytes: &[u8]) -> Result<()> {
+    if bytes.len() < 10 || !bytes.starts_with(b"\x93NUMPY") {
+        return Err(Error::Npy("not a .npy file (no \\x93NUMPY magic)".into()));
+    }
+    let (length, start) = match bytes[6] {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        2 | 3 if bytes.len() >= 12 => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
+        version => return Err(Error::Npy(format!("format version {version} is not 1, 2 or 3"))),
+    };
+    if length > MAX_HEADER_BYTES {
+        return Err(Error::Npy(format!("header of {length} bytes, more than {MAX_HEADER_BYTES}")));
+    }
+    let header = bytes.get(start..start + length).ok_or_else(|| Error::Npy("header truncated".into()))?;
+    let mut depth = 0usize;
+    for &byte in header {
+        match byte {
+            b'(' | b'[' | b'{' => {
+                depth += 1;
+                if depth > MAX_HEADER_NESTING {
+                    return Err(Error::Npy(format!("header nests brackets more than {MAX_HEADER_NESTING} deep")));
+                }
+            }
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Reads an f32 or f64 array from `.npy` bytes.
 pub fn read_array(bytes: &[u8]) -> Result<Array> {
+    check_header(bytes)?;
     let file = NpyFile::new(bytes).map_err(|e| Error::Npy(format!("header: {e}")))?;
     let order = file.order();
     let shape: Vec<usize> = file.shape().iter().map(|&d| d as usize).collect();
-    let expected: usize = shape.iter().product();
     let type_name = match file.dtype() {
         npyz::DType::Plain(type_str) => type_str.to_string(),
         other => return Err(Error::Npy(format!("structured element type {}", other.descr()))),
     };
+    let element_bytes = if type_name == "<f8" { 8 } else { 4 };
+    // The shape sizes nothing until the file is known to hold it.
+    let expected = shape
+        .iter()
+        .try_fold(1usize, |total, &d| total.checked_mul(d))
+        .filter(|&n| n.checked_mul(element_bytes).is_some_and(|size| size <= bytes.len()))
+        .ok_or_else(|| Error::Npy(format!("shape {shape:?} needs more data than the file's {} bytes (truncated?)", bytes.len())))?;
     let values: Vec<f32> = match type_name.as_str() {
         "<f4" => file.into_vec::<f32>(),
         "<f8" => file.into_vec::<f64>().map(|v| v.into_iter().map(|x| x as f32).collect()),
