@@ -136,7 +136,7 @@ class Tally {
 
 async function runSession(session, run, startAt, startNs) {
   const tally = new Tally(run.batch);
-  const created = await fetch(`${run.url}/api/sessions`, { method: 'POST' });
+  const created = await fetch(`${run.url}/api/sessions`, { method: 'POST', headers: { 'content-type': 'application/json' }, body: '{}' });
   if (created.status !== 201) throw new Error(`POST /api/sessions: ${created.status} ${await created.text()}`);
   const urls = await created.json();
 

@@ -17,6 +17,9 @@ export const STREAMS = {
   phone: { format: { accelerationUnit: "m/s2", accelerationFrame: "device", includesGravity: false, orientation: "quaternion-xyzw" } },
 };
 
+/** The furthest a relayed sample's clock may be from the page's. */
+const MAX_CLOCK_SKEW_MS = 3600 * 1000;
+
 const num = (v) => (typeof v === "number" ? v : Number(v));
 
 /** [acceleration, orientation] of a wristmotion / headphone entry's values, or null. */
@@ -76,12 +79,17 @@ export class RelayListener {
     this.messages++;
     this.lastSeq = push.seq ?? this.lastSeq;
     const device = String(push.deviceId ?? "");
-    const entries = push.payload
+    let entries = push.payload
       .map((e) => ({ name: String(e.name ?? "").toLowerCase(), ms: num(e.time) / 1e6, values: e.values ?? {} }))
       .filter((e) => Number.isFinite(e.ms))
       .sort((a, b) => a.ms - b.ms);
-    if (entries.length === 0) return;
     const pageNow = performance.timeOrigin + arrivedAt;
+    // A phone's clock is within seconds of the page's: a sample stamped hours away is a fault or
+    // a hostile push, and taken into the clock mapping it would make every later sample look old.
+    const plausible = entries.filter((e) => Math.abs(e.ms - pageNow) <= MAX_CLOCK_SKEW_MS);
+    this.dropped += entries.length - plausible.length;
+    entries = plausible;
+    if (entries.length === 0) return;
     const newest = entries.at(-1).ms;
     const seen = this.offset.get(device);
     const offset = seen === undefined ? pageNow - newest : Math.min(seen, pageNow - newest);

@@ -1,20 +1,52 @@
 //! Every error the server answers is JSON `{"error": "..."}` with a fitting status.
 
+use std::time::Duration;
+
 use axum::Json;
 use axum::extract::rejection::PathRejection;
-use axum::http::StatusCode;
+use axum::http::header::RETRY_AFTER;
+use axum::http::{HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde_json::json;
+
+use super::sessions::{Refusal, Role};
 
 #[derive(Debug)]
 pub struct ApiError {
     status: StatusCode,
     message: String,
+    /// Whole seconds for a Retry-After header.
+    retry_after_s: Option<u64>,
 }
 
 impl ApiError {
     pub fn new(status: StatusCode, message: impl Into<String>) -> Self {
-        Self { status, message: message.into() }
+        Self { status, message: message.into(), retry_after_s: None }
+    }
+
+    /// 429 for `what` over its rate, with how long to wait.
+    pub fn too_many(what: &str, wait: Duration) -> Self {
+        let seconds = wait.as_secs_f64().ceil().max(1.0) as u64;
+        let message = format!("too many {what}; retry after {seconds} s");
+        Self { retry_after_s: Some(seconds), ..Self::new(StatusCode::TOO_MANY_REQUESTS, message) }
+    }
+
+    /// Why a request to session `id` is refused.
+    pub fn refused(id: &str, refusal: Refusal) -> Self {
+        match refusal {
+            Refusal::Unknown => Self::unknown_session(id),
+            Refusal::WrongKey(role) => {
+                let url = match role {
+                    Role::Push => "push",
+                    Role::View => "events",
+                };
+                Self::new(StatusCode::FORBIDDEN, format!("wrong or missing key for session {id}: use the {url} URL the session was created with"))
+            }
+            Refusal::TooManySubscribers { max } => {
+                let message = format!("session {id} already has {max} event streams open (--max-subscribers)");
+                Self { retry_after_s: Some(5), ..Self::new(StatusCode::TOO_MANY_REQUESTS, message) }
+            }
+        }
     }
 
     pub fn unknown_session(id: &str) -> Self {
@@ -24,7 +56,11 @@ impl ApiError {
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        (self.status, Json(json!({ "error": self.message }))).into_response()
+        let mut response = (self.status, Json(json!({ "error": self.message }))).into_response();
+        if let Some(seconds) = self.retry_after_s {
+            response.headers_mut().insert(RETRY_AFTER, HeaderValue::from(seconds));
+        }
+        response
     }
 }
 

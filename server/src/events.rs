@@ -1,10 +1,11 @@
-//! `GET /api/events/{id}`: a session's messages as server-sent events, `id:` the sequence number.
+//! `GET /api/events/{id}?key=VIEW_KEY`: a session's messages as server-sent events, `id:` the
+//! sequence number. The stream ends when the session is dropped.
 
 use std::convert::Infallible;
 use std::time::Duration;
 
 use axum::extract::rejection::PathRejection;
-use axum::extract::{Path, State};
+use axum::extract::{Path, RawQuery, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
@@ -12,7 +13,7 @@ use futures_util::stream;
 
 use super::AppState;
 use super::error::ApiError;
-use super::sessions::Delivery;
+use super::sessions::{Delivery, Role};
 
 /// A comment this often keeps proxies and phones from closing a quiet stream.
 const KEEP_ALIVE: Duration = Duration::from_secs(15);
@@ -20,11 +21,14 @@ const KEEP_ALIVE: Duration = Duration::from_secs(15);
 pub async fn events(
     State(state): State<AppState>,
     id: Result<Path<String>, PathRejection>,
+    RawQuery(query): RawQuery,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let Path(id) = id?;
+    let refused = |refusal| ApiError::refused(&id, refusal);
+    state.relay.check(&id, Role::View, super::key_of(query.as_deref())).map_err(refused)?;
     let after = last_event_id(&headers)?;
-    let subscription = state.relay.subscribe(&id, after).ok_or_else(|| ApiError::unknown_session(&id))?;
+    let subscription = state.relay.subscribe(&id, after).map_err(refused)?;
     let events = stream::unfold(subscription, |mut subscription| async move {
         let delivery = subscription.next().await?;
         Some((Ok::<_, Infallible>(event(delivery)), subscription))

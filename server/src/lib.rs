@@ -2,35 +2,49 @@
 //! npm package, and relays Sensor Logger "HTTP Push" messages from a phone to the page.
 //!
 //! - `GET /health`: `{"status":"ok","sessions":n,"uptimeS":s}`
-//! - `POST /api/sessions`: 201 `{"id","push","events"}`
-//! - `POST /api/push/{id}`: a Sensor Logger body; 200 `{"accepted": entries}`
-//! - `GET /api/events/{id}`: `text/event-stream`, one event per push (`id:` its `seq`),
-//!   `Last-Event-ID` replay, `event: lagged` for a subscriber that fell too far behind
+//! - `POST /api/sessions`: 201 `{"id","push","events"}`, each URL with its key
+//! - `POST /api/push/{id}?key=PUSH_KEY`: a Sensor Logger body; 200 `{"accepted": entries}`
+//! - `GET /api/events/{id}?key=VIEW_KEY`: `text/event-stream`, one event per push (`id:` its
+//!   `seq`), `Last-Event-ID` replay, `event: lagged` for a subscriber that fell too far behind
 //!
-//! Every error is JSON `{"error": "..."}`.
+//! Every error is JSON `{"error": "..."}`. What a stranger on the network can do is bounded: API
+//! posts must be JSON and same-origin (or from `--allow-origin`), session creation and pushes are
+//! rate-limited per client address, connections are capped and must send their headers in time,
+//! sessions without pushes are dropped even while watched, and static files stay inside their
+//! folders.
 
 mod config;
 mod error;
 mod events;
+mod guard;
+mod limits;
 mod push;
 mod routes;
 mod sessions;
 mod static_files;
 
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::Router;
-use axum::extract::{DefaultBodyLimit, Request, State};
+use axum::extract::{ConnectInfo, DefaultBodyLimit, Request, State};
 use axum::http::StatusCode;
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
+use hyper_util::rt::{TokioIo, TokioTimer};
 use tokio::net::TcpListener;
+use tokio::sync::Semaphore;
+use tower::ServiceExt;
 
 use error::ApiError;
+use limits::RateLimit;
 
 pub use config::ServerConfig;
-pub use sessions::{Delivery, Message, Relay, Subscription, TooManySessions};
+pub use sessions::{Delivery, Message, NewSession, Refusal, Relay, Role, Subscription, TooManySessions};
+
+/// The client's address, as handlers read it (`ConnectInfo<Peer>`).
+pub type Peer = SocketAddr;
 
 /// How often idle sessions are looked for; a session lives at most this much past its idle limit.
 const SWEEP_EVERY: Duration = Duration::from_secs(5);
@@ -41,12 +55,34 @@ pub struct AppState {
     pub relay: Arc<Relay>,
     pub config: Arc<ServerConfig>,
     pub started: Instant,
+    creations: Arc<RateLimit>,
+    pushes: Arc<RateLimit>,
 }
 
 impl AppState {
     pub fn new(config: ServerConfig) -> Self {
-        Self { relay: Arc::new(Relay::new(&config)), config: Arc::new(config), started: Instant::now() }
+        let per_minute = f64::from(config.sessions_per_minute);
+        let per_second = f64::from(config.pushes_per_second);
+        Self {
+            relay: Arc::new(Relay::new(&config)),
+            creations: Arc::new(RateLimit::new(per_minute / 60.0, per_minute)),
+            pushes: Arc::new(RateLimit::new(per_second, 2.0 * per_second)),
+            config: Arc::new(config),
+            started: Instant::now(),
+        }
     }
+
+    /// Drops idle sessions and the rate buckets of quiet addresses.
+    pub fn sweep(&self) {
+        self.relay.drop_idle(self.config.session_idle());
+        self.creations.forget_full();
+        self.pushes.forget_full();
+    }
+}
+
+/// The `key` of a query string (`key=...`), or empty.
+fn key_of(query: Option<&str>) -> &str {
+    query.unwrap_or_default().split('&').find_map(|pair| pair.strip_prefix("key=")).unwrap_or_default()
 }
 
 /// The whole server: the API, then the static files for every other path.
@@ -55,9 +91,11 @@ pub fn router(state: AppState) -> Router {
     routes::api_routes()
         .method_not_allowed_fallback(error::method_not_allowed)
         .layer(DefaultBodyLimit::max(state.config.max_body_bytes))
+        .layer(middleware::from_fn_with_state(state.config.clone(), guard::api_requests))
         .with_state(state.clone())
         .merge(static_files)
         .layer(middleware::from_fn_with_state(state.config.request_timeout(), time_limit))
+        .layer(middleware::from_fn_with_state(guard::Headers::for_site(&state.config), guard::security_headers))
 }
 
 /// Answers 408 when a response takes longer than the limit. Only the time to the response's head
@@ -72,8 +110,52 @@ async fn time_limit(State(limit): State<Duration>, request: Request, next: Next)
     }
 }
 
-/// Listens on `config.addr`, prints the URL, drops idle sessions every few seconds, and serves
-/// until the process is stopped.
+/// Serves `state` on `listener` until the process is stopped: HTTP/1.1 connections up to
+/// `--max-connections` (one more is closed at once), each with `--header-timeout-s` to send its
+/// headers, the client's address given to the handlers; idle sessions swept every few seconds.
+pub async fn serve(listener: TcpListener, state: AppState) -> std::io::Result<()> {
+    let sweeper = state.clone();
+    tokio::spawn(async move {
+        let mut sweep = tokio::time::interval(SWEEP_EVERY);
+        loop {
+            sweep.tick().await;
+            sweeper.sweep();
+        }
+    });
+    let connections = Arc::new(Semaphore::new(state.config.max_connections));
+    let header_timeout = state.config.header_timeout();
+    let app = router(state);
+    loop {
+        let (stream, peer) = match listener.accept().await {
+            Ok(accepted) => accepted,
+            // Out of file descriptors, or a connection reset before it was taken: the server
+            // goes on once some close.
+            Err(error) => {
+                eprintln!("accept: {error}");
+                tokio::time::sleep(Duration::from_millis(50)).await;
+                continue;
+            }
+        };
+        // Over the cap the stream is dropped here, which closes it.
+        let Ok(permit) = connections.clone().try_acquire_owned() else { continue };
+        let app = app.clone();
+        tokio::spawn(async move {
+            let service = hyper::service::service_fn(move |mut request: Request<hyper::body::Incoming>| {
+                request.extensions_mut().insert(ConnectInfo::<Peer>(peer));
+                app.clone().oneshot(request)
+            });
+            let connection = hyper::server::conn::http1::Builder::new()
+                .timer(TokioTimer::new())
+                .header_read_timeout(header_timeout)
+                .serve_connection(TokioIo::new(stream), service);
+            // A client that goes away mid-request is no error of the server's.
+            let _ = connection.await;
+            drop(permit);
+        });
+    }
+}
+
+/// Listens on `config.addr`, prints the URL, and serves ([`serve`]).
 pub async fn run(config: ServerConfig) -> std::io::Result<()> {
     let listener = TcpListener::bind(config.addr).await?;
     for (folder, path) in [(&config.www, "/"), (&config.pkg, "/pkg/")] {
@@ -81,15 +163,6 @@ pub async fn run(config: ServerConfig) -> std::io::Result<()> {
             eprintln!("warning: {} does not exist; {path} will answer 404", folder.display());
         }
     }
-    let state = AppState::new(config);
-    let (relay, idle) = (state.relay.clone(), state.config.session_idle());
-    tokio::spawn(async move {
-        let mut sweep = tokio::time::interval(SWEEP_EVERY);
-        loop {
-            sweep.tick().await;
-            relay.drop_idle(idle);
-        }
-    });
     println!("listening on http://{}", listener.local_addr()?);
-    axum::serve(listener, router(state)).await
+    serve(listener, AppState::new(config)).await
 }

@@ -1,34 +1,36 @@
-//! `POST /api/push/{id}`: a Sensor Logger "HTTP Push" body, validated, relayed to the session's
-//! subscribers with its sequence number added.
+//! `POST /api/push/{id}?key=PUSH_KEY`: a Sensor Logger "HTTP Push" body, validated, relayed to the
+//! session's subscribers with its sequence number added.
 
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, PathRejection};
-use axum::extract::{Path, State};
+use axum::extract::{ConnectInfo, Path, RawQuery, State};
 use axum::http::StatusCode;
-use serde_json::{Map, Value, json};
+use serde_json::{Value, json};
 
-use super::AppState;
 use super::error::ApiError;
+use super::sessions::Role;
+use super::{AppState, Peer};
 
 pub async fn push(
     State(state): State<AppState>,
+    ConnectInfo(peer): ConnectInfo<Peer>,
     id: Result<Path<String>, PathRejection>,
+    RawQuery(query): RawQuery,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json<Value>, ApiError> {
     let Path(id) = id?;
+    state.pushes.take(peer.ip()).map_err(|wait| ApiError::too_many("pushes from this address", wait))?;
     // A wrong push URL is the likelier mistake, so it is reported before anything about the body.
-    if !state.relay.contains(&id) {
-        return Err(ApiError::unknown_session(&id));
-    }
+    state.relay.check(&id, Role::Push, super::key_of(query.as_deref())).map_err(|refusal| ApiError::refused(&id, refusal))?;
     let body = body.map_err(|rejection| body_error(rejection, state.config.max_body_bytes))?;
-    let push = parse_push(&body).map_err(|message| ApiError::new(StatusCode::BAD_REQUEST, message))?;
-    let Push { mut object, entries } = push;
-    // The session's own count is the one subscribers go by.
-    object.remove("seq");
-    let object = Value::Object(object).to_string();
-    // The object still has messageId and payload, so after its `{` come fields and `}`.
-    let fields = &object[1..];
+    let entries = parse_push(&body).map_err(|message| ApiError::new(StatusCode::BAD_REQUEST, message))?;
+    // The body is relayed as it came (validated JSON, so valid UTF-8): a re-serialised one could
+    // be several times larger (numbers such as 1e15), and the ring's budget counts what it keeps.
+    // Line breaks in valid JSON lie outside strings, so spaces can stand in for them (an SSE
+    // event's data may not hold a carriage return).
+    let text = std::str::from_utf8(&body).map_err(|_| ApiError::new(StatusCode::BAD_REQUEST, "body is not UTF-8"))?;
+    let fields = text.trim_start().strip_prefix('{').unwrap_or(text).replace(['\r', '\n'], " ");
     state
         .relay
         .publish(&id, |seq| format!("{{\"seq\":{seq},{fields}"))
@@ -47,18 +49,16 @@ fn body_error(rejection: BytesRejection, max_body_bytes: usize) -> ApiError {
     }
 }
 
-/// A push that has the Sensor Logger shape: the object as sent and its number of payload entries.
-struct Push {
-    object: Map<String, Value>,
-    entries: usize,
-}
-
-/// Checks the shape the page relies on; the error names the field that is wrong.
-fn parse_push(body: &[u8]) -> Result<Push, String> {
+/// Checks the shape the page relies on and returns the number of payload entries; the error names
+/// the field that is wrong.
+fn parse_push(body: &[u8]) -> Result<usize, String> {
     let value: Value = serde_json::from_slice(body).map_err(|error| format!("body is not JSON: {error}"))?;
     let Value::Object(object) = value else {
         return Err("body must be a JSON object".into());
     };
+    if object.contains_key("seq") {
+        return Err("seq is the relay's own field (each session's count); leave it out".into());
+    }
     if !object.get("messageId").is_some_and(is_integer) {
         return Err("messageId must be an integer".into());
     }
@@ -73,8 +73,7 @@ fn parse_push(body: &[u8]) -> Result<Push, String> {
     for (index, entry) in payload.iter().enumerate() {
         check_entry(entry).map_err(|problem| format!("payload[{index}]{problem}"))?;
     }
-    let entries = payload.len();
-    Ok(Push { object, entries })
+    Ok(payload.len())
 }
 
 /// One payload entry: `{"name": string, "time": integer ns, "values": {...}}`. The values are

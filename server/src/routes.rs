@@ -2,13 +2,13 @@
 
 use axum::Json;
 use axum::Router;
-use axum::extract::State;
+use axum::extract::{ConnectInfo, State};
 use axum::http::StatusCode;
 use axum::routing::{any, get, post};
 use serde_json::{Value, json};
 
 use super::error::{self, ApiError};
-use super::{AppState, events, push};
+use super::{AppState, Peer, events, push};
 
 pub fn api_routes() -> Router<AppState> {
     Router::new()
@@ -28,13 +28,21 @@ async fn health(State(state): State<AppState>) -> Json<Value> {
     }))
 }
 
-async fn create_session(State(state): State<AppState>) -> Result<(StatusCode, Json<Value>), ApiError> {
-    let id = state.relay.create().map_err(|full| {
+/// 201 with the session's id and its two URLs, each with its key: the push URL for Sensor Logger,
+/// the events URL for the page.
+async fn create_session(State(state): State<AppState>, ConnectInfo(peer): ConnectInfo<Peer>) -> Result<(StatusCode, Json<Value>), ApiError> {
+    state.creations.take(peer.ip()).map_err(|wait| ApiError::too_many("sessions created from this address", wait))?;
+    let session = state.relay.create().map_err(|full| {
         ApiError::new(
             StatusCode::SERVICE_UNAVAILABLE,
             format!("all {} sessions are in use (--max-sessions); try again later", full.max),
         )
     })?;
-    let urls = json!({ "id": id, "push": format!("/api/push/{id}"), "events": format!("/api/events/{id}") });
+    let id = &session.id;
+    let urls = json!({
+        "id": id,
+        "push": format!("/api/push/{id}?key={}", session.push_key),
+        "events": format!("/api/events/{id}?key={}", session.view_key),
+    });
     Ok((StatusCode::CREATED, Json(urls)))
 }

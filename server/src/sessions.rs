@@ -4,6 +4,10 @@
 //! pusher never waits on a slow subscriber: one whose cursor the ring has left behind is told how
 //! many messages it skipped and carries on from the oldest kept.
 //!
+//! A session has two secrets besides its id: the push key, which the phone's push URL carries, and
+//! the view key, which the page's event stream carries. Knowing one does not give the other, and
+//! the id alone gives neither.
+//!
 //! One lock covers the whole registry. Every operation under it is short (at most one copy of a
 //! message), and holding it for create, publish, read and the idle sweep alike leaves no moment
 //! where a session is half gone.
@@ -18,8 +22,41 @@ use tokio::sync::watch;
 
 use super::config::ServerConfig;
 
-/// Characters in a session id: 16 alphanumerics carry 95 random bits and need no URL escaping.
+/// Characters in a session id and in each key: 16 alphanumerics carry 95 random bits and need no
+/// URL escaping.
 const ID_CHARS: usize = 16;
+
+fn random_token() -> String {
+    rand::rng().sample_iter(Alphanumeric).take(ID_CHARS).map(char::from).collect()
+}
+
+/// Compares secrets in time that does not depend on where they first differ.
+fn same_secret(given: &str, secret: &str) -> bool {
+    given.len() == secret.len() && given.bytes().zip(secret.bytes()).fold(0, |differ, (a, b)| differ | (a ^ b)) == 0
+}
+
+/// A new session: its id and its two secrets.
+#[derive(Debug, Clone)]
+pub struct NewSession {
+    pub id: String,
+    pub push_key: String,
+    pub view_key: String,
+}
+
+/// Which secret a request must carry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    Push,
+    View,
+}
+
+/// Why a request to a session is refused.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Refusal {
+    Unknown,
+    WrongKey(Role),
+    TooManySubscribers { max: usize },
+}
 
 /// One relayed push, already serialised once for every subscriber.
 #[derive(Debug, Clone)]
@@ -50,8 +87,10 @@ struct Session {
     recent_bytes: usize,
     /// The newest sequence number, watched by the subscribers; its receivers are the subscribers.
     newest: watch::Sender<u64>,
-    /// Last push, or last time the sweep saw a subscriber.
+    /// Creation or the last push.
     last_active: Instant,
+    push_key: String,
+    view_key: String,
 }
 
 impl Session {
@@ -74,6 +113,7 @@ pub struct Relay {
     buffer_messages: usize,
     buffer_bytes: usize,
     max_sessions: usize,
+    max_subscribers: usize,
 }
 
 impl Relay {
@@ -84,30 +124,45 @@ impl Relay {
             buffer_messages: config.buffer_messages.max(1),
             buffer_bytes: config.buffer_bytes,
             max_sessions: config.max_sessions,
+            max_subscribers: config.max_subscribers,
         }
     }
 
-    /// Opens a session and returns its random id.
-    pub fn create(&self) -> Result<String, TooManySessions> {
+    /// Opens a session: its random id and keys.
+    pub fn create(&self) -> Result<NewSession, TooManySessions> {
         let mut sessions = self.lock();
         if sessions.len() >= self.max_sessions {
             return Err(TooManySessions { max: self.max_sessions });
         }
         let id = loop {
-            let candidate: String = rand::rng().sample_iter(Alphanumeric).take(ID_CHARS).map(char::from).collect();
+            let candidate = random_token();
             if !sessions.contains_key(&candidate) {
                 break candidate;
             }
         };
+        let new = NewSession { id, push_key: random_token(), view_key: random_token() };
         let session = Session {
             next_seq: 1,
             recent: VecDeque::new(),
             recent_bytes: 0,
             newest: watch::Sender::new(0),
             last_active: Instant::now(),
+            push_key: new.push_key.clone(),
+            view_key: new.view_key.clone(),
         };
-        sessions.insert(id.clone(), session);
-        Ok(id)
+        sessions.insert(new.id.clone(), session);
+        Ok(new)
+    }
+
+    /// Whether `key` is the session's secret for `role`.
+    pub fn check(&self, id: &str, role: Role, key: &str) -> Result<(), Refusal> {
+        let sessions = self.lock();
+        let session = sessions.get(id).ok_or(Refusal::Unknown)?;
+        let secret = match role {
+            Role::Push => &session.push_key,
+            Role::View => &session.view_key,
+        };
+        if same_secret(key, secret) { Ok(()) } else { Err(Refusal::WrongKey(role)) }
     }
 
     pub fn contains(&self, id: &str) -> bool {
@@ -143,12 +198,15 @@ impl Relay {
     }
 
     /// Subscribes to a session's messages after `after` (a `Last-Event-ID`; without one, from the
-    /// next message on). `None` for an unknown session.
-    pub fn subscribe(self: &Arc<Self>, id: &str, after: Option<u64>) -> Option<Subscription> {
+    /// next message on), unless the session has its most subscribers already.
+    pub fn subscribe(self: &Arc<Self>, id: &str, after: Option<u64>) -> Result<Subscription, Refusal> {
         let sessions = self.lock();
-        let session = sessions.get(id)?;
+        let session = sessions.get(id).ok_or(Refusal::Unknown)?;
+        if session.newest.receiver_count() >= self.max_subscribers {
+            return Err(Refusal::TooManySubscribers { max: self.max_subscribers });
+        }
         let newest = session.next_seq - 1;
-        Some(Subscription {
+        Ok(Subscription {
             relay: Arc::clone(self),
             id: id.to_owned(),
             // A Last-Event-ID from beyond the newest message would hide the next ones.
@@ -158,18 +216,13 @@ impl Relay {
         })
     }
 
-    /// Drops sessions with no subscriber that have had no push for `idle`; returns how many.
+    /// Drops the sessions that have had no push for `idle`, watched or not (their event streams
+    /// end); returns how many.
     pub fn drop_idle(&self, idle: Duration) -> usize {
         let now = Instant::now();
         let mut sessions = self.lock();
         let before = sessions.len();
-        sessions.retain(|_, session| {
-            let watched = session.newest.receiver_count() > 0;
-            if watched {
-                session.last_active = now;
-            }
-            watched || now.duration_since(session.last_active) < idle
-        });
+        sessions.retain(|_, session| now.duration_since(session.last_active) < idle);
         before - sessions.len()
     }
 

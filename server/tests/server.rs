@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use ego4o_server::{AppState, Delivery, Relay, ServerConfig, router};
+use ego4o_server::{AppState, Delivery, Relay, ServerConfig, serve};
 use serde_json::{Value, json};
 use tokio::io::{AsyncBufRead, AsyncBufReadExt, AsyncReadExt, AsyncWriteExt, BufReader};
 use tokio::net::{TcpListener, TcpStream};
@@ -19,8 +19,7 @@ const PATIENCE: Duration = Duration::from_secs(10);
 async fn start(config: ServerConfig) -> SocketAddr {
     let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();
-    let app = router(AppState::new(config));
-    tokio::spawn(async move { axum::serve(listener, app).await });
+    tokio::spawn(serve(listener, AppState::new(config)));
     addr
 }
 
@@ -126,10 +125,19 @@ async fn post(addr: SocketAddr, path: &str, body: &[u8]) -> Reply {
     request(addr, "POST", path, &[("Content-Type", "application/json")], body).await
 }
 
-async fn create_session(addr: SocketAddr) -> String {
+/// A session's id and its push and events paths, each with its key.
+struct Session {
+    id: String,
+    push: String,
+    events: String,
+}
+
+async fn create_session(addr: SocketAddr) -> Session {
     let reply = post(addr, "/api/sessions", b"").await;
     assert_eq!(reply.status, 201);
-    reply.json()["id"].as_str().unwrap().to_owned()
+    let session = reply.json();
+    let field = |name: &str| session[name].as_str().unwrap().to_owned();
+    Session { id: field("id"), push: field("push"), events: field("events") }
 }
 
 /// A Sensor Logger push of `samples` wristmotion entries.
@@ -147,8 +155,8 @@ fn sensor_logger_push(message_id: u64, samples: u64) -> Value {
     json!({"messageId": message_id, "sessionId": "phone-session", "deviceId": "watch-1", "payload": payload})
 }
 
-async fn push(addr: SocketAddr, id: &str, message: &Value) {
-    let reply = post(addr, &format!("/api/push/{id}"), message.to_string().as_bytes()).await;
+async fn push(addr: SocketAddr, session: &Session, message: &Value) {
+    let reply = post(addr, &session.push, message.to_string().as_bytes()).await;
     assert_eq!(reply.status, 200, "{}", String::from_utf8_lossy(&reply.body));
     assert_eq!(reply.json(), json!({"accepted": message["payload"].as_array().unwrap().len()}));
 }
@@ -166,12 +174,13 @@ struct EventStream {
 }
 
 impl EventStream {
-    /// Opens `/api/events/{id}`; when this returns the server has subscribed.
-    async fn open(addr: SocketAddr, id: &str, last_event_id: Option<u64>) -> EventStream {
+    /// Opens a session's events path; when this returns the server has subscribed.
+    async fn open(addr: SocketAddr, session: &Session, last_event_id: Option<u64>) -> EventStream {
+        let path = &session.events;
         let mut stream = TcpStream::connect(addr).await.unwrap();
         let resume = last_event_id.map(|seq| format!("Last-Event-ID: {seq}\r\n")).unwrap_or_default();
         let head =
-            format!("GET /api/events/{id} HTTP/1.1\r\nHost: {addr}\r\nAccept: text/event-stream\r\n{resume}\r\n");
+            format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nAccept: text/event-stream\r\n{resume}\r\n");
         stream.write_all(head.as_bytes()).await.unwrap();
         let mut reader = BufReader::new(stream);
         let (status, headers) = timeout(PATIENCE, read_head(&mut reader)).await.unwrap();
@@ -240,20 +249,22 @@ async fn a_new_session_names_its_urls() {
     let id = session["id"].as_str().unwrap();
     assert!(id.len() >= 12, "{id}");
     assert!(id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'), "{id}");
-    assert_eq!(session["push"], format!("/api/push/{id}"));
-    assert_eq!(session["events"], format!("/api/events/{id}"));
-    assert_ne!(create_session(addr).await, id);
+    let (push, events) = (session["push"].as_str().unwrap(), session["events"].as_str().unwrap());
+    let push_key = push.strip_prefix(&format!("/api/push/{id}?key=")).unwrap();
+    let view_key = events.strip_prefix(&format!("/api/events/{id}?key=")).unwrap();
+    assert!(push_key.len() >= 12 && view_key.len() >= 12 && push_key != view_key, "{push} {events}");
+    assert_ne!(create_session(addr).await.id, id);
 }
 
 #[tokio::test]
 async fn pushes_reach_every_subscriber_in_order() {
     let addr = start(ServerConfig::default()).await;
-    let id = create_session(addr).await;
-    let mut first = EventStream::open(addr, &id, None).await;
-    let mut second = EventStream::open(addr, &id, None).await;
+    let session = create_session(addr).await;
+    let mut first = EventStream::open(addr, &session, None).await;
+    let mut second = EventStream::open(addr, &session, None).await;
     let messages: Vec<Value> = (0..5).map(|message_id| sensor_logger_push(message_id * 7, 10)).collect();
     for message in &messages {
-        push(addr, &id, message).await;
+        push(addr, &session, message).await;
     }
     for (seq, message) in (1..).zip(&messages) {
         first.expect_push(seq, message).await;
@@ -264,40 +275,42 @@ async fn pushes_reach_every_subscriber_in_order() {
 #[tokio::test]
 async fn the_sequence_number_is_the_servers() {
     let addr = start(ServerConfig::default()).await;
-    let id = create_session(addr).await;
-    let mut events = EventStream::open(addr, &id, None).await;
+    let session = create_session(addr).await;
+    let mut events = EventStream::open(addr, &session, None).await;
     let mut message = sensor_logger_push(3, 1);
     message["seq"] = json!(99);
-    push(addr, &id, &message).await;
+    let error = post(addr, &session.push, message.to_string().as_bytes()).await.error(400);
+    assert!(error.contains("seq is the relay's own field"), "{error}");
     message.as_object_mut().unwrap().remove("seq");
+    push(addr, &session, &message).await;
     events.expect_push(1, &message).await;
 }
 
 #[tokio::test]
 async fn last_event_id_replays_what_was_missed() {
     let addr = start(ServerConfig::default()).await;
-    let id = create_session(addr).await;
+    let session = create_session(addr).await;
     let messages: Vec<Value> = (0..6).map(|message_id| sensor_logger_push(message_id, 3)).collect();
     for message in &messages[..5] {
-        push(addr, &id, message).await;
+        push(addr, &session, message).await;
     }
-    let mut events = EventStream::open(addr, &id, Some(2)).await;
+    let mut events = EventStream::open(addr, &session, Some(2)).await;
     for seq in 3..=5 {
         events.expect_push(seq, &messages[seq as usize - 1]).await;
     }
-    push(addr, &id, &messages[5]).await;
+    push(addr, &session, &messages[5]).await;
     events.expect_push(6, &messages[5]).await;
 }
 
 #[tokio::test]
 async fn replay_from_before_the_buffer_reports_the_gap() {
     let addr = start(ServerConfig { buffer_messages: 4, ..ServerConfig::default() }).await;
-    let id = create_session(addr).await;
+    let session = create_session(addr).await;
     let messages: Vec<Value> = (0..10).map(|message_id| sensor_logger_push(message_id, 1)).collect();
     for message in &messages {
-        push(addr, &id, message).await;
+        push(addr, &session, message).await;
     }
-    let mut events = EventStream::open(addr, &id, Some(1)).await;
+    let mut events = EventStream::open(addr, &session, Some(1)).await;
     let lagged = events.next().await;
     assert_eq!(lagged.kind.as_deref(), Some("lagged"));
     // Kept: 7..=10; seen: 1; never to be seen: 2..=6.
@@ -322,7 +335,7 @@ fn assert_message(delivery: Option<Delivery>, seq: u64, data: &str) {
 #[tokio::test]
 async fn a_subscriber_that_falls_behind_is_told_and_continues() {
     let relay = relay(ServerConfig { buffer_messages: 4, ..ServerConfig::default() });
-    let id = relay.create().unwrap();
+    let id = relay.create().unwrap().id;
     let mut subscription = relay.subscribe(&id, None).unwrap();
     for _ in 0..10 {
         relay.publish(&id, |seq| seq.to_string()).unwrap();
@@ -341,7 +354,7 @@ async fn a_subscriber_that_falls_behind_is_told_and_continues() {
 #[tokio::test]
 async fn the_ring_also_keeps_to_its_byte_budget() {
     let relay = relay(ServerConfig { buffer_messages: 100, buffer_bytes: 10, ..ServerConfig::default() });
-    let id = relay.create().unwrap();
+    let id = relay.create().unwrap().id;
     for seq in 1..=5 {
         relay.publish(&id, |_| format!("msg{seq}")).unwrap();
     }
@@ -356,17 +369,17 @@ async fn the_ring_also_keeps_to_its_byte_budget() {
 }
 
 #[tokio::test]
-async fn idle_sessions_without_subscribers_are_dropped() {
+async fn sessions_without_pushes_are_dropped_watched_or_not_and_their_streams_end() {
     let relay = relay(ServerConfig::default());
-    let watched = relay.create().unwrap();
-    let idle = relay.create().unwrap();
-    let subscription = relay.subscribe(&watched, None).unwrap();
-    assert_eq!(relay.drop_idle(Duration::ZERO), 1);
-    assert!(relay.contains(&watched) && !relay.contains(&idle));
-    assert_eq!(relay.drop_idle(Duration::from_secs(60)), 0, "its subscriber kept it active");
-    drop(subscription);
-    assert_eq!(relay.drop_idle(Duration::ZERO), 1);
+    let watched = relay.create().unwrap().id;
+    relay.create().unwrap();
+    let mut subscription = relay.subscribe(&watched, None).unwrap();
+    assert_eq!(relay.drop_idle(Duration::from_secs(60)), 0);
+    // Found by a hostile test: sessions held by idle event streams were never swept, so 256
+    // watched sessions locked everyone else out.
+    assert_eq!(relay.drop_idle(Duration::ZERO), 2);
     assert_eq!(relay.count(), 0);
+    assert!(timeout(PATIENCE, subscription.next()).await.unwrap().is_none(), "the stream ends");
 }
 
 #[tokio::test]
@@ -382,17 +395,17 @@ async fn too_many_sessions_is_503() {
 async fn unknown_sessions_are_404() {
     let addr = start(ServerConfig::default()).await;
     let body = sensor_logger_push(1, 1).to_string();
-    let error = post(addr, "/api/push/nosuchsession", body.as_bytes()).await.error(404);
+    let error = post(addr, "/api/push/nosuchsession?key=x", body.as_bytes()).await.error(404);
     assert_eq!(error, "unknown session nosuchsession: create one with POST /api/sessions");
-    let error = get(addr, "/api/events/nosuchsession").await.error(404);
+    let error = get(addr, "/api/events/nosuchsession?key=x").await.error(404);
     assert_eq!(error, "unknown session nosuchsession: create one with POST /api/sessions");
 }
 
 #[tokio::test]
 async fn malformed_pushes_are_400_naming_the_field() {
     let addr = start(ServerConfig::default()).await;
-    let id = create_session(addr).await;
-    let path = format!("/api/push/{id}");
+    let session = create_session(addr).await;
+    let path = session.push.clone();
     let entry = |time: Value, values: Value| json!({"name": "accelerometer", "time": time, "values": values});
     let push_of = |payload: Value| json!({"messageId": 1, "payload": payload}).to_string();
     let cases = [
@@ -414,19 +427,19 @@ async fn malformed_pushes_are_400_naming_the_field() {
         assert!(error.starts_with(expected), "{expected:?} for {body}: got {error:?}");
     }
     // Nothing above reached the session.
-    let mut events = EventStream::open(addr, &id, Some(0)).await;
+    let mut events = EventStream::open(addr, &session, Some(0)).await;
     let valid = sensor_logger_push(1, 2);
-    push(addr, &id, &valid).await;
+    push(addr, &session, &valid).await;
     events.expect_push(1, &valid).await;
 }
 
 #[tokio::test]
 async fn oversized_bodies_are_413_and_the_server_stays_up() {
     let addr = start(ServerConfig::default()).await;
-    let id = create_session(addr).await;
+    let session = create_session(addr).await;
     let mut huge = sensor_logger_push(1, 1).to_string();
     huge.insert_str(1, &format!("\"padding\":\"{}\",", "x".repeat(2 << 20)));
-    let error = post(addr, &format!("/api/push/{id}"), huge.as_bytes()).await.error(413);
+    let error = post(addr, &session.push, huge.as_bytes()).await.error(413);
     assert!(error.contains(&(1 << 20).to_string()), "{error}");
     assert_eq!(get(addr, "/health").await.json()["status"], "ok");
 }
@@ -474,4 +487,135 @@ async fn static_files_carry_the_types_browsers_need() {
     assert_eq!(get(addr, "/pkg/missing.wasm").await.error(404), "not found");
     std::fs::remove_dir_all(www).unwrap();
     std::fs::remove_dir_all(pkg).unwrap();
+}
+
+#[tokio::test]
+async fn pushing_and_watching_each_need_their_own_key() {
+    let addr = start(ServerConfig::default()).await;
+    let session = create_session(addr).await;
+    let body = sensor_logger_push(1, 1).to_string();
+    let id = &session.id;
+    let view_key = session.events.rsplit_once("key=").unwrap().1;
+    let push_key = session.push.rsplit_once("key=").unwrap().1;
+    // Found by a hostile test: the id alone let anyone push and read.
+    for path in [format!("/api/push/{id}"), format!("/api/push/{id}?key={view_key}")] {
+        let error = post(addr, &path, body.as_bytes()).await.error(403);
+        assert!(error.contains("use the push URL"), "{error}");
+    }
+    for path in [format!("/api/events/{id}"), format!("/api/events/{id}?key={push_key}")] {
+        let error = get(addr, &path).await.error(403);
+        assert!(error.contains("use the events URL"), "{error}");
+    }
+    let mut events = EventStream::open(addr, &session, None).await;
+    let message = sensor_logger_push(2, 1);
+    push(addr, &session, &message).await;
+    events.expect_push(1, &message).await;
+}
+
+#[tokio::test]
+async fn the_api_takes_json_from_its_own_pages_only() {
+    let addr = start(ServerConfig { allow_origin: Some("https://partner.example".into()), ..ServerConfig::default() }).await;
+    // Found by a hostile test: any content type was taken, so any page could post cross-origin
+    // without a preflight.
+    let error = request(addr, "POST", "/api/sessions", &[("Content-Type", "text/plain")], b"{}").await.error(415);
+    assert!(error.contains("application/json"), "{error}");
+    let foreign = [("Content-Type", "application/json"), ("Origin", "https://stranger.example")];
+    assert!(request(addr, "POST", "/api/sessions", &foreign, b"").await.error(403).contains("cross-origin"));
+    let own_origin = format!("http://{addr}");
+    let own = [("Content-Type", "application/json"), ("Origin", own_origin.as_str())];
+    assert_eq!(request(addr, "POST", "/api/sessions", &own, b"").await.status, 201);
+    let partner = [("Content-Type", "application/json"), ("Origin", "https://partner.example")];
+    let reply = request(addr, "POST", "/api/sessions", &partner, b"").await;
+    assert_eq!((reply.status, reply.header("access-control-allow-origin")), (201, Some("https://partner.example")));
+    let preflight = request(addr, "OPTIONS", "/api/sessions", &[("Origin", "https://partner.example")], b"").await;
+    assert_eq!(preflight.status, 204);
+    assert!(preflight.header("access-control-allow-headers").is_some_and(|h| h.contains("content-type")));
+    assert_eq!(reply.header("x-content-type-options"), Some("nosniff"));
+    assert_eq!(reply.header("referrer-policy"), Some("no-referrer"));
+}
+
+#[tokio::test]
+async fn session_creation_and_pushes_are_rate_limited_per_address() {
+    let addr = start(ServerConfig { sessions_per_minute: 3, pushes_per_second: 2, ..ServerConfig::default() }).await;
+    let session = create_session(addr).await;
+    create_session(addr).await;
+    create_session(addr).await;
+    // Found by a hostile test: 1,000 sessions in 0.6 s.
+    let refused = post(addr, "/api/sessions", b"").await;
+    assert!(refused.header("retry-after").is_some_and(|s| s.parse::<u64>().unwrap() >= 1));
+    assert!(refused.error(429).contains("too many sessions"));
+    let body = sensor_logger_push(1, 1).to_string();
+    let statuses: Vec<u16> = futures_util::future::join_all((0..8).map(|_| post(addr, &session.push, body.as_bytes()))).await.iter().map(|r| r.status).collect();
+    assert!(statuses.contains(&200) && statuses.contains(&429), "{statuses:?}");
+}
+
+#[tokio::test]
+async fn a_session_takes_a_bounded_number_of_event_streams() {
+    let addr = start(ServerConfig { max_subscribers: 2, ..ServerConfig::default() }).await;
+    let session = create_session(addr).await;
+    let _first = EventStream::open(addr, &session, None).await;
+    let _second = EventStream::open(addr, &session, None).await;
+    assert!(get(addr, &session.events).await.error(429).contains("--max-subscribers"));
+}
+
+#[tokio::test]
+async fn slow_and_surplus_connections_cannot_freeze_the_server() {
+    let addr = start(ServerConfig { max_connections: 8, header_timeout_s: 1, ..ServerConfig::default() }).await;
+    // Found by a hostile test: connections trickling a byte a second stayed open for ever, and
+    // enough of them made /health time out.
+    let mut slow = TcpStream::connect(addr).await.unwrap();
+    slow.write_all(b"GET /health HTTP/1.1\r\nHost: x\r\n").await.unwrap();
+    let mut idle = Vec::new();
+    for _ in 0..20 {
+        idle.push(TcpStream::connect(addr).await.unwrap());
+    }
+    let mut rest = Vec::new();
+    let closed = timeout(Duration::from_secs(5), slow.read_to_end(&mut rest)).await;
+    assert!(closed.is_ok(), "a client that does not finish its headers is cut off");
+    drop(idle);
+    // The cap's surplus was closed at once and the idle ones time out: the server answers again.
+    let answered = timeout(Duration::from_secs(5), async {
+        loop {
+            if let Ok(Ok(reply)) = timeout(Duration::from_millis(500), tokio::spawn(get(addr, "/health"))).await {
+                break reply.status;
+            }
+        }
+    });
+    assert_eq!(answered.await.unwrap(), 200);
+}
+
+#[tokio::test]
+async fn a_session_stores_what_was_sent_not_a_larger_rewrite() {
+    let relay_config = ServerConfig { buffer_bytes: 4096, ..ServerConfig::default() };
+    let addr = start(relay_config).await;
+    let session = create_session(addr).await;
+    // Found by a hostile test: numbers written 1e15 were re-serialised 3.8 times larger, past the
+    // byte budget. The body is relayed as sent (line breaks as spaces).
+    let body = "{\"messageId\": 1,\r\n \"payload\": [{\"name\": \"x\", \"time\": 1, \"values\": {\"a\": 1e15, \"b\": 1e15}}]}";
+    let mut events = EventStream::open(addr, &session, None).await;
+    assert_eq!(post(addr, &session.push, body.as_bytes()).await.status, 200);
+    let event = events.next().await;
+    assert_eq!(event.data["payload"][0]["values"]["a"], json!(1e15));
+    assert_eq!(event.data["seq"], json!(1));
+}
+
+#[tokio::test]
+async fn static_files_do_not_follow_links_out_of_their_folder() {
+    let www = scratch_folder("www-links");
+    let outside = scratch_folder("outside");
+    std::fs::write(outside.join("secret.txt"), "private").unwrap();
+    std::fs::write(www.join("index.html"), "<!doctype html><script type=\"importmap\">{}</script>").unwrap();
+    std::os::unix::fs::symlink(outside.join("secret.txt"), www.join("linked.txt")).unwrap();
+    std::os::unix::fs::symlink(&outside, www.join("linked-folder")).unwrap();
+    let addr = start(ServerConfig { www: www.clone(), ..ServerConfig::default() }).await;
+    assert_eq!(get(addr, "/linked.txt").await.error(404), "not found");
+    assert_eq!(get(addr, "/linked-folder/secret.txt").await.error(404), "not found");
+    assert_eq!(get(addr, "/linked%2Dfolder/secret.txt").await.error(404), "not found");
+    let index = get(addr, "/").await;
+    assert_eq!(index.status, 200);
+    // The page's policy allows its inline import map by hash: SHA-256 of "{}".
+    let policy = index.header("content-security-policy").unwrap();
+    assert!(policy.contains("'sha256-RBNvo1WzZ4oRRq0W9+hknpT7T8If536DEMBg9hyq/4o='") && policy.contains("'wasm-unsafe-eval'"), "{policy}");
+    std::fs::remove_dir_all(www).unwrap();
+    std::fs::remove_dir_all(outside).unwrap();
 }
