@@ -4,19 +4,68 @@
 
 use std::rc::Rc;
 
-use js_sys::{Array, Float32Array, Uint32Array};
+use js_sys::{Array, Float32Array, Float64Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
 use crate::capture::session::{CaptureSession, Pose, SessionConfig, SessionOutput};
 use crate::capture::{CaptureModel, Pipeline};
 use crate::motion::skeleton::{JOINT_COUNT, JOINT_NAMES};
 use crate::motion::window::MOTION_FPS;
+use crate::optimise::refine::MAX_ITERATIONS;
 use crate::optimise::{OptimiseOptions, Stop};
 use crate::prior::VqVaeBundle;
 use crate::sensors::{ImuWindow, Slot};
 
 fn js_error(error: crate::Error) -> JsError {
     JsError::new(&error.to_string())
+}
+
+/// The most values one array argument may hold: a window of three slots is 64 x 3 x 9.
+const MAX_ARRAY_VALUES: u32 = 1 << 20;
+
+/// The values of a typed array or an array of numbers, checked in Rust: anything else (an object
+/// with a length, a string) would otherwise reach wasm-bindgen's glue, which traps on it.
+fn numbers_of(value: &JsValue, name: &str) -> Result<Vec<f64>, JsError> {
+    let too_long = |length: u32| JsError::new(&format!("{name} holds {length} values, more than {MAX_ARRAY_VALUES}"));
+    if let Some(typed) = value.dyn_ref::<Float32Array>() {
+        return if typed.length() > MAX_ARRAY_VALUES { Err(too_long(typed.length())) } else { Ok(typed.to_vec().into_iter().map(f64::from).collect()) };
+    }
+    if let Some(typed) = value.dyn_ref::<Float64Array>() {
+        return if typed.length() > MAX_ARRAY_VALUES { Err(too_long(typed.length())) } else { Ok(typed.to_vec()) };
+    }
+    if let Some(typed) = value.dyn_ref::<Uint32Array>() {
+        return if typed.length() > MAX_ARRAY_VALUES { Err(too_long(typed.length())) } else { Ok(typed.to_vec().into_iter().map(f64::from).collect()) };
+    }
+    let Some(array) = value.dyn_ref::<Array>() else {
+        return Err(JsError::new(&format!("{name} must be a Float32Array or an array of numbers")));
+    };
+    if array.length() > MAX_ARRAY_VALUES {
+        return Err(too_long(array.length()));
+    }
+    array
+        .iter()
+        .map(|item| item.as_f64().ok_or_else(|| JsError::new(&format!("{name} holds something that is not a number"))))
+        .collect()
+}
+
+/// [`numbers_of`] as f32 (non-finite values pass: the library names them).
+fn floats_of(value: &JsValue, name: &str) -> Result<Vec<f32>, JsError> {
+    Ok(numbers_of(value, name)?.into_iter().map(|v| v as f32).collect())
+}
+
+/// A whole number in `0..=max`, refusing NaN, fractions and negatives (which the glue would
+/// otherwise turn into 0 or a huge unsigned value).
+fn whole_number(value: f64, name: &str, max: usize) -> Result<usize, JsError> {
+    if value.fract() == 0.0 && (0.0..=max as f64).contains(&value) {
+        Ok(value as usize)
+    } else {
+        Err(JsError::new(&format!("{name} must be a whole number from 0 to {max}, not {value}")))
+    }
+}
+
+/// A string argument, refusing anything else before the glue sees it.
+fn text_of(value: &JsValue, name: &str) -> Result<String, JsError> {
+    value.as_string().ok_or_else(|| JsError::new(&format!("{name} must be a string such as \"LW\"")))
 }
 
 /// The first number in `value` (an options object, nested a few levels at most) that is NaN or
@@ -75,8 +124,17 @@ impl MotionDecoder {
 
     /// Decodes `codes` (codebook-major: `codes[book * tokens + token]`) to joint positions,
     /// `frames x 22 x 3` in metres, Y up, with frames = tokens x framesPerToken.
-    pub fn decode(&self, codes: &[u32], tokens: usize) -> Result<Float32Array, JsError> {
-        let joints = self.bundle.decode_joints(codes, tokens).map_err(js_error)?;
+    pub fn decode(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Uint32Array | number[]")] codes: JsValue,
+        tokens: f64,
+    ) -> Result<Float32Array, JsError> {
+        let codes: Vec<u32> = numbers_of(&codes, "codes")?
+            .into_iter()
+            .map(|code| if code.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&code) { Ok(code as u32) } else { Err(JsError::new(&format!("code {code} is not a whole number"))) })
+            .collect::<Result<_, _>>()?;
+        let tokens = whole_number(tokens, "tokens", crate::prior::MAX_DECODE_TOKENS)?;
+        let joints = self.bundle.decode_joints(&codes, tokens).map_err(js_error)?;
         Ok(Float32Array::from(joints.to_flat().as_slice()))
     }
 }
@@ -171,8 +229,17 @@ impl MotionCapture {
     /// `orientation` a unit quaternion `[x, y, z, w]`, both in the window's world frame (Y up).
     /// `iterations` of test-time optimisation; 0 turns it off.
     #[wasm_bindgen(js_name = captureWindow)]
-    pub fn capture_window(&self, slots: &str, acceleration: &[f32], orientation: &[f32], iterations: usize) -> Result<CapturedWindow, JsError> {
-        let window = ImuWindow::from_flat(MOTION_FPS, slots, acceleration, orientation).map_err(js_error)?;
+    pub fn capture_window(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "string")] slots: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] acceleration: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] orientation: JsValue,
+        iterations: f64,
+    ) -> Result<CapturedWindow, JsError> {
+        let slots = text_of(&slots, "slots")?;
+        let (acceleration, orientation) = (floats_of(&acceleration, "acceleration")?, floats_of(&orientation, "orientation")?);
+        let iterations = whole_number(iterations, "iterations", MAX_ITERATIONS)?;
+        let window = ImuWindow::from_flat(MOTION_FPS, &slots, &acceleration, &orientation).map_err(js_error)?;
         let options = (iterations > 0).then(|| OptimiseOptions { iterations, ..OptimiseOptions::default() });
         let window = self.pipeline.capture_window(&window, options.as_ref()).map_err(js_error)?;
         Ok(CapturedWindow { window })
@@ -330,9 +397,16 @@ impl SessionFrames {
 impl LiveSession {
     /// One sample of a worn `slot` at `timestampMs` (any clock in ms, increasing per slot), in that
     /// slot's format: `acceleration` 3 values, `orientation` 3, 4 or 9 by format.
-    pub fn push(&mut self, slot: &str, timestamp_ms: f64, acceleration: &[f32], orientation: &[f32]) -> Result<(), JsError> {
-        let slot = Slot::from_code(slot).map_err(js_error)?;
-        self.session.push(slot, timestamp_ms, acceleration, orientation).map_err(js_error)
+    pub fn push(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "string")] slot: JsValue,
+        timestamp_ms: f64,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] acceleration: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] orientation: JsValue,
+    ) -> Result<(), JsError> {
+        let slot = Slot::from_code(&text_of(&slot, "slot")?).map_err(js_error)?;
+        let (acceleration, orientation) = (floats_of(&acceleration, "acceleration")?, floats_of(&orientation, "orientation")?);
+        self.session.push(slot, timestamp_ms, &acceleration, &orientation).map_err(js_error)
     }
 
     /// Captures every complete window and returns the frames that are final.
@@ -391,13 +465,19 @@ impl WebOrientationFilter {
 
     /// `acceleration` with gravity (m/s^2) and `rotationRate` (rad/s), both `[x, y, z]` in the
     /// device frame; returns the device-to-earth quaternion `[x, y, z, w]`.
-    pub fn update(&mut self, timestamp_ms: f64, acceleration: &[f32], rotation_rate: &[f32]) -> Result<Float32Array, JsError> {
+    pub fn update(
+        &mut self,
+        timestamp_ms: f64,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] acceleration: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]", js_name = rotationRate)] rotation_rate: JsValue,
+    ) -> Result<Float32Array, JsError> {
+        let (acceleration, rotation_rate) = (floats_of(&acceleration, "acceleration")?, floats_of(&rotation_rate, "rotationRate")?);
         if acceleration.len() != 3 || rotation_rate.len() != 3 {
             return Err(JsError::new("acceleration and rotationRate each take 3 values"));
         }
         let rotation = self
             .filter
-            .update(timestamp_ms, glam::Vec3::from_slice(acceleration), glam::Vec3::from_slice(rotation_rate))
+            .update(timestamp_ms, glam::Vec3::from_slice(&acceleration), glam::Vec3::from_slice(&rotation_rate))
             .map_err(js_error)?;
         Ok(Float32Array::from(rotation.to_array().as_slice()))
     }

@@ -22,6 +22,9 @@ use crate::sensors::ImuWindow;
 use crate::sensors::calibration::Calibration;
 use crate::{Error, Result};
 
+/// The most L-BFGS iterations one window may be given: the paper's 1,000.
+pub const MAX_ITERATIONS: usize = 1000;
+
 /// Iterations per L-BFGS call when a time budget is set: the clock is read between calls.
 const ITERATIONS_PER_CALL: usize = 5;
 

@@ -100,6 +100,19 @@ throwsWith(() => capture.startSession({ slots: "RP", hopFrames: NaN }), "options
 throwsWith(() => capture.startSession({ slots: "RP", optimise: { iterations: Infinity } }), "options.optimise.iterations is Infinity");
 throwsWith(() => capture.startSession({ slots: "RP", maxGapMs: 1e300 }), "maxGapMs");
 throwsWith(() => session.push("RP", 1010 + 1e12, [0, 9.8, 0], [0, 0, 0, 1]), "more than an hour");
+// Found by fuzzing: arguments of the wrong type trapped in the glue, NaN iterations became 0.
+throwsWith(() => session.push({}, 1010, [0, 9.8, 0], [0, 0, 0, 1]), "slot must be a string");
+throwsWith(() => session.push("RP", 1010, { length: -1 }, [0, 0, 0, 1]), "acceleration must be a Float32Array or an array of numbers");
+throwsWith(() => session.push("RP", 1010, [0, "9.8", 0], [0, 0, 0, 1]), "not a number");
+throwsWith(() => capture.captureWindow("RP", new Float32Array(64 * 3), new Float32Array(64 * 4), NaN), "iterations must be a whole number");
+throwsWith(() => capture.captureWindow("RP", new Float32Array(64 * 3), new Float32Array(64 * 4), 1e9), "iterations must be a whole number");
+throwsWith(() => capture.startSession({ slots: "RP", optimise: { iterations: 1e9 } }), "more than 1000");
+const filter = new OrientationFilter();
+throwsWith(() => filter.update(0, { length: -1 }, [0, 0, 0]), "acceleration must be");
+filter.update(0, [0, 0, 9.81], [0, 0, 0]);
+throwsWith(() => filter.update(10, [0, 0, 9.81], [1e38, 0, 0]), "rad/s");
+const after = filter.update(20, [0, 0, 9.81], [0, 0, 0]);
+assert.ok(Array.from(after).every(Number.isFinite), "the filter keeps working after a refused sample");
 session.push("RP", 1010, [0, 9.8, 0], [0, 0, 0, 1]);
 assert.deepStrictEqual(session.status().samples, [2, 0]);
 

@@ -6,6 +6,7 @@ use serde::Deserialize;
 
 use super::CaptureSession;
 use crate::optimise::OptimiseOptions;
+use crate::optimise::refine::MAX_ITERATIONS;
 use crate::sensors::stream::StreamFormat;
 use crate::sensors::{PerSlot, Slot};
 use crate::{Error, Result};
@@ -68,6 +69,16 @@ impl SessionConfig {
             formats[Slot::from_code(code)?] = *format;
         }
         let defaults = SessionOptions::default();
+        if let Some(iterations) = self.optimise.and_then(|asked| asked.iterations)
+            && iterations > MAX_ITERATIONS
+        {
+            return Err(Error::Stream(format!("optimise.iterations {iterations} is more than {MAX_ITERATIONS}")));
+        }
+        if let Some(budget) = self.optimise.and_then(|asked| asked.time_budget_ms)
+            && !(budget > 0.0 && budget.is_finite())
+        {
+            return Err(Error::Stream(format!("optimise.timeBudgetMs {budget} must be a positive number")));
+        }
         let optimise = self.optimise.map(|asked| {
             let library = OptimiseOptions::default();
             OptimiseOptions {
