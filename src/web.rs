@@ -48,6 +48,17 @@ fn numbers_of(value: &JsValue, name: &str) -> Result<Vec<f64>, JsError> {
         .collect()
 }
 
+/// The bytes of a `Uint8Array` (or an `ArrayBuffer`), refusing anything else before the glue.
+fn bytes_of(value: &JsValue, name: &str) -> Result<Vec<u8>, JsError> {
+    if let Some(bytes) = value.dyn_ref::<js_sys::Uint8Array>() {
+        return Ok(bytes.to_vec());
+    }
+    if let Some(buffer) = value.dyn_ref::<js_sys::ArrayBuffer>() {
+        return Ok(js_sys::Uint8Array::new(buffer).to_vec());
+    }
+    Err(JsError::new(&format!("{name} must be a Uint8Array of a weight file's bytes")))
+}
+
 /// [`numbers_of`] as f32 (non-finite values pass: the library names them).
 fn floats_of(value: &JsValue, name: &str) -> Result<Vec<f32>, JsError> {
     Ok(numbers_of(value, name)?.into_iter().map(|v| v as f32).collect())
@@ -100,8 +111,8 @@ pub struct MotionDecoder {
 impl MotionDecoder {
     /// Loads weights (the bytes of `weights/vqvae-part_aware-cpu.bin`).
     #[wasm_bindgen(constructor)]
-    pub fn new(weights: &[u8]) -> Result<MotionDecoder, JsError> {
-        Ok(Self { bundle: VqVaeBundle::from_bytes(weights).map_err(js_error)? })
+    pub fn new(#[wasm_bindgen(unchecked_param_type = "Uint8Array")] weights: JsValue) -> Result<MotionDecoder, JsError> {
+        Ok(Self { bundle: VqVaeBundle::from_bytes(&bytes_of(&weights, "weights")?).map_err(js_error)? })
     }
 
     /// Number of codebooks (6 body parts, or 1 for the holistic variant).
@@ -197,8 +208,12 @@ impl MotionCapture {
     /// encoder's weight file and of the VQ-VAE it was trained against, for a page that hosts or
     /// caches its own.
     #[wasm_bindgen(constructor)]
-    pub fn new(encoder: Option<Vec<u8>>, prior: Option<Vec<u8>>) -> Result<MotionCapture, JsError> {
-        let model = match (encoder, prior) {
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] encoder: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] prior: JsValue,
+    ) -> Result<MotionCapture, JsError> {
+        let optional = |value: &JsValue, name: &str| (!value.is_null_or_undefined()).then(|| bytes_of(value, name)).transpose();
+        let model = match (optional(&encoder, "encoder")?, optional(&prior, "prior")?) {
             (Some(encoder), Some(prior)) => CaptureModel::from_bytes(&encoder, &prior),
             (None, None) => embedded_model(),
             _ => return Err(JsError::new("give both the encoder and the VQ-VAE weight bytes, or neither for the embedded model")),

@@ -3,12 +3,14 @@
 //! Ego4o is compared with, [`train`] the training loops and their records, [`eval`] the metrics
 //! and the reports of the evaluation protocol, [`bench`] the speed figures natively and in Node.
 //! Every report is a struct that serialises to its JSON and renders its markdown ([`report`]).
-//! The binaries `train`, `eval` and `bench` parse arguments and call into here.
+//! [`fuzz`] mutates real files through every parser. The binaries `train`, `eval`, `bench` and
+//! `fuzz` parse arguments and call into here.
 
 pub mod baselines;
 pub mod bench;
 pub mod data;
 pub mod eval;
+pub mod fuzz;
 pub mod plot;
 pub mod report;
 pub mod timing;

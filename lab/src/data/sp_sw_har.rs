@@ -77,16 +77,21 @@ pub fn device_file(root: &Path, execution: &str, device: Device) -> PathBuf {
 /// error naming the file and line.
 pub fn read_device(path: &Path) -> Result<Vec<LabelledSample>> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    parse_device(&text, &path.display().to_string())
+}
+
+/// [`read_device`] on a file's text; errors name the file as `name`.
+pub fn parse_device(text: &str, name: &str) -> Result<Vec<LabelledSample>> {
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default();
     if header != HEADER {
-        return Err(format!("{}: line 1 is '{header}', not the sp-sw-har header", path.display()).into());
+        return Err(format!("{name}: line 1 is '{header}', not the sp-sw-har header").into());
     }
     lines
         .enumerate()
         .filter(|(_, line)| !line.is_empty())
         .map(|(index, line)| {
-            let at = || format!("{} line {}", path.display(), index + 2);
+            let at = || format!("{name} line {}", index + 2);
             let fields: Vec<&str> = line.split(',').collect();
             let (label, values) = fields.split_last().ok_or_else(|| format!("{}: empty row", at()))?;
             let numbers: Vec<f64> = values.iter().map(|v| v.parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|e| format!("{}: {e}", at()))?;
