@@ -1,6 +1,6 @@
 //! The shipped weight-file layout shared by every model: an 8-byte magic naming the model, a
 //! little-endian u32 length, that many bytes of JSON header (config and whatever else the model
-//! needs), then the burnpack record. [`Bundle`] is that file for the models whose outputs are
+//! needs, and `record_fnv1a64`, the checksum of the record), then the burnpack record. [`Bundle`] is that file for the models whose outputs are
 //! normalised feature frames.
 
 use burn::module::{Module, ModuleMapper, Param};
@@ -33,8 +33,15 @@ impl ModuleMapper for CastFloats {
     }
 }
 
+/// The header field holding the record's checksum.
+const CHECKSUM_FIELD: &str = "record_fnv1a64";
+
+/// FNV-1a, 64 bits: any flipped bit changes it, and it costs a few milliseconds per file in wasm.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &byte| (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
 pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M, precision: Precision) -> Result<Vec<u8>> {
-    let header = serde_json::to_vec(header).map_err(|e| Error::Model(e.to_string()))?;
     let module = match precision {
         Precision::Full => module,
         Precision::Half => module.map(&mut CastFloats(DType::F16)),
@@ -43,6 +50,12 @@ pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M, prec
         .into_record()
         .into_bytes()
         .map_err(|e| Error::Model(format!("record: {e:?}")))?;
+    let mut header = serde_json::to_value(header).map_err(|e| Error::Model(e.to_string()))?;
+    let serde_json::Value::Object(fields) = &mut header else {
+        return Err(Error::Model("a weight header must be a JSON object".into()));
+    };
+    fields.insert(CHECKSUM_FIELD.into(), format!("{:016x}", fnv1a64(&record)).into());
+    let header = serde_json::to_vec(&header).map_err(|e| Error::Model(e.to_string()))?;
     let mut out = Vec::with_capacity(12 + header.len() + record.len());
     out.extend_from_slice(magic);
     out.extend_from_slice(&(header.len() as u32).to_le_bytes());
@@ -51,7 +64,8 @@ pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M, prec
     Ok(out)
 }
 
-/// The header and record of a weight file, refusing files of another model or cut short.
+/// The header and record of a weight file, refusing files of another model, cut short, or whose
+/// record does not match its checksum (files written before the checksum load unchecked).
 pub fn unpack<H: DeserializeOwned>(magic: &[u8; 8], bytes: &[u8]) -> Result<(H, ModuleRecord)> {
     let name = String::from_utf8_lossy(magic).to_string();
     let bad = |problem: String| Error::Model(format!("not {name} weights: {problem}"));
@@ -59,9 +73,17 @@ pub fn unpack<H: DeserializeOwned>(magic: &[u8; 8], bytes: &[u8]) -> Result<(H, 
         return Err(bad(format!("missing the {name} header")));
     }
     let length = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
-    let header_bytes = bytes.get(12..12 + length).ok_or_else(|| bad("truncated header".into()))?;
-    let header = serde_json::from_slice(header_bytes).map_err(|e| bad(format!("header: {e}")))?;
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes[12 + length..].to_vec()))
+    let header_bytes = bytes.get(12..12usize.saturating_add(length)).ok_or_else(|| bad("truncated header".into()))?;
+    let mut header: serde_json::Value = serde_json::from_slice(header_bytes).map_err(|e| bad(format!("header: {e}")))?;
+    let record_bytes = &bytes[12 + length..];
+    if let Some(stored) = header.as_object_mut().and_then(|fields| fields.remove(CHECKSUM_FIELD)) {
+        let found = format!("{:016x}", fnv1a64(record_bytes));
+        if stored.as_str() != Some(found.as_str()) {
+            return Err(bad(format!("the record's checksum is {found}, the header says {stored}: the file is damaged")));
+        }
+    }
+    let header = serde_json::from_value(header).map_err(|e| bad(format!("header: {e}")))?;
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(record_bytes.to_vec()))
         .map_err(|e| bad(format!("record (truncated?): {e:?}")))?;
     Ok((header, record))
 }

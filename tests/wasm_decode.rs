@@ -70,6 +70,12 @@ fn a_weight_header_out_of_range_is_refused_before_any_module_is_built() {
         let message = VqVaeBundle::from_bytes(&prior).unwrap_err().to_string();
         assert!(message.contains(field), "{field}: {message}");
     }
+    // Found by fuzzing: a flipped bit in the record loaded silently. Files carry its checksum.
+    let mut damaged = VqVaeBundle::from_bytes(common::PRIOR).unwrap().to_bytes().unwrap();
+    let at = damaged.len() - 1000;
+    damaged[at] ^= 4;
+    let message = VqVaeBundle::from_bytes(&damaged).unwrap_err().to_string();
+    assert!(message.contains("the file is damaged"), "{message}");
     // The instance still works after the refusals.
     assert!(CaptureModel::from_bytes(common::ENCODER, common::PRIOR).is_ok());
 }

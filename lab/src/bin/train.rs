@@ -102,6 +102,16 @@ enum Model {
         #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
         prior: PathBuf,
     },
+    /// No training: rewrites f32 weight files in the current layout (with the record's checksum),
+    /// refusing if a value would change.
+    Repack {
+        #[arg(long)]
+        prior: PathBuf,
+        #[arg(long)]
+        encoder: Option<PathBuf>,
+        #[arg(long)]
+        imuposer: Option<PathBuf>,
+    },
 }
 
 impl From<EncoderLossArgs> for EncoderLoss {
@@ -140,5 +150,6 @@ fn main() -> ego4o_lab::Result<()> {
         Model::Encoder { prior, loss, run } => runs::train_encoder(&prior, &loss.into(), &run, &command),
         Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),
         Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),
+        Model::Repack { prior, encoder, imuposer } => runs::repack(&prior, encoder.as_deref(), imuposer.as_deref()),
     }
 }

@@ -315,9 +315,37 @@ pub fn half_precision(encoder: &Path, prior: &Path, command: &str) -> Result<()>
             "source": source.display().to_string(),
             "source_sha256": format!("{:x}", <sha2::Sha256 as sha2::Digest>::digest(read_file(source)?)),
             "command": command,
-            "data_and_licence": "as the source's .json: trained on Bandai-Namco-Research-Motiondataset (CC BY-NC 4.0)",
+            "data_and_licence": "as the source's .json",
         });
         write_weights(&source.with_extension("f16.bin"), &bytes, &record)?;
+    }
+    Ok(())
+}
+
+/// Rewrites trained weight files (f32) in the current layout, with their record's checksum, and
+/// checks that the values did not change (the record bytes are the same); the `.json` records
+/// stay as they are.
+pub fn repack(prior: &Path, encoder: Option<&Path>, imuposer: Option<&Path>) -> Result<()> {
+    let prior_bytes = read_file(prior)?;
+    let mut files = vec![(prior.to_path_buf(), prior_bytes.clone(), VqVaeBundle::from_bytes(&prior_bytes)?.to_bytes()?)];
+    if let Some(encoder) = encoder {
+        let old = read_file(encoder)?;
+        files.push((encoder.to_path_buf(), old.clone(), CaptureModel::from_bytes(&old, &prior_bytes)?.encoder_bytes(Precision::Full)?));
+    }
+    if let Some(imuposer) = imuposer {
+        let old = read_file(imuposer)?;
+        files.push((imuposer.to_path_buf(), old.clone(), crate::baselines::imuposer::ImuPoserBundle::from_bytes(&old)?.to_bytes()?));
+    }
+    let record_of = |bytes: &[u8]| -> Vec<u8> {
+        let length = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
+        bytes[12 + length..].to_vec()
+    };
+    for (path, old, new) in files {
+        if record_of(&old) != record_of(&new) {
+            return Err(format!("{}: repacking would change its values; not written", path.display()).into());
+        }
+        std::fs::write(&path, new)?;
+        println!("repacked {}", path.display());
     }
     Ok(())
 }
