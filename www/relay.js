@@ -57,7 +57,10 @@ export class RelayListener {
     this.lastSeq = null;
     this.source = new EventSource(eventsUrl);
     this.source.addEventListener("open", () => onState("connected, waiting for Sensor Logger"));
-    this.source.addEventListener("error", () => onState(this.source.readyState === EventSource.CLOSED ? "closed" : "reconnecting…"));
+    // EventSource reconnects by itself (resuming after Last-Event-ID); it gives up only when the
+    // relay refuses the stream, which after a restart or a 10-minute silence means the session is gone.
+    this.source.addEventListener("error", () =>
+      onState(this.source.readyState === EventSource.CLOSED ? "the relay no longer has this session (restarted, or no push for 10 minutes): press Start again for a new push URL" : "reconnecting…"));
     this.source.addEventListener("message", (event) => this.message(event));
     // The relay keeps a bounded backlog per session: a page that fell behind is told so.
     this.source.addEventListener("lagged", (event) => {
