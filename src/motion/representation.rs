@@ -103,15 +103,18 @@ pub fn uniform_skeleton(joints: &JointSequence) -> Vec<Vec3> {
     out
 }
 
+/// The horizontal direction a pose faces: square to its hips and shoulders (a unit vector, Y 0).
+pub fn facing(pose: &[Vec3]) -> Vec3 {
+    let (right_hip, left_hip, right_shoulder, left_shoulder) = FACE_JOINTS;
+    let across = (pose[right_hip] - pose[left_hip]) + (pose[right_shoulder] - pose[left_shoulder]);
+    Vec3::Y.cross(across.normalize()).normalize()
+}
+
 /// Puts the motion on the floor, frame 0's pelvis at x = z = 0, frame 0 facing +Z.
 fn canonicalise(positions: &mut [Vec3]) {
     let floor = positions.iter().fold(f32::MAX, |low, p| low.min(p.y));
     let origin = Vec3::new(positions[0].x, 0.0, positions[0].z);
-    let (right_hip, left_hip, right_shoulder, left_shoulder) = FACE_JOINTS;
-    let across = (positions[right_hip] - positions[left_hip])
-        + (positions[right_shoulder] - positions[left_shoulder]);
-    let forward = Vec3::Y.cross(across.normalize()).normalize();
-    let turn = rotation_between(forward, Vec3::Z);
+    let turn = rotation_between(facing(&positions[..JOINT_COUNT]), Vec3::Z);
     for p in positions.iter_mut() {
         *p = turn * (*p - origin - Vec3::new(0.0, floor, 0.0));
     }
