@@ -326,10 +326,11 @@ fn hostile_timestamps_and_limits_are_refused_and_the_session_goes_on() {
     assert!(jump.contains("more than an hour"), "{jump}");
     // A 50-minute pause is a hole skipped whole: one step, one gap, frames go on after it.
     stand(&mut session, &[Slot::LeftWrist], PLAIN, 3_000_000.0);
-    let started = std::time::Instant::now();
+    let started = ego4o::clock::now_ms();
     session.step(&pipeline).unwrap();
     session.finish(&pipeline).unwrap();
-    assert!(started.elapsed().as_secs_f64() < 5.0, "{:?}", started.elapsed());
+    let took_ms = ego4o::clock::now_ms() - started;
+    assert!(took_ms < 5000.0, "{took_ms} ms");
     let status = session.status();
     assert_eq!(status.gaps, 1);
     // Frame indices count from the first sample: the samples after the pause end at frame 60,039.
