@@ -250,6 +250,11 @@ fn an_npy_header_of_unclosed_brackets_is_refused_at_once() {
     let message = read_array(&bytes).unwrap_err().to_string();
     assert!(message.contains("more than 4 deep"), "{message}");
 
+    // Found by fuzzing: a shape whose product overflows made npyz panic.
+    let mut overflowing = npy_header("(170, 22, 18446744073709551615)");
+    overflowing.extend([0u8; 64]);
+    assert!(read_array(&overflowing).unwrap_err().to_string().contains("fits in 64 bits"));
+
     let mut huge = npy_header("(100000000, 22, 3)");
     huge.extend([0u8; 64]);
     assert!(read_array(&huge).unwrap_err().to_string().contains("truncated"));

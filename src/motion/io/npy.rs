@@ -46,6 +46,15 @@ fn check_header(bytes: &[u8]) -> Result<()> {
             _ => {}
         }
     }
+    // npyz multiplies the shape out unchecked (it panics on overflow in a debug build).
+    let header = String::from_utf8_lossy(header);
+    if let Some(shape) = header.split("'shape':").nth(1).and_then(|rest| rest.split(')').next()) {
+        let sizes = shape.trim_start().trim_start_matches('(').split(',').map(str::trim).filter(|d| !d.is_empty());
+        let total = sizes.map(|d| d.parse::<u64>().ok()).try_fold(1u64, |total, d| total.checked_mul(d?));
+        if total.is_none() {
+            return Err(Error::Npy(format!("shape ({shape}) is not a list of sizes whose product fits in 64 bits")));
+        }
+    }
     Ok(())
 }
 
