@@ -336,6 +336,11 @@ fn hostile_timestamps_and_limits_are_refused_and_the_session_goes_on() {
     // Frame indices count from the first sample: the samples after the pause end at frame 60,039.
     assert!((60_035..=60_040).contains(&status.frames_given_out), "{} frames given out", status.frames_given_out);
 
+    // Found by fuzzing: a first sample at -1e300 ms made frames at one time until memory ran out.
+    let mut far = phone_session("LP");
+    let message = far.push(Slot::LeftHip, -1e300, &still.0, &still.1).unwrap_err().to_string();
+    assert!(message.contains("not a time in milliseconds"), "{message}");
+
     // maxGapMs that would bridge hours, or is not a number, is refused.
     for max_gap_ms in [1e300, f64::NAN, 0.0] {
         let options = SessionOptions { max_gap_ms, ..SessionOptions::default() };

@@ -27,6 +27,10 @@ pub enum AtTime {
     Gap { from_ms: f64, to_ms: f64 },
 }
 
+/// The largest timestamp magnitude taken, ms: 1e13 is three centuries from the Unix epoch (today
+/// is about 1.8e12). Beyond it a 50 ms frame step vanishes in the float's rounding, and a session
+/// would make frames at one time for ever (found by fuzzing: a first sample at -1e300).
+pub const MAX_TIMESTAMP_MS: f64 = 1e13;
 /// The furthest a sample may be ahead of the previous one: an hour. Farther is a clock fault or a
 /// hostile push; refused (nothing kept), it cannot make a session bridge or skip years of frames.
 pub const MAX_JUMP_MS: f64 = 3_600_000.0;
@@ -45,8 +49,11 @@ impl SampleBuffer {
     /// Appends a sample, refusing one earlier than the last. One with the same timestamp (devices
     /// deliver batches stamped alike) is averaged into the last.
     pub fn push(&mut self, sample: WorldSample) -> Result<()> {
-        if !sample.time_ms.is_finite() {
-            return Err(Error::Stream(format!("timestamp {} is not a number of milliseconds", sample.time_ms)));
+        if !(sample.time_ms.abs() <= MAX_TIMESTAMP_MS) {
+            return Err(Error::Stream(format!(
+                "timestamp {} is not a time in milliseconds (since an epoch or a page load, within 1e13)",
+                sample.time_ms
+            )));
         }
         let full = self.samples.len() >= MAX_BUFFERED_SAMPLES;
         match self.samples.back_mut() {

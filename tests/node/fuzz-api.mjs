@@ -74,9 +74,24 @@ function mutated(bytes) {
 
 // Each operation returns the typed arrays it produced, to check them for NaN.
 const OPERATIONS = {
-  decode: () => [decoder.decode(maybe(() => new Uint32Array(96).map(() => Math.floor(random() * 600))), maybe(() => pick([16, 1, 0, 17])))],
+  decode: () => [decoder.decode(maybe(() => new Uint32Array(96).map(() => Math.floor(random() * (random() < 0.9 ? 512 : 600)))), maybe(() => pick([16, 16, 16, 1, 0, 17])))],
   captureWindow: () => {
-    const window = capture.captureWindow(maybe(() => pick(STRINGS.slice(1, 8))), maybe(array), maybe(array), maybe(() => pick([0, 1, 5])));
+    // Mostly well-formed windows (LW+RP: 64 frames x 2 slots), with values that may be extreme.
+    const values = (n) => {
+      const kind = random();
+      if (kind < 0.6) return Float32Array.from({ length: n }, () => (random() - 0.5) * 4);
+      if (kind < 0.9) return Float32Array.from({ length: n }, () => (random() < 0.99 ? (random() - 0.5) * 4 : number()));
+      return array();
+    };
+    const quaternions = () => {
+      const q = values(64 * 2 * 4);
+      for (let i = 0; i + 3 < q.length; i += 4) {
+        const norm = Math.hypot(q[i], q[i + 1], q[i + 2], q[i + 3]) || 1;
+        for (let k = 0; k < 4; k++) q[i + k] /= norm;
+      }
+      return q;
+    };
+    const window = capture.captureWindow(maybe(() => "LW+RP"), maybe(() => values(64 * 2 * 3)), maybe(quaternions), maybe(() => pick([0, 0, 1, 5])));
     const out = [window.joints, window.codes];
     window.free();
     return out;
@@ -167,8 +182,13 @@ for (let c = 0; c < cases; c++) {
 }
 
 // The instance still works after every refusal.
-const still = capture.captureWindow("RP", new Float32Array(64 * 3), new Float32Array(64 * 4).map((_, i) => (i % 4 === 3 ? 1 : 0)), 0);
-const stillWorks = still.joints.length === 64 * 22 * 3 && Array.from(still.joints).every(Number.isFinite);
+let stillWorks = false;
+try {
+  const still = capture.captureWindow("RP", new Float32Array(64 * 3), new Float32Array(64 * 4).map((_, i) => (i % 4 === 3 ? 1 : 0)), 0);
+  stillWorks = still.joints.length === 64 * 22 * 3 && Array.from(still.joints).every(Number.isFinite);
+} catch (error) {
+  findings.push({ finding: `after the run: ${error.message}` });
+}
 if (!stillWorks) findings.push({ finding: "a known-good capture failed after the run" });
 const summary = { cases, seed: Number(args.seed), operations: figures, findings, still_works: stillWorks };
 console.log(JSON.stringify(summary, null, 1));
