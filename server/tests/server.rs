@@ -619,3 +619,54 @@ async fn static_files_do_not_follow_links_out_of_their_folder() {
     std::fs::remove_dir_all(www).unwrap();
     std::fs::remove_dir_all(outside).unwrap();
 }
+
+#[tokio::test]
+async fn mutated_sensor_logger_pushes_get_an_answer_and_never_break_a_session() {
+    let addr = start(ServerConfig { pushes_per_second: 100_000, ..ServerConfig::default() }).await;
+    let session = create_session(addr).await;
+    let seed = sensor_logger_push(1, 4).to_string().into_bytes();
+    // A small deterministic generator: flips, cuts, repeats and extreme numbers, as `fuzz` does
+    // for the parsers.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move |below: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % below as u64) as usize
+    };
+    let mut accepted = 0;
+    for _ in 0..300 {
+        let mut body = seed.clone();
+        for _ in 0..1 + next(3) {
+            let at = next(body.len());
+            match next(5) {
+                0 => body[at] ^= 1 << next(8),
+                1 => body.truncate(at),
+                2 => {
+                    let copy = body[at..(at + 40).min(body.len())].to_vec();
+                    let repeats = copy.len() * (1 + next(50));
+                    body.splice(at..at, copy.into_iter().cycle().take(repeats));
+                }
+                3 => {
+                    let extreme: &[u8] = [b"1e308".as_slice(), b"-1", b"18446744073709551616", b"null", b"{\"seq\":"][next(5)];
+                    body.splice(at..at, extreme.iter().copied());
+                }
+                _ => {
+                    body.splice(at..at, std::iter::repeat_n(b'[', next(200)));
+                }
+            }
+            if body.is_empty() {
+                body.push(b'{');
+            }
+        }
+        let reply = post(addr, &session.push, &body).await;
+        assert!([200, 400, 413].contains(&reply.status), "status {} for {}", reply.status, String::from_utf8_lossy(&body));
+        accepted += usize::from(reply.status == 200);
+    }
+    // The session still relays a good push to a new subscriber, in order after what was accepted.
+    let mut events = EventStream::open(addr, &session, None).await;
+    let good = sensor_logger_push(9, 2);
+    push(addr, &session, &good).await;
+    events.expect_push(accepted as u64 + 1, &good).await;
+    assert_eq!(get(addr, "/health").await.json()["status"], "ok");
+}
