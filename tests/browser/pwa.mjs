@@ -79,8 +79,9 @@ async function freePort() {
   });
 }
 
-async function startServer() {
-  const port = await freePort();
+/** Starts the server on `port` (a free one unless given: a restart keeps the page's origin). */
+async function startServer(port) {
+  port ??= await freePort();
   const base = `http://127.0.0.1:${port}`;
   const proc = spawn(SERVER, ["--addr", `127.0.0.1:${port}`, "--www", "www", "--pkg", "pkg"], { cwd: root, stdio: ["ignore", "pipe", "pipe"] });
   let log = "";
@@ -422,6 +423,16 @@ try {
     gaps: live.status?.gaps,
   };
 
+  // ----- 1b. The relay restarts mid-stream: the page says its session is gone ----------------
+  phase = "restart";
+  const restartedOn = new URL(server.base).port;
+  await stopServer(server);
+  server = await startServer(restartedOn);
+  const restartPattern = "no longer has this session";
+  await page.waitForFunction((text) => document.getElementById("relay-state").textContent.includes(text), restartPattern, { timeout: 30000 }).catch(() => {});
+  const relayAfterRestart = await page.evaluate(() => document.getElementById("relay-state").textContent);
+  check("after a relay restart the page says its session is gone and how to go on", relayAfterRestart.includes(restartPattern) && relayAfterRestart.includes("Start again"), relayAfterRestart);
+
   // ----- 2. Replay of a Sensor Logger export (.zip of CSVs) ----------------------------------
   phase = "import";
   await page.click("#stop");
@@ -501,7 +512,9 @@ try {
 }
 
 // Console errors while online fail the test; offline, failed network loads are expected.
-const onlineErrors = consoleErrors.filter((e) => e.phase !== "offline");
+// A stopped server and a refused event stream are logged by the browser itself: expected there.
+const onlineErrors = consoleErrors.filter((e) => e.phase !== "offline" && e.phase !== "restart");
+report.restart_console_errors = consoleErrors.filter((e) => e.phase === "restart").map((e) => e.text);
 report.console_errors = onlineErrors.map((e) => `${e.phase}: ${e.text}`);
 check("no console errors", onlineErrors.length === 0, onlineErrors.map((e) => `${e.phase}: ${e.text}`).join(" | "));
 report.checks = checks;
