@@ -5,6 +5,9 @@
 import { unzipSync, strFromU8 } from "fflate";
 import { STREAMS } from "./relay.js";
 
+/** The largest file (or file inside a zip) a replay reads: an hour of every sensor at 100 Hz is far less. */
+const MAX_FILE_BYTES = 256 * 2 ** 20;
+
 /** Parses CSV text with a header into { columns: name -> Float64Array }, rows. */
 export function parseCsv(text, name = "CSV") {
   const lines = text.split(/\r?\n/).filter((l) => l.trim() !== "");
@@ -120,14 +123,24 @@ export function sensorLoggerStreams(files, OrientationFilter) {
 export async function readSensorLoggerFiles(fileList, OrientationFilter) {
   const files = {};
   for (const file of fileList) {
+    if (file.size > MAX_FILE_BYTES) throw new Error(`${file.name} is ${(file.size / 2 ** 20).toFixed(0)} MB; a recording to replay must be under ${MAX_FILE_BYTES / 2 ** 20} MB`);
     const bytes = new Uint8Array(await file.arrayBuffer());
     if (/\.zip$/i.test(file.name) || (bytes[0] === 0x50 && bytes[1] === 0x4b)) {
       let entries;
+      const oversized = [];
       try {
-        entries = unzipSync(bytes, { filter: (f) => /\.csv$/i.test(f.name) });
+        // A zip says how large each file unpacks to: a "zip bomb" is refused before it is unpacked.
+        entries = unzipSync(bytes, {
+          filter: (f) => {
+            if (!/\.csv$/i.test(f.name)) return false;
+            if (f.originalSize > MAX_FILE_BYTES) oversized.push(f.name);
+            return f.originalSize <= MAX_FILE_BYTES;
+          },
+        });
       } catch (error) {
         throw new Error(`${file.name} is not a readable zip: ${error.message}`);
       }
+      if (oversized.length) throw new Error(`${file.name}: ${oversized.join(", ")} would unpack to over ${MAX_FILE_BYTES / 2 ** 20} MB`);
       for (const [name, data] of Object.entries(entries)) files[name] = strFromU8(data);
     } else {
       files[file.name] = strFromU8(bytes);
