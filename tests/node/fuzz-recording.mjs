@@ -4,14 +4,15 @@
 // within a second; no other outcome. The page's modules are loaded as the browser would (ES
 // modules, fflate from www/vendor, which scripts/build-www puts there).
 //
-//   node tests/node/fuzz-recording.mjs [--cases 300] [--seed 7]
+//   node tests/node/fuzz-recording.mjs [--cases 300] [--seed 7] [--out FILE]
 //
 // Exit status 1 on any finding. Node 20, no dependencies.
 
+import { writeFileSync } from "node:fs";
 import { register } from "node:module";
 import { parseArgs } from "node:util";
 
-const { values: args } = parseArgs({ options: { cases: { type: "string", default: "300" }, seed: { type: "string", default: "7" } } });
+const { values: args } = parseArgs({ options: { cases: { type: "string", default: "300" }, seed: { type: "string", default: "7" }, out: { type: "string" } } });
 const hooks = `
 const vendor = ${JSON.stringify(new URL("../../www/vendor/fflate/browser.js", import.meta.url).href)};
 export async function resolve(specifier, context, next) {
@@ -57,7 +58,7 @@ function mutate(text) {
   return out;
 }
 
-const figures = { cases: 0, streams: 0, refused: 0, findings: [] };
+const figures = { cases: 0, streams: 0, refused: 0, slowest_ms: 0, findings: [] };
 for (let c = 0; c < Number(args.cases); c++) {
   const files = {};
   for (const [name, text] of Object.entries(seed)) if (random() < 0.9) files[random() < 0.05 ? pick(["accelerometer.CSV", "x/Orientation.csv", "WristMotion.txt"]) : name] = random() < 0.6 ? mutate(text) : text;
@@ -73,7 +74,9 @@ for (let c = 0; c < Number(args.cases); c++) {
     else figures.findings.push({ case: c, finding: `threw ${String(error)}` });
   }
   const ms = performance.now() - started;
+  figures.slowest_ms = Math.max(figures.slowest_ms, ms);
   if (ms > 1000) figures.findings.push({ case: c, finding: `took ${ms.toFixed(0)} ms` });
 }
 console.log(JSON.stringify(figures, null, 1));
+if (args.out) writeFileSync(args.out, JSON.stringify(figures, null, 1) + "\n");
 process.exit(figures.findings.length === 0 ? 0 : 1);
