@@ -37,7 +37,7 @@ impl ModuleMapper for CastFloats {
 const CHECKSUM_FIELD: &str = "record_fnv1a64";
 
 /// FNV-1a, 64 bits: any flipped bit changes it, and it costs a few milliseconds per file in wasm.
-fn fnv1a64(bytes: &[u8]) -> u64 {
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &byte| (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3))
 }
 

@@ -18,14 +18,10 @@ const FIXTURE_WEIGHTS: [(&str, &[u8], u64); 2] = [
     ("weights/vqvae-part_aware-cpu.bin", PRIOR, 0xee5e_1279_0491_2965),
 ];
 
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &byte| (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3))
-}
-
 /// Fails when a shipped weight file is not the one the fixtures were computed from.
 pub fn check_fixture_weights() {
     for (path, bytes, pinned) in FIXTURE_WEIGHTS {
-        let found = fnv1a(bytes);
+        let found = ego4o::weights::fnv1a64(bytes);
         assert_eq!(
             found, pinned,
             "{path} changed (fingerprint {found:#x}): regenerate tests/fixtures with `eval capture-reference` and `eval decode-reference`, pin the new fingerprint here, and say so in the change"
