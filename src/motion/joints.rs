@@ -28,9 +28,8 @@ impl JointSequence {
                 positions.len()
             )));
         }
-        let frames = positions.len() / JOINT_COUNT;
-        if frames > MAX_FRAMES {
-            return Err(Error::Shape(format!("{frames} frames, more than the limit of {MAX_FRAMES}")));
+        if let Some(problem) = over_frame_limit(positions.len() / JOINT_COUNT) {
+            return Err(Error::Shape(problem));
         }
         if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
             return Err(Error::NonFinite {
@@ -137,3 +136,7 @@ impl JointSequence {
     }
 }
 
+/// What is wrong with a clip of `frames` frames, if it is over [`MAX_FRAMES`].
+pub(crate) fn over_frame_limit(frames: usize) -> Option<String> {
+    (frames > MAX_FRAMES).then(|| format!("{frames} frames, more than the limit of {MAX_FRAMES}"))
+}

@@ -11,7 +11,7 @@ use std::collections::HashSet;
 use glam::{Mat3, Vec3};
 
 use crate::motion::JointSequence;
-use crate::motion::joints::MAX_FRAMES;
+use crate::motion::joints::over_frame_limit;
 use crate::motion::io::joint_map::JointMap;
 use crate::motion::skeleton::JOINT_COUNT;
 use crate::error::TextFormat;
@@ -136,8 +136,7 @@ impl Bvh {
         words.expect("Frames:")?;
         let frames_line = words.line();
         let frames = words.count()?;
-        if frames > MAX_FRAMES {
-            let problem = format!("{frames} frames, more than the limit of {MAX_FRAMES}");
+        if let Some(problem) = over_frame_limit(frames) {
             return Err(Error::malformed(TextFormat::Bvh, frames_line, problem));
         }
         words.expect("Frame")?;
