@@ -34,8 +34,10 @@ fs.writeFileSync(new URL("LICENSE-WEIGHTS.md", pkg), `# Licences
 - The model weights embedded in \`ego4o_bg.wasm\` were trained on the Bandai-Namco-Research-Motiondataset
   1 and 2 (https://github.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset), licensed
   CC BY-NC 4.0 (https://creativecommons.org/licenses/by-nc/4.0/). The weights inherit that licence:
-  attribution, non-commercial use only. A commercial product needs weights trained on data that allows it
-  (pass them to \`new MotionCapture(encoderBytes, priorBytes)\`).
+  attribution, non-commercial use only. They were also trained on HDM05's training actors (Mueller et al.,
+  Documentation Mocap Database HDM05, CG-2007-2, 2007; http://resources.mpi-inf.mpg.de/HDM05/), released for
+  research use with citation: cite that report. A commercial product needs weights trained on data that
+  allows it (pass them to \`new MotionCapture(encoderBytes, priorBytes)\`).
 `);
 
 const files = ["ego4o_bg.wasm", "ego4o.js", "ego4o.d.ts", "ego4o_bg.wasm.d.ts", "node.js", "README.md", "LICENSE-WEIGHTS.md"];

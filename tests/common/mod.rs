@@ -14,8 +14,8 @@ const REFERENCE: &str = include_str!("../fixtures/capture-reference.json");
 /// fixtures pin the code's output: new weights must come with fixtures made anew from them (and
 /// these fingerprints), or the parity tests would compare the code with another model.
 const FIXTURE_WEIGHTS: [(&str, &[u8], u64); 2] = [
-    ("weights/encoder-cpu.bin", ENCODER, 0x14c7_5c8c_288f_8f99),
-    ("weights/vqvae-part_aware-cpu.bin", PRIOR, 0xee5e_1279_0491_2965),
+    ("weights/encoder-cpu.bin", ENCODER, 0xa771_0309_325a_667a),
+    ("weights/vqvae-part_aware-cpu.bin", PRIOR, 0x179b_c17a_30f2_f0b1),
 ];
 
 /// Fails when a shipped weight file is not the one the fixtures were computed from.
