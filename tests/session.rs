@@ -168,6 +168,9 @@ fn a_recording_shorter_than_a_window_still_gives_its_motion() {
     assert_eq!(joints.len(), status.frames_resampled * 22, "every recorded frame is given out");
     assert_eq!(status.windows, 1);
     assert!(joints.iter().all(|p| p.is_finite()));
+    // The window's model input, as training on real streams reads it: its recorded frames only.
+    let inputs: Vec<_> = outputs.iter().flat_map(|o| &o.inputs).collect();
+    assert_eq!((inputs.len(), inputs[0].start, inputs[0].frames), (1, 0, status.frames_resampled));
     // The same motion as the full window's capture over its first second.
     let direct = pipeline.model.capture(&[window_prefix(&window)]).unwrap().remove(0).joints;
     let difference = pose_difference(&joints[..20 * 22], &direct.positions()[..20 * 22]);

@@ -36,3 +36,22 @@ fn a_trial_reads_in_metres_with_y_up_facing_plus_z() {
     let sit = trials(&root(), &[1]).unwrap().into_iter().find(|t| t.action == 24).unwrap();
     assert_eq!((sit.slot(), sit.group()), (Slot::RightHip, ActionGroup::SitStand));
 }
+
+#[test]
+fn the_kinect_motion_of_the_adaptation_subjects_is_a_training_set() {
+    use ego4o_lab::data::manifest::{Manifest, parse_parts};
+    // The manifest's roots are relative to the repository, where the commands run.
+    std::env::set_current_dir(format!("{}/..", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let manifest = Manifest::load(&PathBuf::from("lab/datasets.json")).unwrap();
+    let mut files = manifest.files(&parse_parts("utd:train").unwrap()[0]).unwrap();
+    assert_eq!(files.len(), 431, "subjects 1-4");
+    assert!(files.iter().all(|f| ["_s1_", "_s2_", "_s3_", "_s4_"].iter().any(|s| f.name.contains(s))));
+    // Subject 1 standing up from a chair: the SMPL pelvis rises by about the height of a seat.
+    files.retain(|f| f.name == "a24_s1_t1");
+    let motion = ego4o_lab::data::dataset::load_motion(&files[0]).unwrap();
+    let pelvis: Vec<f32> = (0..motion.frames()).map(|f| motion.frame(f)[0].y).collect();
+    let rise = pelvis[pelvis.len() - 1] - pelvis[0];
+    assert!((0.15..0.6).contains(&rise), "the pelvis rises {rise} m");
+    let windows = ego4o_lab::data::dataset::load_windows(&files, 64, false).unwrap();
+    assert_eq!(windows.windows.len(), 1, "a 3 s trial is one padded window");
+}

@@ -1,14 +1,15 @@
 //! A noise model for real devices, used to augment virtual IMUs in training and for the
 //! evaluation's "noisy" column: white noise, a constant bias, orientation jitter, a constant
-//! device-to-bone rotation offset, a heading (yaw) offset of the whole device frame, and dropped
-//! samples (a dropped sample repeats the previous one, as a resampler holding the last value
-//! would).
+//! device-to-bone rotation offset, a heading (yaw) offset of the whole device frame and its drift
+//! (a gyroscope without a magnetometer), and dropped samples (a dropped sample repeats the
+//! previous one, as a resampler holding the last value would).
 
 use glam::{Mat3, Quat, Vec3};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::ImuSignal;
+use crate::motion::window::MOTION_FPS;
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NoiseModel {
@@ -24,6 +25,9 @@ pub struct NoiseModel {
     pub heading_offset_deg: f32,
     /// Probability that a sample is lost.
     pub drop_probability: f32,
+    /// Largest rate at which the heading turns over a signal (uniform in +-), degrees/s.
+    #[serde(default)]
+    pub heading_drift_deg_s: f32,
 }
 
 impl NoiseModel {
@@ -35,6 +39,7 @@ impl NoiseModel {
             device_offset_deg: 0.0,
             heading_offset_deg: 0.0,
             drop_probability: 0.0,
+            heading_drift_deg_s: 0.0,
         }
     }
 
@@ -47,17 +52,32 @@ impl NoiseModel {
             device_offset_deg: 10.0,
             heading_offset_deg: 10.0,
             drop_probability: 0.02,
+            heading_drift_deg_s: 0.0,
         }
     }
 
+    /// Fitted to real devices at rest (`eval noise`, `reports/noise.md`: UTD-MHAD's IMU, a phone
+    /// in a pocket and a watch); the offsets no still segment shows are
+    /// [`consumer_devices`](Self::consumer_devices)'.
+    pub fn real_devices() -> Self {
+        Self { acceleration_noise: 0.09, acceleration_bias: 0.26, orientation_noise_deg: 0.25, heading_drift_deg_s: 0.5, ..Self::consumer_devices() }
+    }
+
     pub fn apply(&self, signal: &ImuSignal, rng: &mut impl Rng) -> ImuSignal {
-        let heading = Mat3::from_rotation_y(rng.random_range(-1.0..=1.0) * self.heading_offset_deg.to_radians());
+        let heading_at_start = rng.random_range(-1.0..=1.0) * self.heading_offset_deg.to_radians();
+        // Drawn only where there is drift, so models without it draw the sequence they always did
+        // (the reports' noisy columns stay reproducible).
+        let drift_per_frame = match self.heading_drift_deg_s > 0.0 {
+            true => rng.random_range(-1.0..=1.0) * self.heading_drift_deg_s.to_radians() / MOTION_FPS as f32,
+            false => 0.0,
+        };
         let offset_angle = rng.random_range(0.0..=1.0) * self.device_offset_deg.to_radians();
         let offset = Mat3::from_quat(random_rotation(rng, offset_angle));
         let bias = gaussian_vec(rng) * self.acceleration_bias;
         let mut acceleration = Vec::with_capacity(signal.acceleration.len());
         let mut orientation = Vec::with_capacity(signal.orientation.len());
         for (t, (a, r)) in signal.acceleration.iter().zip(&signal.orientation).enumerate() {
+            let heading = Mat3::from_rotation_y(heading_at_start + drift_per_frame * t as f32);
             if t > 0 && rng.random::<f32>() < self.drop_probability {
                 acceleration.push(acceleration[t - 1]);
                 orientation.push(orientation[t - 1]);
@@ -114,6 +134,21 @@ mod tests {
         let noisy = model.apply(&still_signal(20_000), &mut rng);
         let variance: f32 = noisy.acceleration.iter().map(|a| a.x * a.x).sum::<f32>() / 20_000.0;
         assert!((variance.sqrt() - 0.5).abs() < 0.02, "std {}", variance.sqrt());
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn the_heading_drifts_at_most_at_its_rate() {
+        let model = NoiseModel { heading_drift_deg_s: 2.0, ..NoiseModel::none() };
+        let mut rng = SmallRng::seed_from_u64(4);
+        let mut largest = 0.0f32;
+        for _ in 0..50 {
+            // Ten seconds at 20 fps.
+            let noisy = model.apply(&still_signal(201), &mut rng);
+            let turned = Quat::from_mat3(&noisy.orientation[200]).angle_between(Quat::IDENTITY).to_degrees();
+            assert!(turned <= 20.0 + 1e-2, "{turned} degrees in 10 s");
+            largest = largest.max(turned);
+        }
+        assert!(largest > 15.0, "the drift never came near its bound: {largest}");
     }
 
     #[wasm_bindgen_test(unsupported = test)]

@@ -1,7 +1,9 @@
 //! Orientation from an accelerometer and a gyroscope alone (Mahony's complementary filter), for
 //! devices and recordings without an orientation channel such as `sp-sw-har`: the gyroscope is
 //! integrated and the accelerometer's gravity pulls the tilt back; with no magnetometer the
-//! heading is relative to the first sample.
+//! heading is relative to the first sample. While the device holds still, the gyroscope's bias is
+//! learnt and taken off: real phones, watches and UTD-MHAD's IMU read 0.03-0.06 rad/s at rest
+//! (`reports/noise.md`), which integrated alone would turn the heading by 2-3 degrees a second.
 
 use glam::{Quat, Vec3};
 
@@ -17,6 +19,18 @@ const MAX_RATE: f32 = 40.0;
 /// Wearable accelerometers saturate at 16 to 32 g: beyond 100 g a reading is a unit mistake or
 /// corrupt (and squaring it in the filter would overflow).
 const MAX_ACCELERATION: f32 = 100.0 * GRAVITY;
+/// A device turning slower than this (after the bias is taken off) may be still, rad/s: above
+/// the bias and noise of wearable gyroscopes, below a person's slowest deliberate turn.
+const STILL_RATE: f32 = 0.15;
+/// ...if its acceleration also stays within this of its recent average, m/s^2 (a level would
+/// not do: accelerometers' scale errors put rest anywhere from 9.7 to 10.3).
+const STILL_ACCELERATION_CHANGE: f32 = 0.5;
+/// ...for at least this long, s, before the bias follows the rate.
+const STILL_SECONDS: f32 = 0.5;
+/// How fast the acceleration's recent average follows, s.
+const ACCELERATION_AVERAGE_SECONDS: f32 = 0.2;
+/// How fast the bias estimate follows the still device's rate, s.
+const BIAS_SECONDS: f32 = 1.0;
 
 #[derive(Clone, Debug)]
 pub struct OrientationFilter {
@@ -25,15 +39,29 @@ pub struct OrientationFilter {
     last_ms: f64,
     /// How fast the tilt follows gravity, 1/s.
     gain: f32,
+    /// The gyroscope's bias learnt while still, rad/s, device frame.
+    bias: Vec3,
+    /// The acceleration's recent average, m/s^2.
+    average_acceleration: Vec3,
+    /// How long the device has held still, s.
+    still_seconds: f32,
+    /// Whether the bias is learnt (off only to measure what learning it gains).
+    learns_bias: bool,
 }
 
 impl Default for OrientationFilter {
     fn default() -> Self {
-        Self { orientation: None, last_ms: 0.0, gain: 1.0 }
+        Self { orientation: None, last_ms: 0.0, gain: 1.0, bias: Vec3::ZERO, average_acceleration: Vec3::ZERO, still_seconds: 0.0, learns_bias: true }
     }
 }
 
 impl OrientationFilter {
+    /// A filter that integrates the gyroscope as it reads, bias and all: the reference that
+    /// `eval noise` measures the bias learning against.
+    pub fn without_bias_learning() -> Self {
+        Self { learns_bias: false, ..Self::default() }
+    }
+
     /// Takes a sample (acceleration with gravity in m/s^2, angular rate in rad/s, both in the
     /// device frame) and returns the device-to-earth rotation.
     pub fn update(&mut self, time_ms: f64, acceleration: Vec3, rate: Vec3) -> Result<Quat> {
@@ -61,7 +89,7 @@ impl OrientationFilter {
             }
             let up = acceleration / felt;
             let start = Quat::from_rotation_arc(up, Vec3::Z);
-            (self.orientation, self.last_ms) = (Some(start), time_ms);
+            (self.orientation, self.last_ms, self.average_acceleration) = (Some(start), time_ms, acceleration);
             return Ok(start);
         };
         if time_ms < self.last_ms {
@@ -69,6 +97,8 @@ impl OrientationFilter {
         }
         let dt = ((time_ms - self.last_ms) / 1000.0).min(0.5) as f32;
         self.last_ms = time_ms;
+        self.learn_bias(dt, acceleration, rate);
+        let rate = rate - self.bias;
         // Only a device near 1 g is measuring gravity rather than its own motion.
         let correction = match (acceleration.length() - GRAVITY).abs() < 2.0 {
             true => acceleration.normalize().cross(orientation.inverse() * Vec3::Z) * self.gain,
@@ -78,6 +108,26 @@ impl OrientationFilter {
         let updated = (orientation * Quat::from_scaled_axis(turn)).normalize();
         self.orientation = Some(updated);
         Ok(updated)
+    }
+
+    /// The gyroscope bias learnt so far, rad/s in the device frame.
+    pub fn gyroscope_bias(&self) -> Vec3 {
+        self.bias
+    }
+
+    /// Follows the rate with the bias estimate once the device has held still for
+    /// [`STILL_SECONDS`].
+    fn learn_bias(&mut self, dt: f32, acceleration: Vec3, rate: Vec3) {
+        let steady = (acceleration - self.average_acceleration).length() < STILL_ACCELERATION_CHANGE;
+        self.average_acceleration += (acceleration - self.average_acceleration) * (dt / ACCELERATION_AVERAGE_SECONDS).min(1.0);
+        if !(self.learns_bias && steady && (rate - self.bias).length() < STILL_RATE) {
+            self.still_seconds = 0.0;
+            return;
+        }
+        self.still_seconds += dt;
+        if self.still_seconds >= STILL_SECONDS {
+            self.bias += (rate - self.bias) * (dt / BIAS_SECONDS).min(1.0);
+        }
     }
 }
 
@@ -107,6 +157,40 @@ mod tests {
         let up_error = (estimate.inverse() * Vec3::Z).angle_between(truth(5.0).inverse() * Vec3::Z).to_degrees();
         assert!(up_error < 1.0, "{up_error} degrees of tilt error");
         assert!(filter.update(4000.0, Vec3::Z, Vec3::ZERO).is_err(), "time must move forward");
+    }
+
+    /// The heading after `seconds` of a device lying still whose gyroscope reads `bias`, degrees.
+    fn heading_drift(filter: &mut OrientationFilter, bias: Vec3, seconds: usize) -> f32 {
+        let mut estimate = Quat::IDENTITY;
+        for i in 0..=seconds * 100 {
+            estimate = filter.update(i as f64 * 10.0, Vec3::Z * GRAVITY, bias).unwrap();
+        }
+        estimate.angle_between(Quat::IDENTITY).to_degrees()
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_still_device_does_not_turn_with_its_gyroscope_bias() {
+        // A phone's bias at rest (sp-sw-har's median is about 0.035 rad/s, mostly about one axis).
+        let bias = Vec3::new(0.004, -0.006, 0.032);
+        let mut filter = OrientationFilter::default();
+        let drift = heading_drift(&mut filter, bias, 60);
+        // Integrated alone the bias turns it 110 degrees in a minute.
+        assert!(drift < 5.0, "{drift} degrees after a minute still");
+        assert!((filter.gyroscope_bias() - bias).length() < 1e-3, "learnt {:?}", filter.gyroscope_bias());
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_turning_device_keeps_its_turn() {
+        // Turning about the vertical at 0.5 rad/s for 10 s, flat, gravity steady: the rate is
+        // above what stillness allows, so none of it is taken for bias.
+        let mut filter = OrientationFilter::default();
+        let mut estimate = Quat::IDENTITY;
+        for i in 0..=1000 {
+            estimate = filter.update(i as f64 * 10.0, Vec3::Z * GRAVITY, Vec3::Z * 0.5).unwrap();
+        }
+        let turned = estimate.to_scaled_axis().z;
+        assert!((turned - 5.0).abs() < 0.05, "turned {turned} rad of 5");
+        assert_eq!(filter.gyroscope_bias(), Vec3::ZERO);
     }
 
     #[wasm_bindgen_test(unsupported = test)]

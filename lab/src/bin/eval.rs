@@ -4,6 +4,7 @@
 //! `cargo run --release -p ego4o-lab --bin eval -- capture`
 //! `cargo run --release -p ego4o-lab --bin eval -- half-precision`
 //! `cargo run --release -p ego4o-lab --bin eval -- real`
+//! `cargo run --release -p ego4o-lab --bin eval -- noise`
 
 use std::path::PathBuf;
 
@@ -14,6 +15,7 @@ use ego4o_lab::eval::fixtures::{self, CaptureReferenceOptions, DecodeReferenceOp
 use ego4o_lab::eval::half_precision::{self, HalfPrecisionOptions};
 use ego4o_lab::eval::inputs::{CaptureWeights, Source};
 use ego4o_lab::eval::optim_budget::{self, BudgetOptions};
+use ego4o_lab::eval::real::noise::{self, NoiseOptions};
 use ego4o_lab::eval::real::{self, RealOptions};
 use ego4o_lab::eval::vqvae::{self, VqvaeOptions};
 
@@ -104,6 +106,9 @@ enum Report {
     /// Real IMU streams through the streaming session: UTD-MHAD against its Kinect skeleton,
     /// sp-sw-har against its activity labels.
     Real(RealOptions),
+    /// Real devices at rest: still stretches of UTD-MHAD (subjects 1-4) and sp-sw-har measured for
+    /// the training noise model, and the orientation filter's heading drift over them.
+    Noise(NoiseOptions),
     /// The codes of the first test window and their decoded joints, for the wasm parity test.
     DecodeReference(DecodeReferenceOptions),
 }
@@ -122,6 +127,7 @@ fn main() -> ego4o_lab::Result<()> {
         Report::DecodeReference(options) => fixtures::decode_reference(&options).map(drop),
         Report::Augmentations(options) => augmentations::run(&options).map(drop),
         Report::Real(options) => real::run(&options).map(drop),
+        Report::Noise(options) => noise::run(&options).map(drop),
         Report::HalfPrecision { weights, half_encoder, half_prior, source, reports } => {
             let half = CaptureWeights { encoder: half_encoder, prior: half_prior };
             half_precision::run(&HalfPrecisionOptions { full: weights, half, source, reports }).map(drop)

@@ -11,7 +11,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use ego4o::capture::CodeSelection;
 use ego4o::motion::normalise::StdScope;
 use ego4o::prior::Variant;
-use ego4o_lab::train::runs::{self, EncoderLoss, RunOptions};
+use ego4o_lab::train::runs::{self, EncoderLoss, RealSensorOptions, RunOptions};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum VariantArg {
@@ -85,6 +85,8 @@ enum Model {
         #[command(flatten)]
         loss: EncoderLossArgs,
         #[command(flatten)]
+        real: RealSensorOptions,
+        #[command(flatten)]
         run: RunOptions,
     },
     /// The IMUPoser-style baseline, on the encoder's windows (the prior gives the normaliser).
@@ -147,7 +149,7 @@ fn main() -> ego4o_lab::Result<()> {
             };
             runs::train_vqvae(variant, std_scope, &run, &command)
         }
-        Model::Encoder { prior, loss, run } => runs::train_encoder(&prior, &loss.into(), &run, &command),
+        Model::Encoder { prior, loss, real, run } => runs::train_encoder(&prior, &loss.into(), &real, &run, &command),
         Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),
         Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),
         Model::Repack { prior, encoder, imuposer } => runs::repack(&prior, encoder.as_deref(), imuposer.as_deref()),

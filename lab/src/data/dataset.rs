@@ -16,14 +16,27 @@ use ego4o::motion::JointSequence;
 use ego4o::motion::representation::Features;
 use ego4o::motion::window::{MOTION_FPS, PaddedWindow, WINDOW_FRAMES, padded_windows};
 use crate::data::read_file;
+use crate::data::utd_mhad::Trial;
 use ego4o::{Error, Result};
 
-/// One motion file and, for AMC, the frame rate it was captured at.
+/// How a data set's files hold motion.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MotionFormat {
+    /// BVH, ASF/AMC or HumanML3D-style `.npy` joints, told by their extension.
+    #[default]
+    Files,
+    /// UTD-MHAD's Kinect skeletons (`skeleton/*.npy`, timed by the IMU file of the same name).
+    UtdMhad,
+}
+
+/// One motion file, how it holds its motion and, for AMC, the frame rate it was captured at.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MotionFile {
     /// The file stem: the clip's name.
     pub name: String,
     pub path: PathBuf,
+    pub format: MotionFormat,
     pub amc_fps: f32,
 }
 
@@ -120,10 +133,14 @@ impl WindowSet {
     }
 }
 
-/// Every `.bvh`, `.amc` and `.npy` file under `root`, by file stem; AMC files at `amc_fps`.
-pub fn motion_files(root: &Path, amc_fps: f32) -> Result<HashMap<String, MotionFile>> {
+/// Every `.bvh`, `.amc` and `.npy` file under `root` (UTD-MHAD: under its `skeleton/`), by file
+/// stem; AMC files at `amc_fps`.
+pub fn motion_files(root: &Path, format: MotionFormat, amc_fps: f32) -> Result<HashMap<String, MotionFile>> {
     let mut found = HashMap::new();
-    let mut pending = vec![root.to_path_buf()];
+    let mut pending = vec![match format {
+        MotionFormat::Files => root.to_path_buf(),
+        MotionFormat::UtdMhad => root.join("skeleton"),
+    }];
     while let Some(dir) = pending.pop() {
         for entry in std::fs::read_dir(&dir).map_err(|e| Error::from(e).in_file(&dir))? {
             let path = entry?.path();
@@ -131,17 +148,21 @@ pub fn motion_files(root: &Path, amc_fps: f32) -> Result<HashMap<String, MotionF
                 pending.push(path);
             } else if matches!(path.extension().and_then(|e| e.to_str()), Some("bvh" | "npy" | "amc")) {
                 let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
-                found.insert(name.clone(), MotionFile { name, path, amc_fps });
+                found.insert(name.clone(), MotionFile { name, path, format, amc_fps });
             }
         }
     }
     Ok(found)
 }
 
-/// Joints at 20 fps from a BVH (any rate), an AMC (with its ASF) or a HumanML3D-style `.npy`
-/// (already 20 fps).
+/// Joints at 20 fps from a BVH (any rate), an AMC (with its ASF), a HumanML3D-style `.npy`
+/// (already 20 fps) or a UTD-MHAD trial's Kinect skeleton.
 pub fn load_motion(file: &MotionFile) -> Result<JointSequence> {
     let path = &file.path;
+    if file.format == MotionFormat::UtdMhad {
+        let motion = Trial::at(path).and_then(|trial| trial.load()).and_then(|recording| recording.smpl_motion());
+        return motion.map_err(|e| Error::Shape(format!("{}: {e}", path.display())));
+    }
     let joints = match path.extension().and_then(|e| e.to_str()) {
         Some("npy") => load_joints(path, MOTION_FPS)?,
         Some("amc") => load_amc(path, file.amc_fps)?,
@@ -230,7 +251,7 @@ pub fn load_augmented_windows(files: &[MotionFile], hop: usize, mirror: bool, au
 
 /// Every motion file under a folder, sorted by name (AMC files at 120 fps, CMU's and HDM05's rate).
 pub fn folder_files(folder: &Path) -> Result<Vec<MotionFile>> {
-    let mut files: Vec<_> = motion_files(folder, DEFAULT_AMC_FPS)?.into_values().collect();
+    let mut files: Vec<_> = motion_files(folder, MotionFormat::Files, DEFAULT_AMC_FPS)?.into_values().collect();
     files.sort_by(|a, b| a.name.cmp(&b.name));
     Ok(files)
 }

@@ -8,7 +8,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::dataset::{MotionFile, WindowSet, load_windows, motion_files};
+use super::dataset::{MotionFile, MotionFormat, WindowSet, load_windows, motion_files};
 use ego4o::motion::window::WINDOW_FRAMES;
 use ego4o::{Error, Result};
 
@@ -58,6 +58,8 @@ pub enum SplitRule {
     File(PathBuf),
     /// By the start of the file name (HDM05's actors: `HDM_bd_` is train).
     Prefixes(BTreeMap<String, Split>),
+    /// By a part of the file name (UTD-MHAD's subjects: `_s1_` is train).
+    Contains(BTreeMap<String, Split>),
 }
 
 /// One data set of the manifest.
@@ -67,6 +69,8 @@ pub struct Dataset {
     /// Where it is unpacked (`scripts/unpack-data`), relative to the repository.
     pub root: PathBuf,
     pub licence: String,
+    #[serde(default)]
+    pub format: MotionFormat,
     #[serde(default = "default_amc_fps")]
     pub amc_fps: f32,
     pub split: SplitRule,
@@ -128,7 +132,7 @@ impl Manifest {
     /// The motion files of one split, sorted by name.
     pub fn files(&self, part: &Part) -> Result<Vec<MotionFile>> {
         let dataset = self.dataset(&part.dataset)?;
-        let available = motion_files(&dataset.root, dataset.amc_fps)?;
+        let available = motion_files(&dataset.root, dataset.format, dataset.amc_fps)?;
         let mut files: Vec<MotionFile> = match &dataset.split {
             SplitRule::File(split_file) => split_clips(split_file, part.split)?
                 .into_iter()
@@ -143,6 +147,10 @@ impl Manifest {
                 .filter(|file| {
                     prefixes.iter().any(|(prefix, split)| *split == part.split && file.name.starts_with(prefix.as_str()))
                 })
+                .collect(),
+            SplitRule::Contains(parts) => available
+                .into_values()
+                .filter(|file| parts.iter().any(|(needle, split)| *split == part.split && file.name.contains(needle.as_str())))
                 .collect(),
         };
         if files.is_empty() {
@@ -211,5 +219,9 @@ mod tests {
         let SplitRule::Prefixes(prefixes) = &hdm05.split else { panic!("hdm05 splits by actor") };
         assert_eq!(prefixes["HDM_dg_"], Split::Val);
         assert_eq!(prefixes.values().filter(|s| **s == Split::Test).count(), 2);
+        let utd = manifest.dataset("utd").unwrap();
+        assert_eq!(utd.format, MotionFormat::UtdMhad);
+        let SplitRule::Contains(subjects) = &utd.split else { panic!("utd splits by subject") };
+        assert_eq!((subjects["_s4_"], subjects["_s5_"]), (Split::Train, Split::Val));
     }
 }

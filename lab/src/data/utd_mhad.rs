@@ -10,6 +10,10 @@ use serde::Serialize;
 
 use super::files::load_array;
 use crate::Result;
+use ego4o::capture::session::Pose;
+use ego4o::motion::JointSequence;
+use ego4o::motion::skeleton::JOINT_COUNT;
+use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::Slot;
 use ego4o::sensors::stream::GRAVITY;
 
@@ -40,6 +44,11 @@ pub const KINECT_TO_SMPL: [(usize, usize); 17] = [
 
 /// Joints per Kinect frame.
 const KINECT_JOINTS: usize = 20;
+/// Kinect's spine joint, mid-torso, which fills SMPL's spine chain.
+const KINECT_SPINE: usize = 2;
+/// Kinect frames averaged (centred) to take out its jitter before the motion is used: about a
+/// quarter of a second at the skeleton's 17-20 frames per second.
+const SMOOTHING_FRAMES: usize = 5;
 
 /// The dataset's 27 actions, numbered from 1.
 pub const ACTIONS: [&str; 27] = [
@@ -127,6 +136,8 @@ pub struct Recording {
     pub inertial: Vec<InertialSample>,
     /// Per Kinect frame, the mapped joints in [`KINECT_TO_SMPL`]'s order.
     pub skeleton: Vec<[Vec3; KINECT_TO_SMPL.len()]>,
+    /// Per Kinect frame, its spine joint (no SMPL joint is at it).
+    pub spine: Vec<Vec3>,
 }
 
 impl Trial {
@@ -141,6 +152,12 @@ impl Trial {
     /// Where the sensor is worn: the right wrist, or the right thigh (the right pocket's slot).
     pub fn slot(&self) -> Slot {
         if self.action <= 21 { Slot::RightWrist } else { Slot::RightHip }
+    }
+
+    /// The pose the trial opens in, which a calibration at its start holds: seated for "sit to
+    /// stand", standing for the rest.
+    pub fn opening_pose(&self) -> Pose {
+        if self.action == 24 { Pose::Seated } else { Pose::Standing }
     }
 
     pub fn group(&self) -> ActionGroup {
@@ -175,12 +192,23 @@ impl Trial {
                 rate: Vec3::from_slice(&row[3..]).map(f32::to_radians),
             })
             .collect();
-        let skeleton = skeleton
-            .values
-            .chunks_exact(KINECT_JOINTS * 3)
-            .map(|frame| KINECT_TO_SMPL.map(|(kinect, _)| Vec3::new(-frame[kinect * 3], frame[kinect * 3 + 1], -frame[kinect * 3 + 2])))
-            .collect();
-        Ok(Recording { inertial, skeleton })
+        let frames = || skeleton.values.chunks_exact(KINECT_JOINTS * 3);
+        let joint = |frame: &[f32], kinect: usize| Vec3::new(-frame[kinect * 3], frame[kinect * 3 + 1], -frame[kinect * 3 + 2]);
+        Ok(Recording {
+            inertial,
+            skeleton: frames().map(|frame| KINECT_TO_SMPL.map(|(kinect, _)| joint(frame, kinect))).collect(),
+            spine: frames().map(|frame| joint(frame, KINECT_SPINE)).collect(),
+        })
+    }
+
+    /// The trial whose skeleton file is `path` (`<root>/skeleton/aA_sS_tT.npy`).
+    pub fn at(path: &Path) -> Result<Self> {
+        let bad = || format!("{}: not a UTD-MHAD skeleton file (<root>/skeleton/aA_sS_tT.npy)", path.display());
+        let root = path.parent().filter(|dir| dir.ends_with("skeleton")).and_then(Path::parent).ok_or_else(bad)?;
+        match path.file_stem().and_then(|s| s.to_str()).and_then(trial_numbers) {
+            Some([action @ 1..=27, subject, take]) => Ok(Trial { action, subject, take, root: root.to_path_buf() }),
+            _ => Err(bad().into()),
+        }
     }
 }
 
@@ -201,6 +229,44 @@ impl Recording {
     }
 }
 
+impl Recording {
+    /// The Kinect skeleton as SMPL-22 motion at 20 fps, for training on the trial's motion: the
+    /// mapped joints where Kinect has them, SMPL's spine and collars between them (spine1 two
+    /// fifths of the way from the pelvis to Kinect's spine joint, spine2 at it, spine3 a quarter
+    /// of the way on to the neck; each collar two fifths of the way from the neck to its
+    /// shoulder), smoothed over [`SMOOTHING_FRAMES`] Kinect frames.
+    pub fn smpl_motion(&self) -> Result<JointSequence> {
+        let frames = self.skeleton.len();
+        let smoothed = |k: usize, series: &dyn Fn(usize) -> Vec3| -> Vec3 {
+            let half = SMOOTHING_FRAMES / 2;
+            let (from, to) = (k.saturating_sub(half), (k + half).min(frames - 1));
+            (from..=to).map(series).sum::<Vec3>() / (to - from + 1) as f32
+        };
+        let mut positions = Vec::with_capacity(frames * JOINT_COUNT);
+        for k in 0..frames {
+            let mut pose = [Vec3::ZERO; JOINT_COUNT];
+            for (mapped, &(_, smpl)) in KINECT_TO_SMPL.iter().enumerate() {
+                pose[smpl] = smoothed(k, &|f| self.skeleton[f][mapped]);
+            }
+            let spine = smoothed(k, &|f| self.spine[f]);
+            pose[3] = pose[0].lerp(spine, 0.4);
+            pose[6] = spine;
+            pose[9] = spine.lerp(pose[12], 0.25);
+            pose[13] = pose[12].lerp(pose[16], 0.4);
+            pose[14] = pose[12].lerp(pose[17], 0.4);
+            positions.extend(pose);
+        }
+        let fps = (frames - 1) as f64 / (self.span_ms() / 1000.0);
+        JointSequence::new(fps as f32, positions)?.resample(MOTION_FPS).map_err(Into::into)
+    }
+}
+
+/// Action, subject and take from a file stem `aA_sS_tT`.
+fn trial_numbers(stem: &str) -> Option<[u32; 3]> {
+    let numbers: Vec<u32> = stem.split('_').filter_map(|part| part.get(1..)?.parse().ok()).collect();
+    numbers.try_into().ok()
+}
+
 /// The trials of `subjects` under `root`, ordered by action, subject and take.
 pub fn trials(root: &Path, subjects: &[u32]) -> Result<Vec<Trial>> {
     let folder = root.join("inertial");
@@ -209,8 +275,7 @@ pub fn trials(root: &Path, subjects: &[u32]) -> Result<Vec<Trial>> {
     for entry in entries {
         let name = entry?.file_name().to_string_lossy().into_owned();
         let Some(stem) = name.strip_suffix(".npy") else { continue };
-        let numbers: Vec<u32> = stem.split('_').filter_map(|part| part.get(1..)?.parse().ok()).collect();
-        let [action, subject, take] = numbers[..] else {
+        let Some([action, subject, take]) = trial_numbers(stem) else {
             return Err(format!("{}: {name} is not named aA_sS_tT.npy", folder.display()).into());
         };
         if !(1..=27).contains(&action) {
@@ -232,10 +297,41 @@ mod tests {
     fn truth_is_interpolated_over_the_imu_span() {
         let frame = |x: f32| [Vec3::new(x, 0.0, 0.0); KINECT_TO_SMPL.len()];
         let sample = |i: usize| InertialSample { time_ms: i as f64 * 20.0, acceleration: Vec3::Y * GRAVITY, rate: Vec3::ZERO };
-        let recording = Recording { inertial: (0..11).map(sample).collect(), skeleton: vec![frame(0.0), frame(1.0), frame(2.0)] };
+        let recording = Recording { inertial: (0..11).map(sample).collect(), skeleton: vec![frame(0.0), frame(1.0), frame(2.0)], spine: vec![Vec3::ZERO; 3] };
         // 200 ms span, three frames: frame 1 at 100 ms.
         assert_eq!(recording.truth_at(100.0)[0].x, 1.0);
         assert!((recording.truth_at(150.0)[3].x - 1.5).abs() < 1e-6);
         assert_eq!(recording.truth_at(1e6)[0].x, 2.0);
+    }
+
+    #[test]
+    fn the_kinect_skeleton_becomes_smpl_motion_at_20_fps() {
+        // Two seconds of the rest pose's landmarks at 19 Kinect frames a second, the spine joint
+        // at SMPL's spine2.
+        let rest = ego4o::motion::skeleton::rest_pose();
+        let frames = 39;
+        let recording = Recording {
+            inertial: (0..101).map(|i| InertialSample { time_ms: i as f64 * 20.0, acceleration: Vec3::Y * GRAVITY, rate: Vec3::ZERO }).collect(),
+            skeleton: vec![KINECT_TO_SMPL.map(|(_, smpl)| rest[smpl]); frames],
+            spine: vec![rest[6]; frames],
+        };
+        let motion = recording.smpl_motion().unwrap();
+        assert_eq!(motion.frames(), 41, "two seconds at 20 fps");
+        let pose = motion.frame(20);
+        for (_, smpl) in KINECT_TO_SMPL {
+            assert!((pose[smpl] - rest[smpl]).length() < 1e-5, "joint {smpl}");
+        }
+        // The filled joints lie on the chain between their neighbours.
+        assert_eq!(pose[6], rest[6]);
+        assert!(pose[3].y > pose[0].y && pose[3].y < pose[6].y);
+        assert!(pose[9].y > pose[6].y && pose[9].y < pose[12].y);
+        assert!(pose[13].x > pose[12].x.min(pose[16].x) && pose[13].x < pose[12].x.max(pose[16].x));
+    }
+
+    #[test]
+    fn a_file_outside_a_skeleton_folder_is_not_a_trial() {
+        assert_eq!(Trial::at(Path::new("data/utd-mhad/skeleton/a24_s3_t2.npy")).unwrap().name(), "a24_s3_t2");
+        assert!(Trial::at(Path::new("data/utd-mhad/inertial/a24_s3_t2.npy")).is_err());
+        assert!(Trial::at(Path::new("data/utd-mhad/skeleton/a28_s3_t2.npy")).is_err());
     }
 }

@@ -22,6 +22,7 @@ use crate::data::dataset::WindowSet;
 use super::record::{DataFacts, TrainRecord};
 use super::validation::{ValidationSets, validate};
 use crate::eval::capture::rotating_configuration_mpjpe;
+use crate::eval::real::SensorPairs;
 use ego4o::capture::model::{CaptureModel, CodeSelection, EncoderWithDecoder};
 use ego4o::encoder::gumbel::{gumbel_softmax, mix_codes};
 use ego4o::encoder::input::token_inputs;
@@ -72,6 +73,12 @@ pub struct EncoderTrainConfig {
     /// Share of training samples given the noise model.
     pub noisy_fraction: f32,
     pub noise: NoiseModel,
+    /// UTD-MHAD subjects whose real sensor windows train beside the virtual ones.
+    #[serde(default)]
+    pub real_subjects: Vec<u32>,
+    /// Share of each batch drawn from those real windows.
+    #[serde(default)]
+    pub real_fraction: f32,
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
@@ -94,19 +101,33 @@ pub struct EncoderData {
     pub codes: Vec<Vec<u32>>,
 }
 
+/// Real sensor windows with their truth's features and target codes.
+struct RealData<'a> {
+    pairs: &'a SensorPairs,
+    codes: Vec<Vec<u32>>,
+}
+
+/// The frozen VQ-VAE encoder's codes of each window, `[part * tokens + token]`.
+fn target_codes(windows: &[Features], prior: &VqVaeBundle) -> Result<Vec<Vec<u32>>> {
+    let mut codes = Vec::with_capacity(windows.len());
+    for chunk in windows.chunks(256) {
+        codes.extend(prior.encode_codes(chunk)?.into_iter().map(|c| c.into_iter().flatten().collect()));
+    }
+    Ok(codes)
+}
+
+fn prepare_real<'a>(pairs: &'a SensorPairs, prior: &VqVaeBundle) -> Result<RealData<'a>> {
+    Ok(RealData { pairs, codes: target_codes(&pairs.features, prior)? })
+}
+
 pub fn prepare(set: &WindowSet, prior: &VqVaeBundle) -> Result<EncoderData> {
-    let mut data = EncoderData { features: Vec::new(), joints: Vec::new(), signals: Vec::new(), codes: Vec::new() };
-    for (chunk, valid) in set.windows.chunks(256).zip(set.valid.chunks(256)) {
-        for codes in prior.encode_codes(chunk)? {
-            data.codes.push(codes.into_iter().flatten().collect());
-        }
-        for (window, &valid) in chunk.iter().zip(valid) {
-            let (joints, signals) = sensed_window(window)?;
-            data.signals.push(signals);
-            // Validation scores a padded window's real frames only.
-            data.joints.push(joints.slice(0, valid.min(joints.frames())));
-            data.features.push(window.clone());
-        }
+    let mut data = EncoderData { features: Vec::new(), joints: Vec::new(), signals: Vec::new(), codes: target_codes(&set.windows, prior)? };
+    for (window, &valid) in set.windows.iter().zip(&set.valid) {
+        let (joints, signals) = sensed_window(window)?;
+        data.signals.push(signals);
+        // Validation scores a padded window's real frames only.
+        data.joints.push(joints.slice(0, valid.min(joints.frames())));
+        data.features.push(window.clone());
     }
     Ok(data)
 }
@@ -118,24 +139,31 @@ struct Batch {
     features: Tensor<3>,
 }
 
-fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
+fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, real: Option<&RealData>, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
     let (tokens, per_token) = (config.model.tokens, config.model.token_inputs());
     let mut values = Vec::new();
     let mut present = Vec::new();
     let mut targets = vec![Vec::new(); PART_ROWS];
     let mut features = Vec::new();
     for _ in 0..config.batch {
-        let pick = set.draw(rng);
-        let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
-        let noisy = rng.random::<f32>() < config.noisy_fraction;
-        let window = data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?;
+        // Drawn only with real windows to draw, so a virtual-only run keeps its old sequence.
+        let real_pick = real.filter(|r| !r.codes.is_empty() && rng.random::<f32>() < config.real_fraction).map(|r| (r, rng.random_range(0..r.codes.len())));
+        let (window, codes, truth) = match real_pick {
+            Some((real, k)) => (real.pairs.inputs[k].clone(), &real.codes[k], &real.pairs.features[k]),
+            None => {
+                let pick = set.draw(rng);
+                let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
+                let noisy = rng.random::<f32>() < config.noisy_fraction;
+                (data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?, &data.codes[pick], &data.features[pick])
+            }
+        };
         let inputs = token_inputs(&window, tokens, config.model.frames_per_token)?;
         values.extend(inputs.values);
         present.extend(inputs.present);
         for (part, target) in targets.iter_mut().enumerate() {
-            target.extend(data.codes[pick][part * tokens..(part + 1) * tokens].iter().map(|&c| c as i64));
+            target.extend(codes[part * tokens..(part + 1) * tokens].iter().map(|&c| c as i64));
         }
-        features.extend_from_slice(&data.features[pick].values);
+        features.extend_from_slice(&truth.values);
     }
     prior.normaliser.normalise(&mut features);
     let batch = config.batch;
@@ -159,6 +187,8 @@ pub struct TrainInputs<'a> {
     pub train_set: &'a WindowSet,
     pub validation_sets: &'a ValidationSets,
     pub data: &'a DataFacts,
+    /// Real sensor windows with their truth, drawn for `real_fraction` of each batch.
+    pub real_pairs: Option<&'a SensorPairs>,
 }
 
 /// Trains and returns the encoder's weight file and record; resumes from `run_dir`.
@@ -168,9 +198,10 @@ pub fn train(
     run_dir: &Path,
     command: &str,
 ) -> Result<(Vec<u8>, TrainRecord<EncoderTrainConfig>)> {
-    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_sets, data } = inputs;
+    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_sets, data, real_pairs } = inputs;
     let started_prep = Instant::now();
     let train_data = prepare(train_set, &prior)?;
+    let real_data = real_pairs.map(|pairs| prepare_real(pairs, &prior)).transpose()?;
     let validation_data = validation_sets
         .iter()
         .map(|(name, set)| Ok((name.clone(), prepare(set, &prior)?)))
@@ -226,7 +257,7 @@ pub fn train(
     while state.step < config.steps {
         let step = state.step;
         let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
-        let batch = make_batch(config, train_set, &train_data, &prior, &mut rng, &device)?;
+        let batch = make_batch(config, train_set, &train_data, real_data.as_ref(), &prior, &mut rng, &device)?;
         let logits = network.encoder.forward(batch.imu, batch.present);
         let mut classification = Vec::new();
         let mut selected = Vec::new();
@@ -270,7 +301,7 @@ pub fn train(
         }
     }
     let model = capture_model(&network)?;
-    let data = DataFacts { data: format!("{}, as virtual IMUs", data.data), licence: data.licence.clone() };
+    let data = DataFacts { data: format!("{} (motion data as virtual IMUs)", data.data), licence: data.licence.clone() };
     let mut record = TrainRecord::new(config.clone(), command, &data, train_set);
     record.prior = Some(prior_path.display().to_string());
     record.init = config.init_from.clone();

@@ -153,6 +153,35 @@ impl std::str::FromStr for TrainPart {
     }
 }
 
+/// Real sensors in the encoder's training: the noise model of its noisy share, and real sensor
+/// windows paired with their truth.
+///
+/// Also the `train encoder` flags for them.
+#[derive(Clone, Debug, clap::Args)]
+pub struct RealSensorOptions {
+    /// The noise model of the noisy share of samples: `consumer` (guessed phone and watch
+    /// figures) or `real` (fitted to real devices at rest, `eval noise`).
+    #[arg(long, value_enum, default_value = "consumer")]
+    pub noise: NoiseArg,
+    /// UTD-MHAD subjects whose real IMU windows (through the streaming session) train the encoder
+    /// beside the virtual ones, their Kinect motion the truth; none unless given (1-4 are its
+    /// adaptation subjects).
+    #[arg(long, value_delimiter = ',')]
+    pub real_subjects: Vec<u32>,
+    /// Share of each batch drawn from those real windows.
+    #[arg(long, default_value_t = 0.25)]
+    pub real_fraction: f32,
+    /// The unpacked UTD-MHAD folder.
+    #[arg(long, default_value = "data/utd-mhad")]
+    pub utd: PathBuf,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum NoiseArg {
+    Consumer,
+    Real,
+}
+
 /// The encoder's loss and how its codes reach the decoder.
 #[derive(Clone, Debug)]
 pub struct EncoderLoss {
@@ -215,7 +244,7 @@ pub fn train_vqvae(variant: Variant, std_scope: StdScope, run: &RunOptions, comm
 }
 
 /// Trains the sensor encoder against the frozen VQ-VAE in `prior` (defaults: 4,000 steps, seed 11).
-pub fn train_encoder(prior: &Path, loss: &EncoderLoss, run: &RunOptions, command: &str) -> Result<()> {
+pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions, run: &RunOptions, command: &str) -> Result<()> {
     let prior_bytes = read_file(prior)?;
     let bundle = VqVaeBundle::from_bytes(&prior_bytes)?;
     let codebook_size = bundle.config.codebook_size;
@@ -241,12 +270,36 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, run: &RunOptions, command
         gumbel_tau: 1.0,
         gumbel_noise: !loss.no_gumbel_noise,
         noisy_fraction: 0.5,
-        noise: NoiseModel::consumer_devices(),
+        noise: match real.noise {
+            NoiseArg::Consumer => NoiseModel::consumer_devices(),
+            NoiseArg::Real => NoiseModel::real_devices(),
+        },
+        real_subjects: real.real_subjects.clone(),
+        real_fraction: if real.real_subjects.is_empty() { 0.0 } else { real.real_fraction },
         seed: run.seed.unwrap_or(11),
         validate_every: 500,
         checkpoint_every: 250,
     };
-    let (train_set, validation_sets, data) = run.windows(8)?;
+    let (train_set, validation_sets, mut data) = run.windows(8)?;
+    let real_pairs = match real.real_subjects.is_empty() {
+        true => None,
+        false => {
+            // The session cuts the windows without reading the model's output: any model will do.
+            let init = run.init.as_ref().ok_or("--real-subjects replays the streams through the session of --init's encoder: give --init")?;
+            let pipeline = ego4o::capture::Pipeline::from_bytes(&read_file(init)?, &prior_bytes)?;
+            let pairs = crate::eval::real::sensor_pairs(&pipeline, &real.utd, &real.real_subjects)?;
+            println!("{} real sensor windows from {} UTD-MHAD trials ({} refused)", pairs.inputs.len(), pairs.trials, pairs.refused.len());
+            data.data.push_str(&format!(
+                "; real IMU windows of UTD-MHAD subjects {:?} ({} trials, {} windows; Chen, Jafari and Kehtarnavaz, ICIP 2015) with their Kinect motion, {:.0}% of each batch",
+                real.real_subjects,
+                pairs.trials,
+                pairs.inputs.len(),
+                100.0 * config.real_fraction
+            ));
+            data.licence.push_str("; UTD-MHAD: research use with citation");
+            Some(pairs)
+        }
+    };
     let (run_dir, out) = run.paths(&format!("encoder-{}", run.size));
     let inputs = encoder::TrainInputs {
         prior: bundle,
@@ -255,6 +308,7 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, run: &RunOptions, command
         train_set: &train_set,
         validation_sets: &validation_sets,
         data: &data,
+        real_pairs: real_pairs.as_ref(),
     };
     let (bytes, record) = encoder::train(&config, inputs, &run_dir, command)?;
     write_weights(&out, &bytes, &record)

@@ -28,7 +28,7 @@ use crate::motion::skeleton::JOINT_COUNT;
 use crate::motion::window::{MIN_PADDED_FRAMES, WINDOW_FRAMES};
 use crate::optimise::Stop;
 use crate::sensors::stream::StreamFormat;
-use crate::sensors::{PerSlot, Slot};
+use crate::sensors::{ImuWindow, PerSlot, Slot};
 use crate::{Error, Result};
 use blend::Blender;
 use calibrate::{BodyFrame, CALIBRATION_MEMORY_MS};
@@ -56,6 +56,21 @@ pub struct SessionOutput {
     pub optimise_ms: f64,
     /// Why the newest window's optimisation stopped; `None` without optimisation or window.
     pub stop: Option<Stop>,
+    /// The model's input for each window captured in this step, as the session cut it (real
+    /// streams paired with their truth are the real-sensor training data).
+    pub inputs: Vec<WindowInput>,
+}
+
+/// One window's model input: the frames it covers and the signals in the window's canonical
+/// frame.
+#[derive(Clone, Debug)]
+pub struct WindowInput {
+    /// Absolute index of the window's first frame.
+    pub start: usize,
+    /// How many of its frames are recorded (fewer than a window only at the end of a short
+    /// recording, the rest held).
+    pub frames: usize,
+    pub window: ImuWindow,
 }
 
 impl SessionOutput {
@@ -215,6 +230,7 @@ impl CaptureSession {
         let mut positions = captured.joints().positions()[..frames * JOINT_COUNT].to_vec();
         stillness::hold_root_when_still(&mut positions, &stillness::still_frames(&self.frames, start));
         self.blender.add_window(start, heading, &positions);
+        output.inputs.push(WindowInput { start, frames, window });
         output.codes = captured.capture.codes;
         self.windows += 1;
         output.windows += 1;

@@ -6,9 +6,10 @@
 //! joints at the SMPL landmarks, beside two references that read no sensor: the person's own
 //! first frame held, and the package fed a motionless sensor. sp-sw-har (a phone in the pocket
 //! and a watch) is scored by whether the body does what each labelled segment says ([`labels`]);
-//! [`utd`] scores UTD-MHAD.
+//! [`utd`] scores UTD-MHAD. [`noise`] measures the same devices at rest (`eval noise`).
 
 mod labels;
+pub mod noise;
 mod utd;
 
 use std::path::PathBuf;
@@ -21,7 +22,7 @@ use crate::Result;
 use crate::data::utd_mhad::{self, InertialSample};
 use crate::report::{OrderedMap, command, table, write_report};
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::{CaptureSession, Pose, SessionOptions, SessionOutput};
+use ego4o::capture::session::{CaptureSession, Pose, SessionOptions, SessionOutput, WindowInput};
 use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::orientation_filter::OrientationFilter;
@@ -29,7 +30,7 @@ use ego4o::sensors::stream::{OrientationFormat, StreamFormat};
 use ego4o::sensors::{PerSlot, Slot};
 
 pub use labels::Check;
-pub use utd::{TrialScores, UtdGroup};
+pub use utd::{SensorPairs, TrialScores, UtdGroup, sensor_pairs};
 
 /// Samples between two calls of `step()`, as a page calls it on a timer.
 const STEP_EVERY: usize = 25;
@@ -65,6 +66,8 @@ pub struct RealOptions {
 struct Replayed {
     origin_ms: f64,
     frames: Vec<Option<[Vec3; JOINT_COUNT]>>,
+    /// The model's input for each window, as the session cut it.
+    inputs: Vec<WindowInput>,
     /// Samples the session refused with an error (counted; the replay goes on, as a page would).
     refused: usize,
 }
@@ -90,7 +93,7 @@ fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibratio
     events.sort_by(|a, b| a.1.time_ms.total_cmp(&b.1.time_ms));
     let mut filters = vec![OrientationFilter::default(); streams.len()];
     let (mut origin_ms, mut newest_ms, mut refused) = (None, f64::MIN, 0);
-    let mut frames = Vec::new();
+    let (mut frames, mut inputs) = (Vec::new(), Vec::new());
     for (n, &(stream, sample)) in events.iter().enumerate() {
         let orientation = filters[stream].update(sample.time_ms, sample.acceleration, sample.rate)?;
         if origin_ms.is_none() && sample.time_ms >= calibration.at_ms {
@@ -103,16 +106,33 @@ fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibratio
             Err(_) => refused += 1,
         }
         if origin_ms.is_some() && n % STEP_EVERY == 0 {
-            place(session.step(pipeline)?, &mut frames);
+            place(session.step(pipeline)?, &mut frames, &mut inputs);
         }
     }
     let origin_ms = origin_ms.ok_or_else(|| format!("the samples end before {} ms, where calibration was to start", calibration.at_ms))?;
-    place(session.finish(pipeline)?, &mut frames);
-    Ok(Replayed { origin_ms, frames, refused })
+    place(session.finish(pipeline)?, &mut frames, &mut inputs);
+    Ok(Replayed { origin_ms, frames, inputs, refused })
 }
 
-/// Puts a step's frames at their absolute indices.
-fn place(output: SessionOutput, frames: &mut Vec<Option<[Vec3; JOINT_COUNT]>>) {
+/// Whether a device holds still over `stretch` of its raw samples: a mean rate under `max_rate`
+/// (rad/s, bias included) and its acceleration's magnitude varying less than
+/// `max_acceleration_std` (m/s^2).
+fn holds_still(stretch: &[InertialSample], max_rate: f32, max_acceleration_std: f32) -> bool {
+    let rate = stretch.iter().map(|s| s.rate.length()).sum::<f32>() / stretch.len() as f32;
+    let magnitudes: Vec<f32> = stretch.iter().map(|s| s.acceleration.length()).collect();
+    rate < max_rate && std(&magnitudes) < max_acceleration_std
+}
+
+/// The standard deviation of `values`.
+fn std(values: &[f32]) -> f32 {
+    let n = values.len() as f32;
+    let mean = values.iter().sum::<f32>() / n;
+    (values.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / n).sqrt()
+}
+
+/// Puts a step's frames at their absolute indices and keeps its windows' inputs.
+fn place(output: SessionOutput, frames: &mut Vec<Option<[Vec3; JOINT_COUNT]>>, inputs: &mut Vec<WindowInput>) {
+    inputs.extend(output.inputs);
     for (offset, joints) in output.joints.chunks_exact(JOINT_COUNT).enumerate() {
         let index = output.first_frame + offset;
         if frames.len() <= index {
@@ -188,13 +208,13 @@ impl RealReport {
                         format!("{:.0}", s.limb_mm),
                         correlation(s.height_correlation),
                         correlation(s.speed_correlation),
-                        format!("{:.3}", s.pelvis_speed_m_s),
+                        format!("{:.3} / {:.3}", s.pelvis_speed_m_s, s.pelvis_vertical_speed_m_s),
                         if first { format!("{:.0}% / {:.0}%", 100.0 * g.limb_beats_first_frame, 100.0 * g.body_beats_first_frame) } else { String::new() },
                     ]
                 })
                 .collect()
         };
-        let header = ["group (trials)", "method", "MPJPE sim (mm)", "PA-MPJPE (mm)", "sensed limb (mm)", "height r", "speed r", "pelvis speed (m/s)", "limb / body beat first frame"];
+        let header = ["group (trials)", "method", "MPJPE sim (mm)", "PA-MPJPE (mm)", "sensed limb (mm)", "height r", "speed r", "pelvis speed / vertical (m/s)", "limb / body beat first frame"];
         let groups: Vec<Vec<String>> = self.utd.iter().flat_map(|(key, g)| method_rows(key, g)).collect();
         let actions: Vec<Vec<String>> = self
             .utd_actions
@@ -227,8 +247,8 @@ impl RealReport {
             "# Capture from real IMU streams\n\nGenerated by `{}`, with `{}` and `{}`: each recording through the streaming\n\
              session as a page feeds it (the orientation filter on the accelerometer and gyroscope, a calibration, the\n\
              session's default options, no test-time optimisation).\n\n\
-             ## UTD-MHAD, subjects {:?}\n\nA real IMU on the right wrist (actions 1-21) or right thigh (22-27), calibrated standing\n\
-             over the trial's first 0.4 s of stillness (within its first half); scored against the Kinect skeleton at 17 SMPL landmarks over the frames after calibration.\n\
+             ## UTD-MHAD, subjects {:?}\n\nA real IMU on the right wrist (actions 1-21) or right thigh (22-27), calibrated in the\n\
+             trial's opening pose (seated for sit to stand, standing otherwise) over its first 0.4 s of stillness (within its first half); scored against the Kinect skeleton at 17 SMPL landmarks over the frames after calibration.\n\
              References that read no sensor: the person's own first frame held, and the package fed the same device held\n\
              motionless. `limb / body beat first frame`: share of trials whose sensed limb (right elbow and wrist, or right\n\
              knee and ankle) is closer to the truth than the held frame's, and whose whole body is at most the held frame's.\n\n{}\n\

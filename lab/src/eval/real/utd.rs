@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, Replayed, replay};
+use super::{Calibration, FRAME_MS, Refused, Replayed, holds_still, replay};
 use crate::Result;
 use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, Recording, Trial};
 use crate::eval::metrics::{aligned_pose_error, procrustes};
@@ -14,8 +14,9 @@ use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
 use ego4o::capture::session::Pose;
 use ego4o::motion::skeleton::JOINT_COUNT;
-use ego4o::motion::window::MOTION_FPS;
-use ego4o::sensors::Slot;
+use ego4o::motion::representation::Features;
+use ego4o::motion::window::{MIN_PADDED_FRAMES, MOTION_FPS, WINDOW_FRAMES, padded_windows};
+use ego4o::sensors::{ImuWindow, Slot};
 
 /// UTD-MHAD calibrates standing over the first stretch this long in which the device holds
 /// still, within the first half of the trial (many trials open mid-motion), ms.
@@ -51,6 +52,8 @@ pub struct TrialScores {
     /// The output pelvis's mean speed, m/s, as given out (before any alignment): what a still
     /// sensor should keep near zero.
     pub pelvis_speed_m_s: f64,
+    /// The vertical part of it: how fast the pelvis rises and sinks, m/s.
+    pub pelvis_vertical_speed_m_s: f64,
 }
 
 /// The mapped joints of each frame.
@@ -101,9 +104,10 @@ fn score(predicted: &[Mapped], truth: &[Mapped], slot: Slot) -> TrialScores {
     let (heights, speeds) = track(&|f| aligned[f * joints + sensed]);
     let (true_heights, true_speeds) = track(&|f| targets[f * joints + sensed].as_dvec3());
     let pelvis = mapped_index(0);
-    let pelvis_speed = predicted.windows(2).map(|pair| (pair[1][pelvis] - pair[0][pelvis]).length() as f64).sum::<f64>() * MOTION_FPS as f64 / (predicted.len() - 1) as f64;
+    let mean_speed = |of: fn(Vec3) -> f32| predicted.windows(2).map(|pair| of(pair[1][pelvis] - pair[0][pelvis]) as f64).sum::<f64>() * MOTION_FPS as f64 / (predicted.len() - 1) as f64;
     TrialScores {
-        pelvis_speed_m_s: pelvis_speed,
+        pelvis_speed_m_s: mean_speed(Vec3::length),
+        pelvis_vertical_speed_m_s: mean_speed(|step| step.y.abs()),
         mpjpe_sim_mm: mpjpe_sim * 1000.0,
         pa_mpjpe_mm: pa * 1000.0,
         limb_mm: limb_error * 1000.0,
@@ -124,27 +128,71 @@ struct UtdTrial {
 }
 
 /// The first stretch of [`UTD_CALIBRATION_MS`] in the first half of `samples` in which the device
-/// holds still: calibrate standing at its end.
-fn still_calibration(samples: &[InertialSample]) -> Option<Calibration> {
+/// holds still: calibrate in the trial's opening pose at its end.
+fn still_calibration(samples: &[InertialSample], pose: Pose) -> Option<Calibration> {
     let per_stretch = (UTD_CALIBRATION_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize;
     let half = samples.len() / 2;
     (per_stretch..=half.max(per_stretch)).find_map(|end| {
         let stretch = samples.get(end - per_stretch..end)?;
-        let n = stretch.len() as f32;
-        let rate = stretch.iter().map(|s| s.rate.length()).sum::<f32>() / n;
-        let norms: Vec<f32> = stretch.iter().map(|s| s.acceleration.length()).collect();
-        let mean = norms.iter().sum::<f32>() / n;
-        let std = (norms.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / n).sqrt();
         let at_ms = samples.get(end)?.time_ms;
-        (rate < STILL_RATE && std < STILL_ACCELERATION_STD).then_some(Calibration { pose: Pose::Standing, at_ms, seconds: UTD_CALIBRATION_MS / 1000.0 - 0.02 })
+        holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD).then_some(Calibration { pose, at_ms, seconds: UTD_CALIBRATION_MS / 1000.0 - 0.02 })
     })
+}
+
+const NOT_STILL: &str = "the device never holds still for 0.4 s in the first half of the trial, to calibrate";
+
+/// Real sensor windows paired with the truth: each window's model input as the session cut it
+/// from a trial's IMU, and the trial's Kinect motion over the same frames as features.
+pub struct SensorPairs {
+    pub inputs: Vec<ImuWindow>,
+    pub features: Vec<Features>,
+    pub trials: usize,
+    /// Trials left out, with why.
+    pub refused: Vec<Refused>,
+}
+
+/// [`SensorPairs`] of every trial of `subjects` that the session can calibrate, through
+/// `pipeline`'s session as [`utd_trial`] replays them.
+pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Result<SensorPairs> {
+    let mut pairs = SensorPairs { inputs: Vec::new(), features: Vec::new(), trials: 0, refused: Vec::new() };
+    for trial in utd_mhad::trials(root, subjects)? {
+        let paired = trial.load().and_then(|recording| {
+            let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
+            let replayed = replay(pipeline, &[(trial.slot(), &recording.inertial)], calibration)?;
+            let truth = recording.smpl_motion()?;
+            // Session frame i lies at origin + 50 i ms, truth frame j at 50 j ms.
+            let offset = (replayed.origin_ms / FRAME_MS).round() as usize;
+            let mut windows = Vec::new();
+            for input in replayed.inputs {
+                let from = offset + input.start;
+                let to = (from + input.frames + 1).min(truth.frames());
+                if to < from + MIN_PADDED_FRAMES {
+                    continue;
+                }
+                let window = padded_windows(&truth.slice(from, to), WINDOW_FRAMES, WINDOW_FRAMES)?.remove(0);
+                windows.push((input.window, window));
+            }
+            Ok(windows)
+        });
+        match paired {
+            Ok(windows) => {
+                pairs.trials += 1;
+                for (input, window) in windows {
+                    pairs.inputs.push(input);
+                    pairs.features.push(window.features);
+                }
+            }
+            Err(error) => pairs.refused.push(Refused { recording: trial.name(), error: error.to_string() }),
+        }
+    }
+    Ok(pairs)
 }
 
 /// Captures one trial from its sensor and from a motionless one, and scores both and the held
 /// first frame over the frames the session gave out.
 fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording) -> Result<UtdTrial> {
     let slot = trial.slot();
-    let calibration = still_calibration(&recording.inertial).ok_or("the device never holds still for 0.4 s in the first half of the trial, to calibrate")?;
+    let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
     let sensor = replay(pipeline, &[(slot, &recording.inertial)], calibration)?;
     let still = motionless(&recording.inertial, calibration);
     let still = replay(pipeline, &[(slot, &still)], calibration)?;
@@ -198,6 +246,7 @@ fn mean_scores<'a>(scores: impl Iterator<Item = &'a TrialScores>) -> TrialScores
         height_correlation: mean_some(|s| s.height_correlation),
         speed_correlation: mean_some(|s| s.speed_correlation),
         pelvis_speed_m_s: mean(|s| s.pelvis_speed_m_s),
+        pelvis_vertical_speed_m_s: mean(|s| s.pelvis_vertical_speed_m_s),
     }
 }
 
