@@ -1,0 +1,20 @@
+//! The language model of the understanding half (the paper's multi-modal LLM): SmolLM2-135M-Instruct
+//! read from its GGUF file, run by candle. The forward takes input embeddings rather than token
+//! ids, so the motion embedding's outputs can stand before the words of a prompt; everything else
+//! (tokenizer, chat format, generation) is the model's own.
+
+mod attention;
+mod block;
+pub mod chat;
+pub mod config;
+mod error;
+mod feed_forward;
+pub mod generate;
+mod gguf;
+pub mod model;
+pub mod motion_embedding;
+mod norm;
+mod rope;
+pub mod tokenizer;
+
+pub use error::{Error, Result};

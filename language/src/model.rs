@@ -1,0 +1,154 @@
+//! The llama forward over SmolLM2's GGUF tensors. Its input is a sequence of embeddings, so a
+//! prompt can mix embedded words with embeddings that are no word (the motion tokens).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use candle_core::quantized::{QMatMul, QTensor};
+use candle_core::{Device, Module, Tensor};
+
+use crate::attention::{Attention, KeyValues};
+use crate::block::Block;
+use crate::config::LlamaConfig;
+use crate::feed_forward::FeedForward;
+use crate::gguf;
+use crate::norm::RmsNorm;
+use crate::rope::Rope;
+use crate::{Error, Result};
+
+/// How the projections are held.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// As the file stores them (Q4_1, the head Q8_0): the fast path for generation, through
+    /// which no gradient passes.
+    Quantized,
+    /// Expanded to f32: four times the memory, and what training needs, since gradients reach
+    /// the input embeddings only through ordinary matrix products.
+    Float32,
+}
+
+#[derive(Debug)]
+pub struct LanguageModel {
+    config: LlamaConfig,
+    /// The token embedding, `vocabulary x width`.
+    embedding: Tensor,
+    blocks: Vec<Block>,
+    final_norm: RmsNorm,
+    /// The output head: the token embedding again (SmolLM2 ties them).
+    head: QMatMul,
+    rope: Rope,
+}
+
+/// The keys and values of every block for the positions read so far.
+#[derive(Debug, Default)]
+pub struct Cache {
+    blocks: Vec<KeyValues>,
+}
+
+impl Cache {
+    /// Positions the cache holds.
+    pub fn positions(&self) -> usize {
+        self.blocks.first().and_then(|kv| kv.as_ref()).map_or(0, |(k, _)| k.dim(2).unwrap_or(0))
+    }
+}
+
+impl LanguageModel {
+    /// Reads a llama GGUF file (SmolLM2-135M-Instruct's) onto the CPU.
+    pub fn load(path: &Path, precision: Precision) -> Result<Self> {
+        let device = Device::Cpu;
+        let (content, mut reader) = gguf::open(path)?;
+        let format = |message: String| Error::Format { path: path.to_path_buf(), message };
+        let config = LlamaConfig::from_header(&content, path)?;
+        let mut tensor = |name: &str, shape: &[usize]| -> Result<QTensor> {
+            let tensor = content.tensor(&mut reader, name, &device).map_err(|e| format(format!("tensor {name}: {e}")))?;
+            // GGUF lists dimensions innermost first; candle turns them to row-major.
+            if tensor.shape().dims() != shape {
+                return Err(format(format!("tensor {name} is {:?}, expected {shape:?}", tensor.shape().dims())));
+            }
+            Ok(tensor)
+        };
+        let projection = |q: QTensor| -> Result<QMatMul> {
+            Ok(match precision {
+                Precision::Quantized => QMatMul::QTensor(Arc::new(q)),
+                Precision::Float32 => QMatMul::Tensor(q.dequantize(&device)?),
+            })
+        };
+        let (width, kv_width, hidden) = (config.width, config.kv_heads * config.head_width(), config.feed_forward);
+        // The vocabulary's size is the file's own.
+        let vocabulary = content.tensor_infos.get("token_embd.weight").map(|info| info.shape.dims()[0]).ok_or_else(|| format("no token_embd.weight".into()))?;
+        let token_embedding = tensor("token_embd.weight", &[vocabulary, width])?;
+        let embedding = token_embedding.dequantize(&device)?;
+        let head = match precision {
+            Precision::Quantized => QMatMul::QTensor(Arc::new(token_embedding)),
+            Precision::Float32 => QMatMul::Tensor(embedding.clone()),
+        };
+        let norm = |q: QTensor| -> Result<RmsNorm> { Ok(RmsNorm::new(q.dequantize(&device)?, config.norm_epsilon)) };
+        let mut blocks = Vec::with_capacity(config.blocks);
+        for b in 0..config.blocks {
+            let name = |part: &str| format!("blk.{b}.{part}.weight");
+            blocks.push(Block {
+                attention_norm: norm(tensor(&name("attn_norm"), &[width])?)?,
+                attention: Attention {
+                    query: projection(tensor(&name("attn_q"), &[width, width])?)?,
+                    key: projection(tensor(&name("attn_k"), &[kv_width, width])?)?,
+                    value: projection(tensor(&name("attn_v"), &[kv_width, width])?)?,
+                    output: projection(tensor(&name("attn_output"), &[width, width])?)?,
+                    heads: config.heads,
+                    kv_heads: config.kv_heads,
+                    head_width: config.head_width(),
+                },
+                feed_forward_norm: norm(tensor(&name("ffn_norm"), &[width])?)?,
+                feed_forward: FeedForward {
+                    gate: projection(tensor(&name("ffn_gate"), &[hidden, width])?)?,
+                    up: projection(tensor(&name("ffn_up"), &[hidden, width])?)?,
+                    down: projection(tensor(&name("ffn_down"), &[width, hidden])?)?,
+                },
+            });
+        }
+        let final_norm = norm(tensor("output_norm.weight", &[width])?)?;
+        let rope = Rope::new(config.head_width(), config.rope_base, config.context, &device)?;
+        Ok(Self { config, embedding, blocks, final_norm, head, rope })
+    }
+
+    pub fn config(&self) -> &LlamaConfig {
+        &self.config
+    }
+
+    pub fn vocabulary_size(&self) -> usize {
+        self.embedding.dims()[0]
+    }
+
+    pub fn device(&self) -> &Device {
+        self.embedding.device()
+    }
+
+    /// The embeddings of `tokens`, `tokens x width`.
+    pub fn embed(&self, tokens: &[u32]) -> Result<Tensor> {
+        let ids = Tensor::new(tokens, self.device())?;
+        Ok(self.embedding.index_select(&ids, 0)?)
+    }
+
+    /// The final hidden states of `inputs` (`batch x positions x width`), read after what `cache`
+    /// holds, which then holds them too.
+    pub fn hidden(&self, inputs: &Tensor, cache: &mut Cache) -> Result<Tensor> {
+        let (_, positions, width) = inputs.dims3()?;
+        if width != self.config.width {
+            return Err(Error::EmbeddingWidth { got: width, expected: self.config.width });
+        }
+        let total = cache.positions() + positions;
+        if total > self.config.context {
+            return Err(Error::PromptTooLong { tokens: total, limit: self.config.context });
+        }
+        cache.blocks.resize_with(self.blocks.len(), || None);
+        let mut x = inputs.clone();
+        for (block, kv) in self.blocks.iter().zip(&mut cache.blocks) {
+            x = block.forward(&x, &self.rope, kv)?;
+        }
+        self.final_norm.forward(&x)
+    }
+
+    /// Next-token logits of hidden states, `... x vocabulary`.
+    pub fn logits(&self, hidden: &Tensor) -> Result<Tensor> {
+        Ok(self.head.forward(hidden)?)
+    }
+}

@@ -1,0 +1,143 @@
+//! The paper's motion embedding E_M: a linear layer from the motion codes of one token time (one
+//! code per body part, each a one-hot over the part's codebook) to the language model's
+//! word-embedding width. One row per part and code, summed over the parts, plus a bias: the
+//! motion features that stand before the words of a prompt.
+
+use std::path::Path;
+
+use candle_core::{DType, Device, Tensor, Var};
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+
+use crate::{Error, Result};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MotionEmbeddingConfig {
+    /// Body parts with a code each per token time (the part-aware VQ-VAE's six).
+    pub parts: usize,
+    /// Codes per part's codebook.
+    pub codebook_size: usize,
+    /// The language model's embedding width.
+    pub width: usize,
+}
+
+#[derive(Debug)]
+pub struct MotionEmbedding {
+    config: MotionEmbeddingConfig,
+    /// `(parts x codebook_size) x width`: part `p`'s code `c` is row `p * codebook_size + c`.
+    table: Var,
+    bias: Var,
+}
+
+impl MotionEmbedding {
+    /// Rows drawn at `scale` times the spread the language model's own word embeddings have,
+    /// shrunk by the square root of the parts summed, so a motion feature starts as large as a
+    /// word's.
+    pub fn initial(config: MotionEmbeddingConfig, word_spread: f32, seed: u64) -> Result<Self> {
+        let mut rng = SmallRng::seed_from_u64(seed);
+        let std = word_spread / (config.parts as f32).sqrt();
+        let rows = config.parts * config.codebook_size;
+        let values: Vec<f32> = (0..rows * config.width).map(|_| std * standard_normal(&mut rng)).collect();
+        let table = Var::from_tensor(&Tensor::from_vec(values, (rows, config.width), &Device::Cpu)?)?;
+        let bias = Var::zeros(config.width, DType::F32, &Device::Cpu)?;
+        Ok(Self { config, table, bias })
+    }
+
+    pub fn config(&self) -> MotionEmbeddingConfig {
+        self.config
+    }
+
+    /// The trainable tensors.
+    pub fn vars(&self) -> Vec<Var> {
+        vec![self.table.clone(), self.bias.clone()]
+    }
+
+    /// Motion features of `codes` (`token_times x parts`, part-major within each token time),
+    /// `token_times x width`.
+    pub fn forward(&self, codes: &[u32]) -> Result<Tensor> {
+        let MotionEmbeddingConfig { parts, codebook_size, width } = self.config;
+        if codes.is_empty() || codes.len() % parts != 0 {
+            return Err(Error::Codes(format!("{} codes are not whole token times of {parts} parts", codes.len())));
+        }
+        let rows = codes
+            .iter()
+            .enumerate()
+            .map(|(i, &code)| {
+                if (code as usize) < codebook_size {
+                    Ok((i % parts * codebook_size) as u32 + code)
+                } else {
+                    Err(Error::Codes(format!("code {code} of part {} is outside its codebook of {codebook_size}", i % parts)))
+                }
+            })
+            .collect::<Result<Vec<u32>>>()?;
+        let times = codes.len() / parts;
+        let picked = self.table.as_tensor().index_select(&Tensor::new(rows, &Device::Cpu)?, 0)?;
+        Ok(picked.reshape((times, parts, width))?.sum(1)?.broadcast_add(self.bias.as_tensor())?)
+    }
+
+    /// Writes the weights as safetensors.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let tensors = [("table", self.table.as_tensor().clone()), ("bias", self.bias.as_tensor().clone())];
+        candle_core::safetensors::save(&tensors.into_iter().collect(), path).map_err(|e| Error::Format { path: path.to_path_buf(), message: e.to_string() })
+    }
+
+    /// Reads weights written by [`MotionEmbedding::save`] for `config`.
+    pub fn load(path: &Path, config: MotionEmbeddingConfig) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let format = |message: String| Error::Format { path: path.to_path_buf(), message };
+        let mut tensors = candle_core::safetensors::load_buffer(&bytes, &Device::Cpu).map_err(|e| format(e.to_string()))?;
+        let mut take = |name: &str, shape: &[usize]| -> Result<Var> {
+            let tensor = tensors.remove(name).ok_or_else(|| format(format!("no tensor {name}")))?;
+            if tensor.dims() != shape || tensor.dtype() != DType::F32 {
+                return Err(format(format!("{name} is {:?} {:?}, expected f32 {shape:?}", tensor.dtype(), tensor.dims())));
+            }
+            Ok(Var::from_tensor(&tensor)?)
+        };
+        let table = take("table", &[config.parts * config.codebook_size, config.width])?;
+        let bias = take("bias", &[config.width])?;
+        Ok(Self { config, table, bias })
+    }
+}
+
+/// One draw of N(0, 1) (Box-Muller).
+fn standard_normal(rng: &mut SmallRng) -> f32 {
+    let (u, v): (f32, f32) = (rng.random::<f32>().max(f32::MIN_POSITIVE), rng.random());
+    (-2.0 * u.ln()).sqrt() * (std::f32::consts::TAU * v).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CONFIG: MotionEmbeddingConfig = MotionEmbeddingConfig { parts: 3, codebook_size: 4, width: 8 };
+
+    #[test]
+    fn a_token_time_sums_its_parts_rows() {
+        let embedding = MotionEmbedding::initial(CONFIG, 1.0, 1).unwrap();
+        let table = embedding.table.as_tensor().to_vec2::<f32>().unwrap();
+        let features = embedding.forward(&[0, 1, 2, 3, 3, 3]).unwrap().to_vec2::<f32>().unwrap();
+        assert_eq!(features.len(), 2);
+        for (time, rows) in [(0, [0, 5, 10]), (1, [3, 7, 11])] {
+            for d in 0..CONFIG.width {
+                let sum: f32 = rows.iter().map(|&r| table[r][d]).sum();
+                assert!((features[time][d] - sum).abs() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn codes_out_of_range_or_partial_are_refused_and_weights_round_trip() {
+        let embedding = MotionEmbedding::initial(CONFIG, 1.0, 2).unwrap();
+        assert!(matches!(embedding.forward(&[0, 1]), Err(Error::Codes(_))));
+        assert!(matches!(embedding.forward(&[]), Err(Error::Codes(_))));
+        let message = embedding.forward(&[0, 4, 0]).unwrap_err().to_string();
+        assert!(message.contains("code 4 of part 1"), "{message}");
+        let path = std::env::temp_dir().join(format!("ego4o-motion-embedding-{}.safetensors", std::process::id()));
+        embedding.save(&path).unwrap();
+        let loaded = MotionEmbedding::load(&path, CONFIG).unwrap();
+        assert_eq!(loaded.forward(&[1, 2, 3]).unwrap().to_vec2::<f32>().unwrap(), embedding.forward(&[1, 2, 3]).unwrap().to_vec2::<f32>().unwrap());
+        let other = MotionEmbeddingConfig { codebook_size: 5, ..CONFIG };
+        assert!(matches!(MotionEmbedding::load(&path, other), Err(Error::Format { .. })));
+        std::fs::remove_file(&path).unwrap();
+    }
+}
