@@ -197,24 +197,31 @@ fn stand(session: &mut CaptureSession, slots: &[Slot], wearing: Wearing, start_m
 #[wasm_bindgen_test(unsupported = test)]
 fn a_motionless_calibrated_device_keeps_the_body_in_place() {
     let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
-    for slots in [[Slot::LeftWrist].as_slice(), &[Slot::RightHip], &[Slot::LeftWrist, Slot::RightHip]] {
-        let name = slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
-        let mut session = phone_session(&name);
-        stand(&mut session, slots, PLAIN, 0.0);
-        session.calibrate(Pose::Standing, 1.0, Some(180.0)).unwrap();
-        let mut outputs = Vec::new();
-        // Ten seconds more of the same stillness.
-        for second in 0..5 {
-            stand(&mut session, slots, PLAIN, 2000.0 + 2000.0 * second as f64);
-            outputs.push(session.step(&pipeline).unwrap());
+    for pose in [Pose::Standing, Pose::Seated, Pose::TPose] {
+        for slots in [[Slot::LeftWrist].as_slice(), &[Slot::RightHip], &[Slot::LeftWrist, Slot::RightHip]] {
+            let name = format!("{} calibrated {pose:?}", slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+"));
+            let mut session = phone_session(&slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+"));
+            stand(&mut session, slots, PLAIN, 0.0);
+            session.calibrate(pose, 1.0, Some(180.0)).unwrap();
+            let mut outputs = Vec::new();
+            // Ten seconds more of the same stillness.
+            for second in 0..5 {
+                stand(&mut session, slots, PLAIN, 2000.0 + 2000.0 * second as f64);
+                outputs.push(session.step(&pipeline).unwrap());
+            }
+            outputs.push(session.finish(&pipeline).unwrap());
+            let joints = joints_of(&outputs);
+            let frames = joints.len() / 22;
+            assert!(frames >= 190, "{name}: {frames} frames");
+            // Every joint, not only the pelvis: windows cut at different frames each fit the
+            // still input with a slightly different pose, and their blend once bobbed the body.
+            let seconds = (frames - 1) as f32 / 20.0;
+            for joint in 0..22 {
+                let path: f32 = (1..frames).map(|f| (joints[f * 22 + joint] - joints[(f - 1) * 22 + joint]).length()).sum();
+                let speed = path / seconds;
+                assert!(speed < 0.02, "{name}: joint {joint} moves at {speed:.3} m/s while every device is still");
+            }
         }
-        outputs.push(session.finish(&pipeline).unwrap());
-        let joints = joints_of(&outputs);
-        let frames = joints.len() / 22;
-        assert!(frames >= 190, "{name}: {frames} frames");
-        let path: f32 = (1..frames).map(|f| (joints[f * 22] - joints[(f - 1) * 22]).length()).sum();
-        let speed = path / ((frames - 1) as f32 / 20.0);
-        assert!(speed < 0.02, "{name}: the pelvis moves at {speed:.3} m/s while every device is still");
     }
 }
 

@@ -29,7 +29,7 @@ impl Phrasing {
 }
 
 const IN_PLACE: &[&str] = &["stays in place", "stands in one spot", "remains on the spot", "stays where they are"];
-const MOVING: [(Direction, &[&str]); 4] = [
+pub(super) const MOVING: [(Direction, &[&str]); 4] = [
     (Direction::Forward, &["moving forward", "heading forward", "going straight ahead", "advancing forward"]),
     (Direction::Backward, &["moving backwards", "going backwards", "heading backwards", "retreating backwards"]),
     (Direction::Left, &["moving to the left", "drifting left", "going to their left", "travelling leftwards"]),

@@ -84,6 +84,49 @@ pub struct MotionFacts {
     pub bow: bool,
 }
 
+impl MotionFacts {
+    /// The facts as plain text for a language model's prompt (the facts-as-prompt route, which
+    /// any external model can take): "travels: walking at 1.3 m/s, forward; turns: 90 degrees
+    /// left; hands raised: none; ...".
+    pub fn as_prompt(&self) -> String {
+        let hands = |h: Option<Hands>| match h {
+            None => "none",
+            Some(Hands::Left) => "left",
+            Some(Hands::Right) => "right",
+            Some(Hands::Both) => "both",
+        };
+        let travel = match self.travel {
+            Travel::InPlace => "stays in place".to_string(),
+            Travel::Walking | Travel::Running => {
+                let gait = if self.travel == Travel::Walking { "walking" } else { "running" };
+                let direction = match self.direction {
+                    Some(Direction::Forward) => "forward",
+                    Some(Direction::Backward) => "backward",
+                    Some(Direction::Left) => "to the left",
+                    Some(Direction::Right) => "to the right",
+                    None => "in no clear direction",
+                };
+                format!("{gait} at {:.1} m/s, {direction}", self.speed_m_s)
+            }
+        };
+        let turn = if self.turn_degrees.abs() < TURN_FROM_DEGREES {
+            "no turn".to_string()
+        } else {
+            format!("{:.0} degrees {}", self.turn_degrees.abs(), if self.turn_degrees > 0.0 { "left" } else { "right" })
+        };
+        let yes_no = |b: bool| if b { "yes" } else { "no" };
+        format!(
+            "travels: {travel}; turns: {turn}; hands raised: {}; waving: {}; kick: {}; punch: {}; crouch: {}; bow: {}",
+            hands(self.raised),
+            hands(self.waving),
+            yes_no(self.kick),
+            yes_no(self.punch),
+            yes_no(self.crouch),
+            yes_no(self.bow)
+        )
+    }
+}
+
 /// Which of the pair qualifies.
 fn hands(left: bool, right: bool) -> Option<Hands> {
     match (left, right) {

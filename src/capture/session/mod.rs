@@ -228,8 +228,9 @@ impl CaptureSession {
         output.optimise_ms += captured.optimise_ms();
         output.stop = captured.stop();
         let mut positions = captured.joints().positions()[..frames * JOINT_COUNT].to_vec();
-        stillness::hold_root_when_still(&mut positions, &stillness::still_frames(&self.frames, start));
-        self.blender.add_window(start, heading, &positions);
+        let still = stillness::still_frames(&self.frames, start);
+        stillness::hold_root_when_still(&mut positions, &still);
+        self.blender.add_window(start, heading, &positions, &still);
         output.inputs.push(WindowInput { start, frames, window });
         output.codes = captured.capture.codes;
         self.windows += 1;
