@@ -7,6 +7,7 @@ mod attention;
 mod block;
 pub mod chat;
 pub mod config;
+pub mod describe;
 mod error;
 mod feed_forward;
 pub mod generate;
@@ -18,3 +19,6 @@ mod rope;
 pub mod tokenizer;
 
 pub use error::{Error, Result};
+
+/// Where scripts/fetch-language-model unpacks SmolLM2, from the repository root.
+pub const DEFAULT_MODEL: &str = "models/SmolLM2-135M-Instruct.Q4_1.gguf";

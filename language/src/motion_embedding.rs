@@ -52,25 +52,25 @@ impl MotionEmbedding {
         vec![self.table.clone(), self.bias.clone()]
     }
 
-    /// Motion features of `codes` (`token_times x parts`, part-major within each token time),
-    /// `token_times x width`.
+    /// Motion features of one window's codes, laid out as the capture gives them
+    /// (`codes[part * token_times + token]`), `token_times x width`.
     pub fn forward(&self, codes: &[u32]) -> Result<Tensor> {
         let MotionEmbeddingConfig { parts, codebook_size, width } = self.config;
         if codes.is_empty() || codes.len() % parts != 0 {
             return Err(Error::Codes(format!("{} codes are not whole token times of {parts} parts", codes.len())));
         }
-        let rows = codes
-            .iter()
-            .enumerate()
-            .map(|(i, &code)| {
+        let times = codes.len() / parts;
+        let rows = (0..times)
+            .flat_map(|t| (0..parts).map(move |p| (t, p)))
+            .map(|(t, p)| {
+                let code = codes[p * times + t];
                 if (code as usize) < codebook_size {
-                    Ok((i % parts * codebook_size) as u32 + code)
+                    Ok((p * codebook_size) as u32 + code)
                 } else {
-                    Err(Error::Codes(format!("code {code} of part {} is outside its codebook of {codebook_size}", i % parts)))
+                    Err(Error::Codes(format!("code {code} of part {p} is outside its codebook of {codebook_size}")))
                 }
             })
             .collect::<Result<Vec<u32>>>()?;
-        let times = codes.len() / parts;
         let picked = self.table.as_tensor().index_select(&Tensor::new(rows, &Device::Cpu)?, 0)?;
         Ok(picked.reshape((times, parts, width))?.sum(1)?.broadcast_add(self.bias.as_tensor())?)
     }
@@ -115,7 +115,7 @@ mod tests {
     fn a_token_time_sums_its_parts_rows() {
         let embedding = MotionEmbedding::initial(CONFIG, 1.0, 1).unwrap();
         let table = embedding.table.as_tensor().to_vec2::<f32>().unwrap();
-        let features = embedding.forward(&[0, 1, 2, 3, 3, 3]).unwrap().to_vec2::<f32>().unwrap();
+        let features = embedding.forward(&[0, 3, 1, 3, 2, 3]).unwrap().to_vec2::<f32>().unwrap();
         assert_eq!(features.len(), 2);
         for (time, rows) in [(0, [0, 5, 10]), (1, [3, 7, 11])] {
             for d in 0..CONFIG.width {

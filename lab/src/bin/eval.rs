@@ -5,6 +5,7 @@
 //! `cargo run --release -p ego4o-lab --bin eval -- half-precision`
 //! `cargo run --release -p ego4o-lab --bin eval -- real`
 //! `cargo run --release -p ego4o-lab --bin eval -- noise`
+//! `cargo run --release -p ego4o-lab --bin eval -- describe`
 
 use std::path::PathBuf;
 
@@ -12,6 +13,7 @@ use clap::{Parser, Subcommand};
 use ego4o_lab::eval::augmentations::{self, AblationOptions};
 use ego4o_lab::eval::capture_report::{self, CaptureOptions};
 use ego4o_lab::eval::fixtures::{self, CaptureReferenceOptions, DecodeReferenceOptions};
+use ego4o_lab::eval::describe::{self, DescribeEvalOptions};
 use ego4o_lab::eval::half_precision::{self, HalfPrecisionOptions};
 use ego4o_lab::eval::inputs::{CaptureWeights, Source};
 use ego4o_lab::eval::optim_budget::{self, BudgetOptions};
@@ -109,6 +111,9 @@ enum Report {
     /// Real devices at rest: still stretches of UTD-MHAD (subjects 1-4) and sp-sw-har measured for
     /// the training noise model, and the orientation filter's heading drift over them.
     Noise(NoiseOptions),
+    /// Motion descriptions by four routes (motion tokens through SmolLM2, retrieval, no motion,
+    /// the facts as a prompt) from true and captured codes, against held-out references.
+    Describe(DescribeEvalOptions),
     /// The codes of the first test window and their decoded joints, for the wasm parity test.
     DecodeReference(DecodeReferenceOptions),
 }
@@ -128,6 +133,7 @@ fn main() -> ego4o_lab::Result<()> {
         Report::Augmentations(options) => augmentations::run(&options).map(drop),
         Report::Real(options) => real::run(&options).map(drop),
         Report::Noise(options) => noise::run(&options).map(drop),
+        Report::Describe(options) => describe::run(&options).map(drop),
         Report::HalfPrecision { weights, half_encoder, half_prior, source, reports } => {
             let half = CaptureWeights { encoder: half_encoder, prior: half_prior };
             half_precision::run(&HalfPrecisionOptions { full: weights, half, source, reports }).map(drop)

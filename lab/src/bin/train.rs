@@ -3,6 +3,7 @@
 //! `cargo run --release -p ego4o-lab --bin train -- vqvae --variant part-aware`
 //! `cargo run --release -p ego4o-lab --bin train -- encoder`
 //! `cargo run --release -p ego4o-lab --bin train -- imuposer`
+//! `cargo run --release -p ego4o-lab --bin train -- describe` (the motion embedding E_M, against SmolLM2)
 //! `cargo run --release -p ego4o-lab --bin train -- half-precision` (f16 copies for the npm package)
 
 use std::path::PathBuf;
@@ -11,7 +12,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use ego4o::capture::CodeSelection;
 use ego4o::motion::normalise::StdScope;
 use ego4o::prior::Variant;
-use ego4o_lab::train::runs::{self, EncoderLoss, RealSensorOptions, RunOptions};
+use ego4o_lab::train::runs::{self, DescribeOptions, EncoderLoss, RealSensorOptions, RunOptions};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum VariantArg {
@@ -96,6 +97,8 @@ enum Model {
         #[command(flatten)]
         run: RunOptions,
     },
+    /// The motion embedding E_M (stage 1: SmolLM2 frozen), from true motion codes to descriptions.
+    Describe(DescribeOptions),
     /// No training: f16 copies of a trained encoder and its VQ-VAE (`<name>.f16.bin`, with a
     /// `.json` naming the source), which the npm package embeds.
     HalfPrecision {
@@ -151,6 +154,7 @@ fn main() -> ego4o_lab::Result<()> {
         }
         Model::Encoder { prior, loss, real, run } => runs::train_encoder(&prior, &loss.into(), &real, &run, &command),
         Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),
+        Model::Describe(options) => runs::train_describe(&options, &command),
         Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),
         Model::Repack { prior, encoder, imuposer } => runs::repack(&prior, encoder.as_deref(), imuposer.as_deref()),
     }

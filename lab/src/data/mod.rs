@@ -4,6 +4,7 @@
 
 pub mod augment;
 pub mod dataset;
+pub mod described;
 pub mod files;
 pub mod manifest;
 pub mod sp_sw_har;

@@ -9,6 +9,7 @@
 pub mod augmentations;
 pub mod capture;
 pub mod capture_report;
+pub mod describe;
 pub mod ego4o_imu;
 pub mod fixtures;
 pub mod half_precision;

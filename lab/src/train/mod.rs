@@ -4,6 +4,7 @@
 
 pub mod checkpoint;
 pub mod codebook_ema;
+pub mod describe;
 pub mod encoder;
 pub mod imuposer;
 pub mod loss;

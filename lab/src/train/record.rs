@@ -22,7 +22,8 @@ pub struct TrainRecord<C> {
     pub train_windows: usize,
     pub steps_done: usize,
     pub seconds: f64,
-    /// (step, validation MPJPE in mm: the mean over the validation sets).
+    /// (step, validation figure: MPJPE in mm, the mean over the validation sets; for the motion
+    /// embedding, the answers' cross-entropy in nats per token).
     pub validation: Vec<(usize, f64)>,
     /// Each validation set's figure at each validation step.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -1,0 +1,205 @@
+//! `eval describe`: descriptions of Bandai windows scored against held-out references (made from
+//! the clips' labels and facts measured from the true joints, in the phrasings training never
+//! saw), by four routes side by side: the trained motion embedding E_M before SmolLM2
+//! (`motion_tokens`), the description of the nearest training window by its codes
+//! (`retrieval`), SmolLM2 asked with no motion (`no_motion`, the floor), and SmolLM2 given the
+//! measured facts as text (`facts_prompt`); each from the true codes and from Ego4o-IMU's codes
+//! with 1, 2 and 3 virtual IMUs (`imu_k`: window `i` takes the `i mod n`-th of the `n`
+//! configurations of `k` sensors). Metrics: [`text_metrics`], and the content, style and
+//! direction read back from the text ([`ego4o::understanding::read_back`]).
+
+pub mod text_metrics;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
+use ego4o::understanding::{MotionFacts, Phrasing, read_back, same_words};
+use ego4o_language::chat::Segment;
+use ego4o_language::describe::{QUESTIONS, describe_prompt};
+use ego4o_language::generate::{GenerationOptions, generate};
+use ego4o_language::model::{LanguageModel, Precision};
+use ego4o_language::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig};
+use ego4o_language::tokenizer::ChatTokenizer;
+use rand::SeedableRng;
+use rand::rngs::SmallRng;
+use serde::Serialize;
+
+use super::inputs::{CaptureWeights, sensed, spread};
+use crate::Result;
+use crate::data::dataset::load_windows;
+use crate::data::described::{DescribedWindow, described_windows};
+use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, Split};
+use crate::report::{OrderedMap, command, table, write_report};
+use text_metrics::{cider, corpus_bleu, rouge_l, words};
+
+/// Also the `eval describe` flags.
+#[derive(Clone, Debug, clap::Args)]
+pub struct DescribeEvalOptions {
+    /// The trained motion embedding (`train describe`).
+    #[arg(long, default_value = "weights/describe-cpu.safetensors")]
+    pub embedding: PathBuf,
+    #[command(flatten)]
+    pub weights: CaptureWeights,
+    #[arg(long, default_value = ego4o_language::DEFAULT_MODEL)]
+    pub language_model: PathBuf,
+    #[arg(long, default_value = DEFAULT_MANIFEST)]
+    pub manifest: PathBuf,
+    /// `test`, or `val` to choose settings without looking at the test set.
+    #[arg(long, value_enum, default_value = "test")]
+    pub part: Split,
+    /// Windows described, evenly spread over the split (generation is the slow part).
+    #[arg(long, default_value_t = 100)]
+    pub windows: usize,
+    /// The inputs scored, of `true_codes`, `imu_1`, `imu_2`, `imu_3`.
+    #[arg(long, value_delimiter = ',', default_value = "true_codes,imu_1,imu_2,imu_3")]
+    pub inputs: Vec<String>,
+    #[arg(long, default_value_t = 40)]
+    pub max_tokens: usize,
+    #[arg(long, default_value = "reports")]
+    pub reports: PathBuf,
+}
+
+/// One route from one input over the windows.
+#[derive(Clone, Debug, Serialize)]
+pub struct RowScores {
+    pub bleu1: f64,
+    pub bleu4: f64,
+    pub rouge_l: f64,
+    pub cider: f64,
+    /// Share of windows whose text names the clip's content label (in any phrasing).
+    pub content_acc: f64,
+    pub style_acc: f64,
+    /// Share whose text names the direction of travel the true motion has (or none, in place).
+    pub direction_acc: f64,
+    /// The first three texts, to read.
+    pub examples: Vec<String>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct DescribeReport {
+    pub command: String,
+    pub source: String,
+    pub references: &'static str,
+    pub windows: usize,
+    /// `rows.<route>.<input>`.
+    pub rows: OrderedMap<String, OrderedMap<String, RowScores>>,
+    pub seconds: f64,
+}
+
+const REFERENCES: &str = "derived from Bandai's content and style labels and kinematic facts measured from the true joints (lab/src/data/described.rs), in the held-out phrasings; not human-written";
+
+/// What one input gives each window: codes, and the facts of the motion those codes came with.
+struct InputCodes {
+    name: String,
+    codes: Vec<Vec<u32>>,
+    facts: Vec<MotionFacts>,
+}
+
+fn score(texts: &[String], windows: &[DescribedWindow]) -> RowScores {
+    let candidates: Vec<Vec<String>> = texts.iter().map(|t| words(t)).collect();
+    let references: Vec<Vec<String>> = windows.iter().map(|w| words(&w.description(Phrasing::Reference))).collect();
+    let share = |hit: &dyn Fn(usize) -> bool| (0..texts.len()).filter(|&i| hit(i)).count() as f64 / texts.len().max(1) as f64;
+    let read: Vec<_> = texts.iter().map(|t| read_back(t)).collect();
+    RowScores {
+        bleu1: corpus_bleu(&candidates, &references, 1),
+        bleu4: corpus_bleu(&candidates, &references, 4),
+        rouge_l: rouge_l(&candidates, &references),
+        cider: cider(&candidates, &references),
+        content_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].content.is_some_and(|c| same_words(c, l.content)))),
+        style_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].style.is_some_and(|s| same_words(s, l.style)))),
+        direction_acc: share(&|i| read[i].direction == windows[i].facts.direction),
+        examples: texts.iter().take(3).cloned().collect(),
+    }
+}
+
+/// The nearest training window by the number of codes that differ.
+fn nearest<'a>(codes: &[u32], memory: &'a [DescribedWindow]) -> &'a DescribedWindow {
+    memory.iter().min_by_key(|m| m.codes.iter().zip(codes).filter(|(a, b)| a != b).count()).expect("a retrieval memory")
+}
+
+pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
+    let started = Instant::now();
+    let manifest = Manifest::load(&options.manifest)?;
+    let part = Part { dataset: "bandai".into(), split: options.part };
+    let (set, source) = spread(manifest.scoring_windows(&part)?, part.to_string(), Some(options.windows));
+    let model = options.weights.model()?;
+    let windows = described_windows(&set, &model.prior)?;
+    let train_part = Part { dataset: "bandai".into(), split: Split::Train };
+    let memory = described_windows(&load_windows(&manifest.files(&train_part)?, 32, false)?, &model.prior)?;
+    let (_, signals) = sensed(&set)?;
+    let mut inputs = Vec::new();
+    for name in &options.inputs {
+        let input = match name.as_str() {
+            "true_codes" => InputCodes { name: name.clone(), codes: windows.iter().map(|w| w.codes.clone()).collect(), facts: windows.iter().map(|w| w.facts).collect() },
+            imu => {
+                let sensors: usize = imu.strip_prefix("imu_").and_then(|k| k.parse().ok()).ok_or_else(|| format!("unknown input {imu} (true_codes, imu_1, imu_2, imu_3)"))?;
+                let configs: Vec<_> = CONFIGURATIONS.iter().map(|c| parse_configuration(c)).collect::<ego4o::Result<Vec<_>>>()?.into_iter().filter(|slots| slots.len() == sensors).collect();
+                if configs.is_empty() {
+                    return Err(format!("no configuration of {sensors} sensors").into());
+                }
+                let mut rng = SmallRng::seed_from_u64(sensors as u64);
+                let kept = signals.iter().enumerate().map(|(i, s)| s.keep(&configs[i % configs.len()], None, &mut rng)).collect::<ego4o::Result<Vec<_>>>()?;
+                let captures = model.capture(&kept)?;
+                let facts = captures.iter().map(|c| MotionFacts::measure(&c.joints)).collect::<ego4o::Result<Vec<_>>>()?;
+                InputCodes { name: name.clone(), codes: captures.into_iter().map(|c| c.codes).collect(), facts }
+            }
+        };
+        inputs.push(input);
+    }
+    let language = LanguageModel::load(&options.language_model, Precision::Quantized)?;
+    let tokenizer = ChatTokenizer::load(&options.language_model)?;
+    let (parts, codebook_size, _) = model.prior.config.codebooks();
+    let embedding = MotionEmbedding::load(&options.embedding, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width })?;
+    let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
+    let say = |segments: &[Segment]| -> Result<String> { Ok(generate(&language, &tokenizer, segments, generation, |_| {})?.text.trim().to_string()) };
+    let user = |text: String| vec![Segment::Text(format!("<|im_start|>user\n{text}<|im_end|>\n<|im_start|>assistant\n"))];
+    // The floor reads no motion: one answer serves every window and input.
+    let no_motion = say(&user(QUESTIONS[0].to_string()))?;
+    let mut routes: Vec<(String, OrderedMap<String, RowScores>)> = ["motion_tokens", "retrieval", "no_motion", "facts_prompt"].iter().map(|r| (r.to_string(), OrderedMap(Vec::new()))).collect();
+    for input in &inputs {
+        let mut texts: [Vec<String>; 4] = Default::default();
+        for (i, codes) in input.codes.iter().enumerate() {
+            texts[0].push(say(&describe_prompt(embedding.forward(codes)?, QUESTIONS[0]))?);
+            texts[1].push(nearest(codes, &memory).description(Phrasing::Training(0)));
+            texts[2].push(no_motion.clone());
+            texts[3].push(say(&user(format!("Facts measured from a person's motion over 3.2 seconds: {}. Describe the motion in one sentence, starting with \"A person\".", input.facts[i].as_prompt())))?);
+            if i % 10 == 0 {
+                println!("{}: window {i} of {}: {:?}", input.name, input.codes.len(), texts[0][i]);
+            }
+        }
+        for (route, texts) in routes.iter_mut().zip(&texts) {
+            route.1.0.push((input.name.clone(), score(texts, &windows)));
+        }
+    }
+    let report = DescribeReport {
+        command: command("eval", "describe"),
+        source: format!("{source}; Ego4o-IMU {} + {}; language model {}; motion embedding {}", options.weights.encoder.display(), options.weights.prior.display(), options.language_model.display(), options.embedding.display()),
+        references: REFERENCES,
+        windows: windows.len(),
+        rows: OrderedMap(routes),
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    write_report(&options.reports, "describe", &report, &markdown(&report))?;
+    println!("wrote {}", options.reports.join("describe.json").display());
+    Ok(report)
+}
+
+fn markdown(report: &DescribeReport) -> String {
+    let mut rows = Vec::new();
+    for (route, inputs) in &report.rows.0 {
+        for (input, s) in &inputs.0 {
+            rows.push(vec![route.clone(), input.clone(), format!("{:.2}", 100.0 * s.bleu1), format!("{:.2}", 100.0 * s.bleu4), format!("{:.2}", 100.0 * s.rouge_l), format!("{:.3}", s.cider), format!("{:.0}%", 100.0 * s.content_acc), format!("{:.0}%", 100.0 * s.style_acc), format!("{:.0}%", 100.0 * s.direction_acc)]);
+        }
+    }
+    let examples: Vec<Vec<String>> = report.rows.0.iter().flat_map(|(route, inputs)| inputs.0.iter().filter(|(input, _)| input == "true_codes").map(move |(_, s)| vec![route.clone(), s.examples.first().cloned().unwrap_or_default()])).collect();
+    format!(
+        "# Motion descriptions\n\nGenerated by `{}` ({:.0} s): {}.\n\nReferences are {}. BLEU and ROUGE-L in percent; CIDEr as the COCO toolkit's CIDEr-D; content, style and direction read back from the text.\n\n{}\nThe first window's description by each route, from the true codes:\n\n{}",
+        report.command,
+        report.seconds,
+        report.source,
+        report.references,
+        table(&["route", "input", "BLEU@1", "BLEU@4", "ROUGE-L", "CIDEr", "content", "style", "direction"], &rows),
+        table(&["route", "description"], &examples)
+    )
+}

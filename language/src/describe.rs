@@ -1,0 +1,75 @@
+//! The motion-description prompt (the paper's instruction `[A, R, X_q]`: motion features, then a
+//! question) and the teacher-forced loss that trains the motion embedding on it.
+
+use candle_core::{D, Tensor};
+
+use crate::chat::Segment;
+use crate::generate::embed_prompt;
+use crate::model::{Cache, LanguageModel};
+use crate::tokenizer::ChatTokenizer;
+use crate::{Error, Result};
+
+/// Questions asking for a description; training draws among them, inference asks the first.
+pub const QUESTIONS: &[&str] = &["Describe the motion.", "What is the person doing?", "Describe what this person does.", "How is the person moving?"];
+
+/// A user turn holding the motion features (`token_times x width`) and a question, then the
+/// opening of the assistant's turn. No system turn: the model is tuned to this prompt, and the
+/// words saved are positions saved in every training step.
+pub fn describe_prompt(motion: Tensor, question: &str) -> Vec<Segment> {
+    vec![
+        Segment::Text("<|im_start|>user\n".into()),
+        Segment::Embeddings(motion),
+        Segment::Text(format!("\n{question}<|im_end|>\n<|im_start|>assistant\n")),
+    ]
+}
+
+/// One training example: a prompt and the answer it should get.
+pub struct Example {
+    pub prompt: Vec<Segment>,
+    pub answer: String,
+}
+
+/// Mean cross-entropy (nats per token) of the answers, and their end of turn, given their
+/// prompts, read as one right-padded batch. Gradients reach whatever the prompts' embeddings
+/// came from.
+pub fn answer_loss(model: &LanguageModel, tokenizer: &ChatTokenizer, examples: &[Example]) -> Result<Tensor> {
+    let mut inputs = Vec::with_capacity(examples.len());
+    // Per example: (row of its first prediction, the tokens predicted).
+    let mut predicted = Vec::with_capacity(examples.len());
+    for example in examples {
+        let prompt = embed_prompt(model, tokenizer, &example.prompt)?.squeeze(0)?;
+        let mut answer = tokenizer.encode(&example.answer)?;
+        answer.push(tokenizer.turn_end());
+        // The answer's tokens are read in but the last, which only is predicted.
+        let read = model.embed(&answer[..answer.len() - 1])?;
+        let first = prompt.dim(0)? - 1;
+        inputs.push(Tensor::cat(&[&prompt, &read], 0)?);
+        predicted.push((first, answer));
+    }
+    let longest = inputs.iter().map(|t| t.dim(0)).collect::<candle_core::Result<Vec<_>>>()?.into_iter().max().ok_or_else(|| Error::Codes("no examples".into()))?;
+    let pad = model.embed(&[tokenizer.turn_end()])?;
+    let padded = inputs
+        .iter()
+        .map(|input| {
+            let missing = longest - input.dim(0)?;
+            Ok(if missing == 0 { input.clone() } else { Tensor::cat(&[input, &pad.repeat((missing, 1))?], 0)? })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let batch = Tensor::stack(&padded, 0)?;
+    let hidden = model.hidden(&batch, &mut Cache::default())?;
+    let width = model.config().width;
+    let flat = hidden.reshape((examples.len() * longest, width))?;
+    let rows: Vec<u32> = predicted.iter().enumerate().flat_map(|(b, (first, answer))| (0..answer.len()).map(move |k| (b * longest + first + k) as u32)).collect();
+    let targets: Vec<u32> = predicted.iter().flat_map(|(_, answer)| answer.iter().copied()).collect();
+    let device = model.device();
+    let logits = model.logits(&flat.index_select(&Tensor::new(rows, device)?, 0)?)?;
+    let log_probabilities = log_softmax(&logits)?;
+    let picked = log_probabilities.gather(&Tensor::new(targets, device)?.unsqueeze(1)?, 1)?;
+    Ok(picked.mean_all()?.neg()?)
+}
+
+/// Log-softmax over the last axis from plain operations (gradients pass through).
+fn log_softmax(x: &Tensor) -> Result<Tensor> {
+    let shifted = x.broadcast_sub(&x.max_keepdim(D::Minus1)?)?;
+    Ok(shifted.broadcast_sub(&shifted.exp()?.sum_keepdim(D::Minus1)?.log()?)?)
+}
