@@ -1,7 +1,8 @@
 //! A body whose every worn device is still does not travel: where all devices hold still, the
-//! captured window's pelvis keeps its horizontal place. The decoder alone lets the root drift
-//! (a still wrist once slid the pelvis 3 m in 10 s), since a window of motionless sensors fits
-//! standing as well as a slow shuffle.
+//! captured window's pelvis keeps its horizontal place, so the windows after it are placed where
+//! the body stopped. The decoder alone lets the root drift (a still wrist once slid the pelvis
+//! 3 m in 10 s), since a window of motionless sensors fits standing as well as a slow shuffle.
+//! What is given out holds the whole pose still as well ([`super::blend`]).
 
 use glam::Vec3;
 
