@@ -16,7 +16,14 @@ pub const DEFAULT_SYSTEM: &str = "You are a helpful AI assistant named SmolLM, t
 
 /// A system turn and a user turn, and the opening of the assistant's turn for the model to write.
 pub fn chat_prompt(system: &str, user: Vec<Segment>) -> Vec<Segment> {
-    let mut segments = vec![Segment::Text(format!("<|im_start|>system\n{system}<|im_end|>\n<|im_start|>user\n"))];
+    let mut segments = vec![Segment::Text(format!("<|im_start|>system\n{system}<|im_end|>\n"))];
+    segments.extend(user_turn(user));
+    segments
+}
+
+/// A user turn alone, and the opening of the assistant's turn.
+pub fn user_turn(user: Vec<Segment>) -> Vec<Segment> {
+    let mut segments = vec![Segment::Text("<|im_start|>user\n".into())];
     segments.extend(user);
     segments.push(Segment::Text("<|im_end|>\n<|im_start|>assistant\n".into()));
     segments

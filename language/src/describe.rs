@@ -3,7 +3,7 @@
 
 use candle_core::{D, Tensor};
 
-use crate::chat::Segment;
+use crate::chat::{Segment, user_turn};
 use crate::generate::embed_prompt;
 use crate::model::{Cache, LanguageModel};
 use crate::tokenizer::ChatTokenizer;
@@ -16,11 +16,7 @@ pub const QUESTIONS: &[&str] = &["Describe the motion.", "What is the person doi
 /// opening of the assistant's turn. No system turn: the model is tuned to this prompt, and the
 /// words saved are positions saved in every training step.
 pub fn describe_prompt(motion: Tensor, question: &str) -> Vec<Segment> {
-    vec![
-        Segment::Text("<|im_start|>user\n".into()),
-        Segment::Embeddings(motion),
-        Segment::Text(format!("\n{question}<|im_end|>\n<|im_start|>assistant\n")),
-    ]
+    user_turn(vec![Segment::Embeddings(motion), Segment::Text(format!("\n{question}"))])
 }
 
 /// One training example: a prompt and the answer it should get.

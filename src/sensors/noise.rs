@@ -68,7 +68,7 @@ impl NoiseModel {
         // Drawn only where there is drift, so models without it draw the sequence they always did
         // (the reports' noisy columns stay reproducible).
         let drift_per_frame = match self.heading_drift_deg_s > 0.0 {
-            true => rng.random_range(-1.0..=1.0) * self.heading_drift_deg_s.to_radians() / MOTION_FPS as f32,
+            true => rng.random_range(-1.0..=1.0) * self.heading_drift_deg_s.to_radians() / MOTION_FPS,
             false => 0.0,
         };
         let offset_angle = rng.random_range(0.0..=1.0) * self.device_offset_deg.to_radians();

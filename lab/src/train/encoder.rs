@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use super::checkpoint::{Checkpoint, LoopState, learning_rate};
 use super::loss::{feature_loss, finite_value};
 use crate::data::dataset::WindowSet;
+use crate::data::described::window_codes;
 use super::record::{DataFacts, TrainRecord};
 use super::validation::{ValidationSets, validate};
 use crate::eval::capture::rotating_configuration_mpjpe;
@@ -107,21 +108,12 @@ struct RealData<'a> {
     codes: Vec<Vec<u32>>,
 }
 
-/// The frozen VQ-VAE encoder's codes of each window, `[part * tokens + token]`.
-fn target_codes(windows: &[Features], prior: &VqVaeBundle) -> Result<Vec<Vec<u32>>> {
-    let mut codes = Vec::with_capacity(windows.len());
-    for chunk in windows.chunks(256) {
-        codes.extend(prior.encode_codes(chunk)?.into_iter().map(|c| c.into_iter().flatten().collect()));
-    }
-    Ok(codes)
-}
-
 fn prepare_real<'a>(pairs: &'a SensorPairs, prior: &VqVaeBundle) -> Result<RealData<'a>> {
-    Ok(RealData { pairs, codes: target_codes(&pairs.features, prior)? })
+    Ok(RealData { pairs, codes: window_codes(&pairs.features, prior)? })
 }
 
 pub fn prepare(set: &WindowSet, prior: &VqVaeBundle) -> Result<EncoderData> {
-    let mut data = EncoderData { features: Vec::new(), joints: Vec::new(), signals: Vec::new(), codes: target_codes(&set.windows, prior)? };
+    let mut data = EncoderData { features: Vec::new(), joints: Vec::new(), signals: Vec::new(), codes: window_codes(&set.windows, prior)? };
     for (window, &valid) in set.windows.iter().zip(&set.valid) {
         let (joints, signals) = sensed_window(window)?;
         data.signals.push(signals);

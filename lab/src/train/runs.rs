@@ -203,12 +203,18 @@ pub struct EncoderLoss {
 
 /// Writes `<out>.bin` and its record `<out>.json`.
 fn write_weights(out: &Path, bytes: &[u8], record: &impl serde::Serialize) -> Result<()> {
+    write_beside_record(out, "bin", |path| std::fs::write(path, bytes), record)
+}
+
+/// Writes the weights at `<out>.<extension>` with `write`, and their record at `<out>.json`.
+fn write_beside_record(out: &Path, extension: &str, write: impl FnOnce(&Path) -> std::io::Result<()>, record: &impl serde::Serialize) -> Result<()> {
     if let Some(parent) = out.parent() {
         std::fs::create_dir_all(parent)?;
     }
-    std::fs::write(out.with_extension("bin"), bytes)?;
+    let weights = out.with_extension(extension);
+    write(&weights)?;
     std::fs::write(out.with_extension("json"), serde_json::to_string_pretty(record)? + "\n")?;
-    println!("wrote {}", out.with_extension("bin").display());
+    println!("wrote {}", weights.display());
     Ok(())
 }
 
@@ -440,7 +446,7 @@ pub struct DescribeOptions {
     #[arg(long, default_value = "bandai:val")]
     pub val: String,
     /// Frames between the starts of training windows (not mirrored: labels name sides).
-    #[arg(long, default_value_t = 32)]
+    #[arg(long, default_value_t = crate::data::described::DESCRIBE_HOP)]
     pub hop: usize,
     #[arg(long, default_value_t = 400)]
     pub steps: usize,
@@ -504,11 +510,5 @@ pub fn train_describe(options: &DescribeOptions, command: &str) -> Result<()> {
     record.prior = Some(options.prior.display().to_string());
     let inputs = describe::DescribeInputs { model: &model, tokenizer: &tokenizer, train: &train, validation: &validation, run_dir: &options.run_dir };
     let (best, record) = describe::train(&config, inputs, record)?;
-    if let Some(parent) = options.out.parent() {
-        std::fs::create_dir_all(parent)?;
-    }
-    std::fs::copy(&best, options.out.with_extension("safetensors"))?;
-    std::fs::write(options.out.with_extension("json"), serde_json::to_string_pretty(&record)? + "\n")?;
-    println!("wrote {}", options.out.with_extension("safetensors").display());
-    Ok(())
+    write_beside_record(&options.out, "safetensors", |path| std::fs::copy(&best, path).map(drop), &record)
 }

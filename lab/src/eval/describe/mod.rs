@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use ego4o::understanding::{MotionFacts, Phrasing, read_back, same_words};
-use ego4o_language::chat::Segment;
+use ego4o_language::chat::{Segment, user_turn};
 use ego4o_language::describe::{QUESTIONS, describe_prompt};
 use ego4o_language::generate::{GenerationOptions, generate};
 use ego4o_language::model::{LanguageModel, Precision};
@@ -25,10 +25,11 @@ use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use serde::Serialize;
 
+use super::capture::sensor_count;
 use super::inputs::{CaptureWeights, sensed, spread};
 use crate::Result;
 use crate::data::dataset::load_windows;
-use crate::data::described::{DescribedWindow, described_windows};
+use crate::data::described::{DESCRIBE_HOP, DescribedWindow, described_windows};
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, Split};
 use crate::report::{OrderedMap, command, table, write_report};
 use text_metrics::{cider, corpus_bleu, rouge_l, words};
@@ -51,13 +52,84 @@ pub struct DescribeEvalOptions {
     /// Windows described, evenly spread over the split (generation is the slow part).
     #[arg(long, default_value_t = 100)]
     pub windows: usize,
-    /// The inputs scored, of `true_codes`, `imu_1`, `imu_2`, `imu_3`.
-    #[arg(long, value_delimiter = ',', default_value = "true_codes,imu_1,imu_2,imu_3")]
-    pub inputs: Vec<String>,
+    /// The inputs scored.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "true_codes,imu_1,imu_2,imu_3")]
+    pub inputs: Vec<DescribeInput>,
     #[arg(long, default_value_t = 40)]
     pub max_tokens: usize,
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
+}
+
+/// Where a description comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Route {
+    /// E_M's motion features before the question, through SmolLM2.
+    MotionTokens,
+    /// The description of the nearest training window by its codes.
+    Retrieval,
+    /// SmolLM2 asked with no motion: the floor.
+    NoMotion,
+    /// SmolLM2 given the facts measured from the motion at hand, as text.
+    FactsPrompt,
+}
+
+impl Route {
+    pub const ALL: [Route; 4] = [Route::MotionTokens, Route::Retrieval, Route::NoMotion, Route::FactsPrompt];
+
+    /// The key its rows are written under.
+    pub fn key(self) -> &'static str {
+        match self {
+            Route::MotionTokens => "motion_tokens",
+            Route::Retrieval => "retrieval",
+            Route::NoMotion => "no_motion",
+            Route::FactsPrompt => "facts_prompt",
+        }
+    }
+}
+
+impl Serialize for Route {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.key())
+    }
+}
+
+/// The codes a description is made from.
+/// Its flag value is also the key its rows are written under.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DescribeInput {
+    /// The VQ-VAE encoder's codes of the true motion.
+    #[value(name = "true_codes")]
+    TrueCodes,
+    /// Ego4o-IMU's codes from one virtual IMU.
+    #[value(name = "imu_1")]
+    Imu1,
+    #[value(name = "imu_2")]
+    Imu2,
+    #[value(name = "imu_3")]
+    Imu3,
+}
+
+impl DescribeInput {
+    pub fn key(self) -> String {
+        clap::ValueEnum::to_possible_value(&self).expect("no input is skipped").get_name().to_string()
+    }
+
+    /// Virtual IMUs worn, `None` for the true codes.
+    fn sensors(self) -> Option<usize> {
+        match self {
+            DescribeInput::TrueCodes => None,
+            DescribeInput::Imu1 => Some(1),
+            DescribeInput::Imu2 => Some(2),
+            DescribeInput::Imu3 => Some(3),
+        }
+    }
+}
+
+impl Serialize for DescribeInput {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.key())
+    }
 }
 
 /// One route from one input over the windows.
@@ -83,7 +155,7 @@ pub struct DescribeReport {
     pub references: &'static str,
     pub windows: usize,
     /// `rows.<route>.<input>`.
-    pub rows: OrderedMap<String, OrderedMap<String, RowScores>>,
+    pub rows: OrderedMap<Route, OrderedMap<DescribeInput, RowScores>>,
     pub seconds: f64,
 }
 
@@ -91,7 +163,7 @@ const REFERENCES: &str = "derived from Bandai's content and style labels and kin
 
 /// What one input gives each window: codes, and the facts of the motion those codes came with.
 struct InputCodes {
-    name: String,
+    input: DescribeInput,
     codes: Vec<Vec<u32>>,
     facts: Vec<MotionFacts>,
 }
@@ -126,23 +198,19 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
     let model = options.weights.model()?;
     let windows = described_windows(&set, &model.prior)?;
     let train_part = Part { dataset: "bandai".into(), split: Split::Train };
-    let memory = described_windows(&load_windows(&manifest.files(&train_part)?, 32, false)?, &model.prior)?;
+    let memory = described_windows(&load_windows(&manifest.files(&train_part)?, DESCRIBE_HOP, false)?, &model.prior)?;
     let (_, signals) = sensed(&set)?;
     let mut inputs = Vec::new();
-    for name in &options.inputs {
-        let input = match name.as_str() {
-            "true_codes" => InputCodes { name: name.clone(), codes: windows.iter().map(|w| w.codes.clone()).collect(), facts: windows.iter().map(|w| w.facts).collect() },
-            imu => {
-                let sensors: usize = imu.strip_prefix("imu_").and_then(|k| k.parse().ok()).ok_or_else(|| format!("unknown input {imu} (true_codes, imu_1, imu_2, imu_3)"))?;
-                let configs: Vec<_> = CONFIGURATIONS.iter().map(|c| parse_configuration(c)).collect::<ego4o::Result<Vec<_>>>()?.into_iter().filter(|slots| slots.len() == sensors).collect();
-                if configs.is_empty() {
-                    return Err(format!("no configuration of {sensors} sensors").into());
-                }
+    for &input in &options.inputs {
+        let input = match input.sensors() {
+            None => InputCodes { input, codes: windows.iter().map(|w| w.codes.clone()).collect(), facts: windows.iter().map(|w| w.facts).collect() },
+            Some(sensors) => {
+                let configs = CONFIGURATIONS.iter().filter(|c| sensor_count(c) == sensors).map(|c| parse_configuration(c)).collect::<ego4o::Result<Vec<_>>>()?;
                 let mut rng = SmallRng::seed_from_u64(sensors as u64);
                 let kept = signals.iter().enumerate().map(|(i, s)| s.keep(&configs[i % configs.len()], None, &mut rng)).collect::<ego4o::Result<Vec<_>>>()?;
                 let captures = model.capture(&kept)?;
                 let facts = captures.iter().map(|c| MotionFacts::measure(&c.joints)).collect::<ego4o::Result<Vec<_>>>()?;
-                InputCodes { name: name.clone(), codes: captures.into_iter().map(|c| c.codes).collect(), facts }
+                InputCodes { input, codes: captures.into_iter().map(|c| c.codes).collect(), facts }
             }
         };
         inputs.push(input);
@@ -153,23 +221,27 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
     let embedding = MotionEmbedding::load(&options.embedding, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width })?;
     let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
     let say = |segments: &[Segment]| -> Result<String> { Ok(generate(&language, &tokenizer, segments, generation, |_| {})?.text.trim().to_string()) };
-    let user = |text: String| vec![Segment::Text(format!("<|im_start|>user\n{text}<|im_end|>\n<|im_start|>assistant\n"))];
+    let ask = |text: String| user_turn(vec![Segment::Text(text)]);
     // The floor reads no motion: one answer serves every window and input.
-    let no_motion = say(&user(QUESTIONS[0].to_string()))?;
-    let mut routes: Vec<(String, OrderedMap<String, RowScores>)> = ["motion_tokens", "retrieval", "no_motion", "facts_prompt"].iter().map(|r| (r.to_string(), OrderedMap(Vec::new()))).collect();
+    let no_motion = say(&ask(QUESTIONS[0].to_string()))?;
+    let mut rows: Vec<(Route, OrderedMap<DescribeInput, RowScores>)> = Route::ALL.iter().map(|&r| (r, OrderedMap(Vec::new()))).collect();
     for input in &inputs {
-        let mut texts: [Vec<String>; 4] = Default::default();
+        let mut texts: Vec<Vec<String>> = vec![Vec::new(); Route::ALL.len()];
         for (i, codes) in input.codes.iter().enumerate() {
-            texts[0].push(say(&describe_prompt(embedding.forward(codes)?, QUESTIONS[0]))?);
-            texts[1].push(nearest(codes, &memory).description(Phrasing::Training(0)));
-            texts[2].push(no_motion.clone());
-            texts[3].push(say(&user(format!("Facts measured from a person's motion over 3.2 seconds: {}. Describe the motion in one sentence, starting with \"A person\".", input.facts[i].as_prompt())))?);
+            for (route, texts) in Route::ALL.iter().zip(&mut texts) {
+                texts.push(match route {
+                    Route::MotionTokens => say(&describe_prompt(embedding.forward(codes)?, QUESTIONS[0]))?,
+                    Route::Retrieval => nearest(codes, &memory).description(Phrasing::Training(0)),
+                    Route::NoMotion => no_motion.clone(),
+                    Route::FactsPrompt => say(&ask(format!("Facts measured from a person's motion over 3.2 seconds: {}. Describe the motion in one sentence, starting with \"A person\".", input.facts[i].as_prompt())))?,
+                });
+            }
             if i % 10 == 0 {
-                println!("{}: window {i} of {}: {:?}", input.name, input.codes.len(), texts[0][i]);
+                println!("{}: window {i} of {}: {:?}", input.input.key(), input.codes.len(), texts[0][i]);
             }
         }
-        for (route, texts) in routes.iter_mut().zip(&texts) {
-            route.1.0.push((input.name.clone(), score(texts, &windows)));
+        for ((_, row), texts) in rows.iter_mut().zip(&texts) {
+            row.0.push((input.input, score(texts, &windows)));
         }
     }
     let report = DescribeReport {
@@ -177,7 +249,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         source: format!("{source}; Ego4o-IMU {} + {}; language model {}; motion embedding {}", options.weights.encoder.display(), options.weights.prior.display(), options.language_model.display(), options.embedding.display()),
         references: REFERENCES,
         windows: windows.len(),
-        rows: OrderedMap(routes),
+        rows: OrderedMap(rows),
         seconds: started.elapsed().as_secs_f64(),
     };
     write_report(&options.reports, "describe", &report, &markdown(&report))?;
@@ -194,10 +266,10 @@ fn markdown(report: &DescribeReport) -> String {
     let mut rows = Vec::new();
     for (route, inputs) in &report.rows.0 {
         for (input, s) in &inputs.0 {
-            rows.push(vec![route.clone(), input.clone(), format!("{:.2}", 100.0 * s.bleu1), format!("{:.2}", 100.0 * s.bleu4), format!("{:.2}", 100.0 * s.rouge_l), format!("{:.3}", s.cider), format!("{:.0}%", 100.0 * s.content_acc), format!("{:.0}%", 100.0 * s.style_acc), format!("{:.0}%", 100.0 * s.direction_acc)]);
+            rows.push(vec![route.key().to_string(), input.key(), format!("{:.2}", 100.0 * s.bleu1), format!("{:.2}", 100.0 * s.bleu4), format!("{:.2}", 100.0 * s.rouge_l), format!("{:.3}", s.cider), format!("{:.0}%", 100.0 * s.content_acc), format!("{:.0}%", 100.0 * s.style_acc), format!("{:.0}%", 100.0 * s.direction_acc)]);
         }
     }
-    let examples: Vec<Vec<String>> = report.rows.0.iter().flat_map(|(route, inputs)| inputs.0.iter().filter(|(input, _)| input == "true_codes").map(move |(_, s)| vec![route.clone(), table_cell(s.examples.first().map_or("", String::as_str))])).collect();
+    let examples: Vec<Vec<String>> = report.rows.0.iter().flat_map(|(route, inputs)| inputs.0.iter().filter(|(input, _)| *input == DescribeInput::TrueCodes).map(move |(_, s)| vec![route.key().to_string(), table_cell(s.examples.first().map_or("", String::as_str))])).collect();
     format!(
         "# Motion descriptions\n\nGenerated by `{}` ({:.0} s): {}.\n\nReferences are {}. BLEU and ROUGE-L in percent; CIDEr as the COCO toolkit's CIDEr-D; content, style and direction read back from the text.\n\n{}\nThe first window's description by each route, from the true codes:\n\n{}",
         report.command,
