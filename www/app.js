@@ -6,6 +6,7 @@ import { Pipeline, MOTION_FPS, percentiles } from "./capture.js";
 import { requestMotionPermission, startPhoneSensors, PermissionError } from "./sources.js";
 import { createRelaySession, RelayListener, STREAMS } from "./relay.js";
 import { readSensorLoggerFiles, demoStreams, playStreams } from "./recording.js";
+import { Describer } from "./describe.js";
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -39,6 +40,7 @@ const hooks = {
 
 let capture = null;
 let view = null;
+let describer = null; // descriptions of the latest window from the server (describe.js)
 let run = null; // the current live or replay run: { pipeline, clock(), stop() }
 
 // ---------------------------------------------------------------------------------------------
@@ -71,6 +73,7 @@ const playback = { queue: [], lastDue: -Infinity, speed: 1, dirty: true };
 
 function onFrames(result) {
   if (!result) return;
+  describer?.offer(result.codes);
   hooks.framesReceived += result.frames;
   hooks.stepMs.push(result.stepMs);
   const now = performance.now();
@@ -499,6 +502,8 @@ async function boot() {
     $("view-fallback").textContent += ` (${error.message})`;
   }
   requestAnimationFrame(animate);
+  describer = new Describer($("description"));
+  describer.check();
   $("start").addEventListener("click", onStart);
   $("stop").addEventListener("click", stopRun);
   $("stop-replay").addEventListener("click", stopRun);
@@ -552,6 +557,8 @@ window.ego4o = {
   get replay() { return hooks.replay; },
   get relay() { const r = hooks.relay; return r && { messages: r.messages, samples: r.samples, dropped: r.dropped, lastSeq: r.lastSeq }; },
   get jointNames() { return hooks.jointNames; },
+  get description() { return describer?.latest ?? null; },
+  get descriptions() { return describer?.count ?? 0; },
   latencies: hooks.latencies,
   stepMs: hooks.stepMs,
   errors: hooks.errors,

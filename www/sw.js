@@ -13,6 +13,7 @@ const SHELL = [
   "relay.js",
   "recording.js",
   "view.js",
+  "describe.js",
   "manifest.webmanifest",
   "icons/icon.svg",
   "icons/icon-192.png",

@@ -1,17 +1,17 @@
 //! Grouped-query causal self-attention with a cache of the keys and values already seen.
 
-use candle_core::quantized::QMatMul;
-use candle_core::{D, Module, Tensor};
+use candle_core::{D, Tensor};
 
 use crate::Result;
+use crate::projection::Projection;
 use crate::rope::Rope;
 
 #[derive(Debug)]
 pub(crate) struct Attention {
-    pub(crate) query: QMatMul,
-    pub(crate) key: QMatMul,
-    pub(crate) value: QMatMul,
-    pub(crate) output: QMatMul,
+    pub(crate) query: Projection,
+    pub(crate) key: Projection,
+    pub(crate) value: Projection,
+    pub(crate) output: Projection,
     pub(crate) heads: usize,
     pub(crate) kv_heads: usize,
     pub(crate) head_width: usize,
@@ -45,7 +45,7 @@ impl Attention {
         let scores = scores.broadcast_add(&causal_mask(positions, first, x.device())?)?;
         let weights = softmax_last(&scores)?;
         let mixed = weights.matmul(&value)?.transpose(1, 2)?.reshape((batch, positions, width))?;
-        Ok(self.output.forward(&mixed)?)
+        self.output.forward(&mixed)
     }
 }
 

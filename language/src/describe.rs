@@ -6,6 +6,7 @@ use candle_core::{D, Tensor};
 use crate::chat::{Segment, user_turn};
 use crate::generate::embed_prompt;
 use crate::model::{Cache, LanguageModel};
+use crate::motion_embedding::MotionEmbedding;
 use crate::tokenizer::ChatTokenizer;
 use crate::{Error, Result};
 
@@ -17,6 +18,33 @@ pub const QUESTIONS: &[&str] = &["Describe the motion.", "What is the person doi
 /// words saved are positions saved in every training step.
 pub fn describe_prompt(motion: Tensor, question: &str) -> Vec<Segment> {
     user_turn(vec![Segment::Embeddings(motion), Segment::Text(format!("\n{question}"))])
+}
+
+/// What a description is asked from: the motion features of consecutive windows of codes
+/// (`codes[part * token_times + token]` each), in order, and the first question. The motion
+/// embedding learnt from single windows; several windows' features simply follow each other.
+pub fn motion_prompt(embedding: &MotionEmbedding, windows: &[Vec<u32>]) -> Result<Vec<Segment>> {
+    let features = windows.iter().map(|codes| embedding.forward(codes)).collect::<Result<Vec<_>>>()?;
+    if features.is_empty() {
+        return Err(Error::Codes("no windows".into()));
+    }
+    Ok(describe_prompt(Tensor::cat(&features, 0)?, QUESTIONS[0]))
+}
+
+/// Seconds of motion in one window of codes (64 frames at 20 fps).
+const WINDOW_SECONDS: &str = "3.2";
+
+/// The facts-as-prompt question, the route any language model can take (no motion tokens): the
+/// facts measured from each window, in order, as `MotionFacts::as_prompt` writes them.
+pub fn facts_question(window_facts: &[String]) -> String {
+    let facts = match window_facts {
+        [one] => format!("Facts measured from a person's motion over {WINDOW_SECONDS} seconds: {one}."),
+        many => {
+            let listed: Vec<String> = many.iter().enumerate().map(|(i, facts)| format!("({}) {facts}", i + 1)).collect();
+            format!("Facts measured from a person's motion, {WINDOW_SECONDS} seconds at a time: {}.", listed.join("; "))
+        }
+    };
+    format!("{facts} Describe the motion in one sentence, starting with \"A person\".")
 }
 
 /// One training example: a prompt and the answer it should get.
@@ -68,4 +96,19 @@ pub fn answer_loss(model: &LanguageModel, tokenizer: &ChatTokenizer, examples: &
 fn log_softmax(x: &Tensor) -> Result<Tensor> {
     let shifted = x.broadcast_sub(&x.max_keepdim(D::Minus1)?)?;
     Ok(shifted.broadcast_sub(&shifted.exp()?.sum_keepdim(D::Minus1)?.log()?)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_facts_question_lists_each_windows_facts_in_order() {
+        assert_eq!(
+            facts_question(&["travels: stays in place".into()]),
+            "Facts measured from a person's motion over 3.2 seconds: travels: stays in place. Describe the motion in one sentence, starting with \"A person\"."
+        );
+        let two = facts_question(&["travels: walking".into(), "turns: 90 degrees left".into()]);
+        assert!(two.starts_with("Facts measured from a person's motion, 3.2 seconds at a time: (1) travels: walking; (2) turns: 90 degrees left."), "{two}");
+    }
 }

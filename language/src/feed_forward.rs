@@ -1,20 +1,20 @@
 //! The gated (SwiGLU) feed-forward of a llama block.
 
-use candle_core::quantized::QMatMul;
-use candle_core::{Module, Tensor};
+use candle_core::Tensor;
 
 use crate::Result;
+use crate::projection::Projection;
 
 #[derive(Debug)]
 pub(crate) struct FeedForward {
-    pub(crate) gate: QMatMul,
-    pub(crate) up: QMatMul,
-    pub(crate) down: QMatMul,
+    pub(crate) gate: Projection,
+    pub(crate) up: Projection,
+    pub(crate) down: Projection,
 }
 
 impl FeedForward {
     pub(crate) fn forward(&self, x: &Tensor) -> Result<Tensor> {
         let gated = (self.gate.forward(x)?.silu()? * self.up.forward(x)?)?;
-        Ok(self.down.forward(&gated)?)
+        self.down.forward(&gated)
     }
 }

@@ -26,6 +26,17 @@ pub enum Stop {
     Deadline,
 }
 
+impl Stop {
+    /// Its name in reports and answers.
+    pub fn key(self) -> &'static str {
+        match self {
+            Stop::EndOfTurn => "end_of_turn",
+            Stop::TokenLimit => "token_limit",
+            Stop::Deadline => "deadline",
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Generation {
     pub text: String,

@@ -15,6 +15,7 @@ mod gguf;
 pub mod model;
 pub mod motion_embedding;
 mod norm;
+mod projection;
 mod rope;
 pub mod tokenizer;
 

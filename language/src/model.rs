@@ -2,10 +2,8 @@
 //! prompt can mix embedded words with embeddings that are no word (the motion tokens).
 
 use std::path::Path;
-use std::sync::Arc;
-
-use candle_core::quantized::{QMatMul, QTensor};
-use candle_core::{Device, Module, Tensor};
+use candle_core::quantized::QTensor;
+use candle_core::{Device, Tensor};
 
 use crate::attention::{Attention, KeyValues};
 use crate::block::Block;
@@ -13,14 +11,15 @@ use crate::config::LlamaConfig;
 use crate::feed_forward::FeedForward;
 use crate::gguf;
 use crate::norm::RmsNorm;
+use crate::projection::Projection;
 use crate::rope::Rope;
 use crate::{Error, Result};
 
 /// How the projections are held.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Precision {
-    /// As the file stores them (Q4_1, the head Q8_0): the fast path for generation, through
-    /// which no gradient passes.
+    /// Eight-bit (Q8_0, re-stored from the file's Q4_1 on loading): the fast path for
+    /// generation, through which no gradient passes.
     Quantized,
     /// Expanded to f32: four times the memory, and what training needs, since gradients reach
     /// the input embeddings only through ordinary matrix products.
@@ -35,7 +34,7 @@ pub struct LanguageModel {
     blocks: Vec<Block>,
     final_norm: RmsNorm,
     /// The output head: the token embedding again (SmolLM2 ties them).
-    head: QMatMul,
+    head: Projection,
     rope: Rope,
 }
 
@@ -67,10 +66,10 @@ impl LanguageModel {
             }
             Ok(tensor)
         };
-        let projection = |q: QTensor| -> Result<QMatMul> {
+        let projection = |q: QTensor| -> Result<Projection> {
             Ok(match precision {
-                Precision::Quantized => QMatMul::QTensor(Arc::new(q)),
-                Precision::Float32 => QMatMul::Tensor(q.dequantize(&device)?),
+                Precision::Quantized => Projection::quantized(q, &device)?,
+                Precision::Float32 => Projection::Dense(q.dequantize(&device)?),
             })
         };
         let (width, kv_width, hidden) = (config.width, config.kv_heads * config.head_width(), config.feed_forward);
@@ -79,8 +78,8 @@ impl LanguageModel {
         let token_embedding = tensor("token_embd.weight", &[vocabulary, width])?;
         let embedding = token_embedding.dequantize(&device)?;
         let head = match precision {
-            Precision::Quantized => QMatMul::QTensor(Arc::new(token_embedding)),
-            Precision::Float32 => QMatMul::Tensor(embedding.clone()),
+            Precision::Quantized => projection(token_embedding)?,
+            Precision::Float32 => Projection::Dense(embedding.clone()),
         };
         let norm = |q: QTensor| -> Result<RmsNorm> { Ok(RmsNorm::new(q.dequantize(&device)?, config.norm_epsilon)) };
         let mut blocks = Vec::with_capacity(config.blocks);
@@ -149,6 +148,6 @@ impl LanguageModel {
 
     /// Next-token logits of hidden states, `... x vocabulary`.
     pub fn logits(&self, hidden: &Tensor) -> Result<Tensor> {
-        Ok(self.head.forward(hidden)?)
+        self.head.forward(hidden)
     }
 }

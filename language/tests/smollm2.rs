@@ -64,9 +64,9 @@ fn an_instruction_gets_a_sensible_answer() {
     assert!(answer.text.contains("Jupiter"), "{:?}", answer.text);
     assert_eq!(streamed, answer.text, "the streamed pieces make the answer");
     assert!(answer.tokens.len() <= OPTIONS.max_tokens);
-    let done = generate(model, tokenizer, &ask("Translate 'bonjour' into English."), OPTIONS, |_| {}).unwrap();
+    let done = generate(model, tokenizer, &ask("What is 2 + 2? Answer with the number only."), OPTIONS, |_| {}).unwrap();
     assert_eq!(done.stop, Stop::EndOfTurn, "{:?}", done.text);
-    assert!(done.text.contains("Good"), "{:?}", done.text);
+    assert!(done.text.contains('4'), "{:?}", done.text);
     let short = generate(model, tokenizer, &ask("Write a long story about a dragon."), GenerationOptions { max_tokens: 3, deadline: None }, |_| {}).unwrap();
     assert_eq!((short.stop, short.tokens.len()), (Stop::TokenLimit, 3));
     let late = generate(model, tokenizer, &ask("Write a long story."), GenerationOptions { max_tokens: 50, deadline: Some(std::time::Instant::now()) }, |_| {}).unwrap();

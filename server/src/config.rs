@@ -68,6 +68,53 @@ pub struct ServerConfig {
     /// Seconds a request may take to get its response (an event stream only has to start).
     #[arg(long, default_value_t = 30)]
     pub request_timeout_s: u64,
+    /// Where `/api/describe` gets descriptions: `local` (SmolLM2 and the trained motion
+    /// embedding, loaded at start), `openai` (any OpenAI-compatible server at `--base-url`, asked
+    /// with the facts measured from the codes), or `off`.
+    #[arg(long, value_enum, default_value = "local")]
+    pub describe_backend: DescribeBackend,
+    /// The VQ-VAE whose codes are described (its decoder gives the facts of the motion).
+    #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+    pub prior: PathBuf,
+    /// SmolLM2's GGUF (scripts/fetch-language-model unpacks it).
+    #[arg(long, default_value = ego4o_language::DEFAULT_MODEL)]
+    pub language_model: PathBuf,
+    /// The motion embedding E_M (`train describe`).
+    #[arg(long, default_value = "weights/describe-cpu.safetensors")]
+    pub motion_embedding: PathBuf,
+    /// The OpenAI-compatible base URL of `--describe-backend openai`, up to `/chat/completions`
+    /// (`http://host:port/v1`).
+    #[arg(long)]
+    pub base_url: Option<String>,
+    /// The model name sent to `--base-url`.
+    #[arg(long, default_value = "SmolLM2-135M-Instruct")]
+    pub model: String,
+    /// Generations at a time (one per core by default).
+    #[arg(long, default_value_t = cores(), value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    pub describe_workers: usize,
+    /// Requests that may wait for a worker; more get 429 with Retry-After.
+    #[arg(long, default_value_t = 4)]
+    pub describe_queue: usize,
+    /// Most tokens one description or chat completion may have (a request may ask for fewer).
+    #[arg(long, default_value_t = 64, value_parser = RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    pub describe_max_tokens: usize,
+    /// Seconds one description may take from its admission, waiting included; generation stops
+    /// there and answers what it has.
+    #[arg(long, default_value_t = 10, value_parser = RangedU64ValueParser::<u64>::new().range(1..=600))]
+    pub describe_timeout_s: u64,
+}
+
+/// Where descriptions come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DescribeBackend {
+    Local,
+    #[value(name = "openai")]
+    OpenAi,
+    Off,
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
 }
 
 impl ServerConfig {
@@ -77,6 +124,10 @@ impl ServerConfig {
 
     pub fn request_timeout(&self) -> Duration {
         Duration::from_secs(self.request_timeout_s)
+    }
+
+    pub fn describe_timeout(&self) -> Duration {
+        Duration::from_secs(self.describe_timeout_s)
     }
 
     pub fn header_timeout(&self) -> Duration {

@@ -24,6 +24,10 @@ impl ApiError {
         Self { status, message: message.into(), retry_after_s: None }
     }
 
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+
     /// 429 for `what` over its rate, with how long to wait.
     pub fn too_many(what: &str, wait: Duration) -> Self {
         let seconds = wait.as_secs_f64().ceil().max(1.0) as u64;

@@ -1,11 +1,13 @@
-//! The project's small server (binary `serve`, feature `serve`): it serves the web page and the
-//! npm package, and relays Sensor Logger "HTTP Push" messages from a phone to the page.
+//! The project's small server (binary `serve`): it serves the web page and the npm package,
+//! relays Sensor Logger "HTTP Push" messages from a phone to the page, and describes motion.
 //!
 //! - `GET /health`: `{"status":"ok","sessions":n,"uptimeS":s}`
 //! - `POST /api/sessions`: 201 `{"id","push","events"}`, each URL with its key
 //! - `POST /api/push/{id}?key=PUSH_KEY`: a Sensor Logger body; 200 `{"accepted": entries}`
 //! - `GET /api/events/{id}?key=VIEW_KEY`: `text/event-stream`, one event per push (`id:` its
 //!   `seq`), `Last-Event-ID` replay, `event: lagged` for a subscriber that fell too far behind
+//! - `POST /api/describe` and `POST /v1/chat/completions`: descriptions of motion codes, and the
+//!   language model as an OpenAI-compatible chat model (see [`describe`])
 //!
 //! Every error is JSON `{"error": "..."}`. What a stranger on the network can do is bounded: API
 //! posts must be JSON and same-origin (or from `--allow-origin`), session creation and pushes are
@@ -14,6 +16,7 @@
 //! folders.
 
 mod config;
+mod describe;
 mod error;
 mod events;
 mod guard;
@@ -40,7 +43,8 @@ use tower::ServiceExt;
 use error::ApiError;
 use limits::RateLimit;
 
-pub use config::ServerConfig;
+pub use config::{DescribeBackend, ServerConfig};
+pub use describe::{Describer, Description, Descriptions, MAX_WINDOWS};
 pub use sessions::{Delivery, Message, NewSession, Refusal, Relay, Role, Subscription, TooManySessions};
 
 /// The client's address, as handlers read it (`ConnectInfo<Peer>`).
@@ -55,12 +59,18 @@ pub struct AppState {
     pub relay: Arc<Relay>,
     pub config: Arc<ServerConfig>,
     pub started: Instant,
+    pub descriptions: Arc<Descriptions>,
     creations: Arc<RateLimit>,
     pushes: Arc<RateLimit>,
 }
 
 impl AppState {
+    /// A server that does not describe (`/api/describe` answers 503 saying so).
     pub fn new(config: ServerConfig) -> Self {
+        Self::with_descriptions(config, Descriptions::Unavailable("descriptions were not loaded on this server".into()))
+    }
+
+    pub fn with_descriptions(config: ServerConfig, descriptions: Descriptions) -> Self {
         let per_minute = f64::from(config.sessions_per_minute);
         let per_second = f64::from(config.pushes_per_second);
         Self {
@@ -69,6 +79,7 @@ impl AppState {
             pushes: Arc::new(RateLimit::new(per_second, 2.0 * per_second)),
             config: Arc::new(config),
             started: Instant::now(),
+            descriptions: Arc::new(descriptions),
         }
     }
 
@@ -163,6 +174,17 @@ pub async fn run(config: ServerConfig) -> std::io::Result<()> {
             eprintln!("warning: {} does not exist; {path} will answer 404", folder.display());
         }
     }
+    let started = Instant::now();
+    let descriptions = tokio::task::spawn_blocking({
+        let config = config.clone();
+        move || Descriptions::load(&config)
+    })
+    .await
+    .map_err(std::io::Error::other)?;
+    match &descriptions {
+        Descriptions::Ready(describer) => println!("describing with {} (loaded in {:.1} s)", describer.model(), started.elapsed().as_secs_f64()),
+        Descriptions::Unavailable(why) => eprintln!("warning: {why}"),
+    }
     println!("listening on http://{}", listener.local_addr()?);
-    serve(listener, AppState::new(config)).await
+    serve(listener, AppState::with_descriptions(config, descriptions)).await
 }

@@ -38,7 +38,7 @@ pub async fn push(
     Ok(Json(json!({ "accepted": entries })))
 }
 
-fn body_error(rejection: BytesRejection, max_body_bytes: usize) -> ApiError {
+pub(crate) fn body_error(rejection: BytesRejection, max_body_bytes: usize) -> ApiError {
     if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
         ApiError::new(
             StatusCode::PAYLOAD_TOO_LARGE,

@@ -8,7 +8,7 @@ use axum::routing::{any, get, post};
 use serde_json::{Value, json};
 
 use super::error::{self, ApiError};
-use super::{AppState, Peer, events, push};
+use super::{AppState, Peer, describe, events, push};
 
 pub fn api_routes() -> Router<AppState> {
     Router::new()
@@ -16,6 +16,9 @@ pub fn api_routes() -> Router<AppState> {
         .route("/api/sessions", post(create_session))
         .route("/api/push/{id}", post(push::push))
         .route("/api/events/{id}", get(events::events))
+        .route("/api/describe", post(describe::describe))
+        .route("/v1/chat/completions", post(describe::chat_completions))
+        .route("/v1/{*rest}", any(error::not_found))
         // Anything else under /api/ is a mistake to report in JSON, not a static file to look for.
         .route("/api/{*rest}", any(error::not_found))
 }
@@ -25,6 +28,8 @@ async fn health(State(state): State<AppState>) -> Json<Value> {
         "status": "ok",
         "sessions": state.relay.count(),
         "uptimeS": state.started.elapsed().as_secs(),
+        // The model that describes, or null where /api/describe answers 503.
+        "describe": state.descriptions.model_name(),
     }))
 }
 

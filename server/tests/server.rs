@@ -1,6 +1,5 @@
 //! The relay server over real TCP on an ephemeral port: sessions, pushes, server-sent events with
 //! replay and lag, every error as JSON, static files with the content types browsers need.
-//! The client below speaks just enough HTTP/1.1 to read what the server sends, chunked or not.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -9,120 +8,19 @@ use std::time::Duration;
 
 use ego4o_server::{AppState, Delivery, Relay, ServerConfig, serve};
 use serde_json::{Value, json};
-use tokio::io::{AsyncBufRead, AsyncBufReadExt, AsyncReadExt, AsyncWriteExt, BufReader};
+use tokio::io::{AsyncReadExt, AsyncWriteExt, BufReader};
 use tokio::net::{TcpListener, TcpStream};
+
 use tokio::time::timeout;
 
-/// Longest any single read from the server may take before the test fails.
-const PATIENCE: Duration = Duration::from_secs(10);
+mod common;
+use common::{PATIENCE, get, post, read_chunk, read_head, request};
 
 async fn start(config: ServerConfig) -> SocketAddr {
     let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();
     tokio::spawn(serve(listener, AppState::new(config)));
     addr
-}
-
-struct Reply {
-    status: u16,
-    headers: Vec<(String, String)>,
-    body: Vec<u8>,
-}
-
-impl Reply {
-    fn header(&self, name: &str) -> Option<&str> {
-        self.headers.iter().find(|(key, _)| key.eq_ignore_ascii_case(name)).map(|(_, value)| value.as_str())
-    }
-
-    fn json(&self) -> Value {
-        assert_eq!(self.header("content-type"), Some("application/json"), "status {}", self.status);
-        serde_json::from_slice(&self.body).unwrap()
-    }
-
-    /// The `error` of a JSON error reply, after checking its status.
-    fn error(&self, status: u16) -> String {
-        assert_eq!(self.status, status, "{}", String::from_utf8_lossy(&self.body));
-        self.json()["error"].as_str().unwrap().to_owned()
-    }
-}
-
-/// Reads a status line and headers.
-async fn read_head(reader: &mut (impl AsyncBufRead + Unpin)) -> (u16, Vec<(String, String)>) {
-    let mut line = String::new();
-    reader.read_line(&mut line).await.unwrap();
-    let status = line.split(' ').nth(1).unwrap().parse().unwrap();
-    let mut headers = Vec::new();
-    loop {
-        line.clear();
-        reader.read_line(&mut line).await.unwrap();
-        let line = line.trim_end();
-        if line.is_empty() {
-            return (status, headers);
-        }
-        let (name, value) = line.split_once(':').unwrap();
-        headers.push((name.to_ascii_lowercase(), value.trim().to_owned()));
-    }
-}
-
-/// One chunk of a chunked body; empty at its end.
-async fn read_chunk(reader: &mut (impl AsyncBufRead + Unpin)) -> Vec<u8> {
-    let mut size = String::new();
-    reader.read_line(&mut size).await.unwrap();
-    let size = usize::from_str_radix(size.trim(), 16).unwrap();
-    let mut chunk = vec![0; size + 2];
-    reader.read_exact(&mut chunk).await.unwrap();
-    chunk.truncate(size);
-    chunk
-}
-
-async fn request(addr: SocketAddr, method: &str, path: &str, headers: &[(&str, &str)], body: &[u8]) -> Reply {
-    let stream = TcpStream::connect(addr).await.unwrap();
-    let mut head =
-        format!("{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Length: {}\r\n", body.len());
-    for (name, value) in headers {
-        head.push_str(&format!("{name}: {value}\r\n"));
-    }
-    head.push_str("\r\n");
-    let (read, mut write) = stream.into_split();
-    let mut sent = head.into_bytes();
-    sent.extend_from_slice(body);
-    // Written beside the read: a server may answer (413) before it has taken the whole body. The
-    // write half is handed back, not dropped, so the connection is not half-closed meanwhile.
-    let writer = tokio::spawn(async move {
-        let _ = write.write_all(&sent).await;
-        write
-    });
-    let reply = timeout(PATIENCE, read_reply(BufReader::new(read))).await.expect("reply in time");
-    writer.abort();
-    reply
-}
-
-async fn read_reply(mut reader: impl AsyncBufRead + Unpin) -> Reply {
-    let (status, headers) = read_head(&mut reader).await;
-    let mut reply = Reply { status, headers, body: Vec::new() };
-    if reply.header("transfer-encoding") == Some("chunked") {
-        loop {
-            let chunk = read_chunk(&mut reader).await;
-            if chunk.is_empty() {
-                break;
-            }
-            reply.body.extend(chunk);
-        }
-    } else if let Some(length) = reply.header("content-length") {
-        reply.body = vec![0; length.parse().unwrap()];
-        reader.read_exact(&mut reply.body).await.unwrap();
-    } else {
-        reader.read_to_end(&mut reply.body).await.unwrap();
-    }
-    reply
-}
-
-async fn get(addr: SocketAddr, path: &str) -> Reply {
-    request(addr, "GET", path, &[], b"").await
-}
-
-async fn post(addr: SocketAddr, path: &str, body: &[u8]) -> Reply {
-    request(addr, "POST", path, &[("Content-Type", "application/json")], body).await
 }
 
 /// A session's id and its push and events paths, each with its key.

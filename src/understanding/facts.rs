@@ -5,6 +5,7 @@
 //! ones too) for the "facts as a prompt" route.
 
 use glam::Vec3;
+use serde::Serialize;
 
 use crate::Result;
 use crate::motion::JointSequence;
@@ -42,7 +43,8 @@ pub const CROUCH_BELOW_M: f32 = 0.6;
 pub const BOW_AHEAD_M: f32 = 0.25;
 
 /// How the person travels over the window.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Travel {
     InPlace,
     Walking,
@@ -50,7 +52,8 @@ pub enum Travel {
 }
 
 /// Where the travel goes relative to the facing at the window's start.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Direction {
     Forward,
     Backward,
@@ -59,7 +62,8 @@ pub enum Direction {
 }
 
 /// Which hand (or both).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Hands {
     Left,
     Right,
@@ -67,7 +71,7 @@ pub enum Hands {
 }
 
 /// What a window's motion shows.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct MotionFacts {
     pub speed_m_s: f32,
     pub travel: Travel,

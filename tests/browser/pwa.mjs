@@ -83,7 +83,9 @@ async function freePort() {
 async function startServer(port) {
   port ??= await freePort();
   const base = `http://127.0.0.1:${port}`;
-  const proc = spawn(SERVER, ["--addr", `127.0.0.1:${port}`, "--www", "www", "--pkg", "pkg"], { cwd: root, stdio: ["ignore", "pipe", "pipe"] });
+  // Descriptions on one thread and one worker: the page's real-time replay keeps the other core.
+  const env = { ...process.env, CANDLE_NUM_THREADS: "1" };
+  const proc = spawn(SERVER, ["--addr", `127.0.0.1:${port}`, "--www", "www", "--pkg", "pkg", "--describe-workers", "1"], { cwd: root, env, stdio: ["ignore", "pipe", "pipe"] });
   let log = "";
   proc.stdout.on("data", (d) => { log += d; });
   proc.stderr.on("data", (d) => { log += d; });
@@ -373,6 +375,9 @@ try {
     marks: performance.getEntriesByName("ego4o-frame").length,
     stamps: window.__test.stamps,
     errors: window.ego4o.errors,
+    description: window.ego4o.description,
+    descriptions: window.ego4o.descriptions,
+    descriptionShown: document.getElementById("description").textContent,
   }));
   live.sent = phoneStream(live.stamps);
   const phoneRow = live.status?.slots.find((s) => s.slot === "RP");
@@ -386,6 +391,8 @@ try {
   check("phone rate shown near the rate sent", phoneRow && Math.abs(phoneRow.rateHz - live.sent.recentRateHz) / live.sent.recentRateHz < 0.2, `sent ${live.sent.recentRateHz.toFixed(1)} Hz over the last ${RATE_SPAN_MS / 1000} s (${live.sent.rateHz.toFixed(1)} Hz overall), shown ${phoneRow?.rateHz.toFixed(1)} Hz`);
   check("the watch's relayed samples reached the page", watchRow && watchRow.samples >= 0.9 * posted.posted && live.relay?.samples > 0, `posted ${posted.posted} in ${posted.messages} pushes (${posted.failures} failed), page got ${live.relay?.samples} (${live.relay?.dropped} dropped), status ${watchRow?.samples}`);
   check("watch rate shown near the rate sent", watchRow && Math.abs(watchRow.rateHz - posted.rateHz) / posted.rateHz < 0.2, `sent ${posted.rateHz.toFixed(1)} Hz, shown ${watchRow?.rateHz.toFixed(1)} Hz`);
+  check("a description of the replayed motion appears under the skeleton", live.descriptions >= 1 && live.description?.text?.length > 0 && live.descriptionShown === live.description.text, `${live.descriptions} descriptions, shown ${JSON.stringify(live.descriptionShown)}`);
+  report.description = live.description && { text: live.description.text, model: live.description.model, ms: live.description.ms, descriptions: live.descriptions };
   check("the status table shows both devices", live.table.length === 2 && live.table.every((r) => Number(r[2]) > 0), JSON.stringify(live.table));
   // Events are stamped when the page dispatches them: a page starved of CPU makes real holes in
   // what it receives. The session must report exactly those, and refuse nothing.
@@ -493,7 +500,7 @@ try {
     await page.evaluate(dispatchPage, { startEpoch: Date.now() + 200, stillMs: 0 });
     await page.waitForFunction(() => window.__test.done, null, { timeout: recording.seconds * 1000 + 30000 });
     await new Promise((r) => setTimeout(r, 1500));
-    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), stamps: window.__test.stamps }));
+    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), stamps: window.__test.stamps, description: { text: document.getElementById("description").textContent, state: document.getElementById("description").dataset.state } }));
     offline.sent = phoneStream(offline.stamps).rateHz;
     const values = [...offline.latencies].sort((a, b) => a - b);
     const at = (p) => values[Math.min(values.length - 1, Math.max(0, Math.ceil(p * values.length) - 1))];
@@ -502,6 +509,7 @@ try {
     offline.error = error.message;
   }
   report.offline_reload = Boolean(offline.loaded && offline.wasm && offline.frames > 0 && offline.joints?.every(Number.isFinite));
+  check("offline, the page says descriptions need the unreachable server", offline.description?.state === "off" && /unreachable/.test(offline.description?.text ?? ""), JSON.stringify(offline.description));
   check("offline reload: the page, the wasm and the skeleton still run", report.offline_reload, JSON.stringify({ loaded: offline.loaded, wasm: offline.wasm, frames: offline.frames, error: offline.error }));
   check("offline, the phone alone: frames cover the recording", offline.frames >= 0.6 * recording.seconds * 20, `${offline.frames} frames drawn`);
   report.offline_console_errors = consoleErrors.slice(offlineErrorsBefore).map((e) => e.text);

@@ -7,6 +7,9 @@
 //! `cargo run --release -p ego4o-lab --bin bench -- roofline`: the matrix products of one
 //! window and the vector arithmetic's peak rate, native and wasm (Node) in one run: what bounds
 //! the wasm / native ratio.
+//! `cargo run --release -p ego4o-lab --bin bench -- describe`: descriptions through the server's
+//! `/api/describe`, one at a time: milliseconds per description, tokens per second, the server's
+//! memory (the server only, so natively only).
 
 use std::path::PathBuf;
 
@@ -14,6 +17,7 @@ use clap::{Parser, Subcommand};
 use ego4o::optimise::OptimiseOptions;
 use ego4o_lab::bench::backends::{self, BackendsOptions};
 use ego4o_lab::bench::capture::{self, CaptureBenchOptions};
+use ego4o_lab::bench::describe::{self, DescribeBenchOptions};
 use ego4o_lab::bench::roofline::{self, RooflineOptions};
 
 #[derive(Parser)]
@@ -45,6 +49,8 @@ enum Bench {
         #[arg(long, default_value = "reports")]
         reports: PathBuf,
     },
+    /// Descriptions end to end through the `serve` binary (built first).
+    Describe(DescribeBenchOptions),
     /// Flex against NdArray on the shipped part-aware VQ-VAE.
     Backends {
         #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
@@ -63,6 +69,7 @@ fn main() -> ego4o_lab::Result<()> {
             let iterations = iterations.unwrap_or(OptimiseOptions::default().iterations);
             capture::run(&CaptureBenchOptions { runs, optimised_runs, iterations, reports }).map(drop)
         }
+        Bench::Describe(options) => describe::run(&options).map(drop),
         Bench::Roofline { samples, reports } => roofline::run(&RooflineOptions { samples, reports }).map(drop),
     }
 }

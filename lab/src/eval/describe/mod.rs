@@ -16,7 +16,7 @@ use std::time::Instant;
 use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use ego4o::understanding::{MotionFacts, Phrasing, read_back, same_words};
 use ego4o_language::chat::{Segment, user_turn};
-use ego4o_language::describe::{QUESTIONS, describe_prompt};
+use ego4o_language::describe::{QUESTIONS, facts_question, motion_prompt};
 use ego4o_language::generate::{GenerationOptions, generate};
 use ego4o_language::model::{LanguageModel, Precision};
 use ego4o_language::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig};
@@ -31,7 +31,8 @@ use crate::Result;
 use crate::data::dataset::load_windows;
 use crate::data::described::{DESCRIBE_HOP, DescribedWindow, described_windows};
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, Split};
-use crate::report::{OrderedMap, command, table, write_report};
+use crate::plot::grouped_bars;
+use crate::report::{OrderedMap, command, table, write_plot, write_report};
 use text_metrics::{cider, corpus_bleu, rouge_l, words};
 
 /// Also the `eval describe` flags.
@@ -157,6 +158,30 @@ pub struct DescribeReport {
     /// `rows.<route>.<input>`.
     pub rows: OrderedMap<Route, OrderedMap<DescribeInput, RowScores>>,
     pub seconds: f64,
+    /// `bench describe`'s figures (`reports/describe-speed.json`), when it has run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<serde_json::Value>,
+}
+
+impl DescribeReport {
+    /// ROUGE-L and content accuracy of each route, by input.
+    fn plot(&self) -> String {
+        let inputs: Vec<DescribeInput> = self.rows.0.first().map(|(_, inputs)| inputs.0.iter().map(|(input, _)| *input).collect()).unwrap_or_default();
+        let categories: Vec<String> = inputs.iter().flat_map(|input| [format!("{} ROUGE-L", input.key()), format!("{} content", input.key())]).collect();
+        let series: Vec<(String, Vec<f64>)> = self
+            .rows
+            .0
+            .iter()
+            .map(|(route, scores)| (route.key().to_string(), scores.0.iter().flat_map(|(_, s)| [100.0 * s.rouge_l, 100.0 * s.content_acc]).collect()))
+            .collect();
+        grouped_bars("Descriptions: ROUGE-L and content read back, by input and route", "%", &categories, &series)
+    }
+}
+
+/// `speed` of the last `bench describe`, if any.
+fn last_speed(reports: &std::path::Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(reports.join("describe-speed.json")).ok()?;
+    serde_json::from_str::<serde_json::Value>(&text).ok()?.get("speed").cloned()
 }
 
 const REFERENCES: &str = "derived from Bandai's content and style labels and kinematic facts measured from the true joints (lab/src/data/described.rs), in the held-out phrasings; not human-written";
@@ -230,10 +255,10 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         for (i, codes) in input.codes.iter().enumerate() {
             for (route, texts) in Route::ALL.iter().zip(&mut texts) {
                 texts.push(match route {
-                    Route::MotionTokens => say(&describe_prompt(embedding.forward(codes)?, QUESTIONS[0]))?,
+                    Route::MotionTokens => say(&motion_prompt(&embedding, std::slice::from_ref(codes))?)?,
                     Route::Retrieval => nearest(codes, &memory).description(Phrasing::Training(0)),
                     Route::NoMotion => no_motion.clone(),
-                    Route::FactsPrompt => say(&ask(format!("Facts measured from a person's motion over 3.2 seconds: {}. Describe the motion in one sentence, starting with \"A person\".", input.facts[i].as_prompt())))?,
+                    Route::FactsPrompt => say(&ask(facts_question(&[input.facts[i].as_prompt()])))?,
                 });
             }
             if i % 10 == 0 {
@@ -251,8 +276,10 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         windows: windows.len(),
         rows: OrderedMap(rows),
         seconds: started.elapsed().as_secs_f64(),
+        speed: last_speed(&options.reports),
     };
     write_report(&options.reports, "describe", &report, &markdown(&report))?;
+    write_plot(&options.reports, "describe", &report.plot())?;
     println!("wrote {}", options.reports.join("describe.json").display());
     Ok(report)
 }

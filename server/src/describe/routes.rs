@@ -1,0 +1,196 @@
+//! The two routes' bodies, answers and event streams.
+
+use std::convert::Infallible;
+use std::sync::Arc;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::State;
+use axum::extract::rejection::BytesRejection;
+use axum::http::StatusCode;
+use axum::response::sse::{Event, Sse};
+use axum::response::{IntoResponse, Response};
+use ego4o_language::chat::ChatRole;
+use futures_util::stream;
+use serde::Deserialize;
+use serde::de::DeserializeOwned;
+use serde_json::{Value, json};
+use futures_util::StreamExt;
+use tokio::sync::{mpsc, oneshot};
+
+use super::{DescribeError, Describer, Descriptions, RETRY_AFTER, finish_reason};
+use crate::AppState;
+use crate::error::ApiError;
+use crate::push::body_error;
+
+impl From<DescribeError> for ApiError {
+    fn from(error: DescribeError) -> Self {
+        match error {
+            DescribeError::BadRequest(message) => ApiError::new(StatusCode::BAD_REQUEST, message),
+            DescribeError::Busy => ApiError::too_many("description requests waiting (--describe-queue)", RETRY_AFTER),
+            DescribeError::Waited(limit) => ApiError::new(StatusCode::SERVICE_UNAVAILABLE, format!("no worker came free within {} s; try again", limit.as_secs())),
+            DescribeError::Unsupported(message) => ApiError::new(StatusCode::SERVICE_UNAVAILABLE, message),
+            DescribeError::Upstream(message) => ApiError::new(StatusCode::BAD_GATEWAY, message),
+            DescribeError::Internal(message) => ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, message),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "camelCase")]
+struct DescribeBody {
+    windows: Vec<Vec<u32>>,
+    #[serde(default)]
+    stream: bool,
+    max_tokens: Option<usize>,
+}
+
+fn describer(state: &AppState) -> Result<Arc<Describer>, ApiError> {
+    match state.descriptions.as_ref() {
+        Descriptions::Ready(describer) => Ok(describer.clone()),
+        Descriptions::Unavailable(why) => Err(ApiError::new(StatusCode::SERVICE_UNAVAILABLE, why.clone())),
+    }
+}
+
+fn parse_body<T: DeserializeOwned>(state: &AppState, body: Result<Bytes, BytesRejection>) -> Result<T, ApiError> {
+    let body = body.map_err(|rejection| body_error(rejection, state.config.max_body_bytes))?;
+    serde_json::from_slice(&body).map_err(|error| ApiError::new(StatusCode::BAD_REQUEST, format!("body: {error}")))
+}
+
+/// What a streamed generation sends: pieces, then its end.
+enum Streamed<T> {
+    Piece(String),
+    End(Result<T, ApiError>),
+}
+
+enum Phase<T> {
+    Pieces(mpsc::UnboundedReceiver<String>, oneshot::Receiver<Result<T, ApiError>>),
+    Ended,
+}
+
+/// Runs `job`, which sends its pieces of text to the sender of `pieces`, and streams them and
+/// then its end as server-sent events. The pieces end when the job drops its sender, which it
+/// does by finishing.
+fn event_stream<T: Send + 'static>(
+    job: impl Future<Output = Result<T, DescribeError>> + Send + 'static,
+    pieces: mpsc::UnboundedReceiver<String>,
+    events_of: impl Fn(Streamed<T>) -> Vec<Event> + Send + 'static,
+) -> Response {
+    let (send_end, end) = oneshot::channel();
+    tokio::spawn(async move {
+        // A reader that left no longer wants the end.
+        let _ = send_end.send(job.await.map_err(ApiError::from));
+    });
+    let events = stream::unfold(Phase::Pieces(pieces, end), |phase| async move {
+        match phase {
+            Phase::Pieces(mut pieces, end) => match pieces.recv().await {
+                Some(piece) => Some((Streamed::Piece(piece), Phase::Pieces(pieces, end))),
+                None => {
+                    let result = end.await.unwrap_or_else(|_| Err(ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "the generation ended without an answer")));
+                    Some((Streamed::End(result), Phase::Ended))
+                }
+            },
+            Phase::Ended => None,
+        }
+    });
+    Sse::new(events.flat_map(move |item| stream::iter(events_of(item).into_iter().map(Ok::<_, Infallible>)))).into_response()
+}
+
+fn json_event(name: &str, value: &impl serde::Serialize) -> Event {
+    Event::default().event(name).data(serde_json::to_string(value).unwrap_or_else(|e| json!({ "error": e.to_string() }).to_string()))
+}
+
+/// `POST /api/describe`.
+pub async fn describe(State(state): State<AppState>, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let describer = describer(&state)?;
+    let request: DescribeBody = parse_body(&state, body)?;
+    describer.check(&request.windows)?;
+    let max_tokens = describer.tokens_allowed(request.max_tokens)?;
+    let ticket = describer.admit()?;
+    if !request.stream {
+        return Ok(Json(describer.describe(ticket, request.windows, max_tokens, None).await?).into_response());
+    }
+    let (pieces, received) = mpsc::unbounded_channel();
+    let job = describer.describe(ticket, request.windows, max_tokens, Some(pieces));
+    Ok(event_stream(job, received, |item| match item {
+        Streamed::Piece(text) => vec![json_event("token", &json!({ "text": text }))],
+        Streamed::End(Ok(description)) => vec![json_event("done", &description)],
+        Streamed::End(Err(error)) => vec![json_event("error", &json!({ "error": error.message() }))],
+    }))
+}
+
+#[derive(Deserialize)]
+struct ChatMessage {
+    role: String,
+    content: Value,
+}
+
+/// What `/v1/chat/completions` reads; other OpenAI fields (temperature and the like) are
+/// accepted and ignored: generation is greedy.
+#[derive(Deserialize)]
+struct ChatBody {
+    messages: Vec<ChatMessage>,
+    #[serde(default)]
+    stream: bool,
+    max_tokens: Option<usize>,
+    max_completion_tokens: Option<usize>,
+}
+
+fn chat_turns(messages: Vec<ChatMessage>) -> Result<Vec<(ChatRole, String)>, ApiError> {
+    if messages.is_empty() {
+        return Err(ApiError::new(StatusCode::BAD_REQUEST, "messages is empty"));
+    }
+    messages
+        .into_iter()
+        .enumerate()
+        .map(|(i, message)| {
+            let role = match message.role.as_str() {
+                "system" | "developer" => ChatRole::System,
+                "user" => ChatRole::User,
+                "assistant" => ChatRole::Assistant,
+                other => return Err(ApiError::new(StatusCode::BAD_REQUEST, format!("messages[{i}].role {other:?}: system, user or assistant"))),
+            };
+            let Value::String(content) = message.content else {
+                return Err(ApiError::new(StatusCode::BAD_REQUEST, format!("messages[{i}].content must be a string")));
+            };
+            Ok((role, content))
+        })
+        .collect()
+}
+
+/// `POST /v1/chat/completions`, OpenAI's shape.
+pub async fn chat_completions(State(state): State<AppState>, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let describer = describer(&state)?;
+    let request: ChatBody = parse_body(&state, body)?;
+    let turns = chat_turns(request.messages)?;
+    let max_tokens = describer.tokens_allowed(request.max_completion_tokens.or(request.max_tokens))?;
+    let ticket = describer.admit()?;
+    let created = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let id = format!("chatcmpl-{created}-{}", rand::random::<u32>());
+    let model = describer.model.clone();
+    if !request.stream {
+        let generation = describer.chat(ticket, turns, max_tokens, None).await?;
+        let completion = json!({
+            "id": id,
+            "object": "chat.completion",
+            "created": created,
+            "model": model,
+            "choices": [{ "index": 0, "message": { "role": "assistant", "content": generation.text }, "finish_reason": finish_reason(generation.stop) }],
+            "usage": { "prompt_tokens": generation.prompt_positions, "completion_tokens": generation.tokens.len(), "total_tokens": generation.prompt_positions + generation.tokens.len() },
+        });
+        return Ok(Json(completion).into_response());
+    }
+    let (pieces, received) = mpsc::unbounded_channel();
+    let job = describer.chat(ticket, turns, max_tokens, Some(pieces));
+    let chunk = move |delta: Value, finish: Option<&str>| {
+        let chunk = json!({ "id": id, "object": "chat.completion.chunk", "created": created, "model": model, "choices": [{ "index": 0, "delta": delta, "finish_reason": finish }] });
+        Event::default().data(chunk.to_string())
+    };
+    Ok(event_stream(job, received, move |item| match item {
+        Streamed::Piece(text) => vec![chunk(json!({ "content": text }), None)],
+        // OpenAI's streams end with a chunk that says why, then `[DONE]`.
+        Streamed::End(Ok(generation)) => vec![chunk(json!({}), Some(finish_reason(generation.stop))), Event::default().data("[DONE]")],
+        Streamed::End(Err(error)) => vec![Event::default().data(json!({ "error": { "message": error.message() } }).to_string()), Event::default().data("[DONE]")],
+    }))
+}
