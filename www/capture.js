@@ -94,7 +94,7 @@ export class Pipeline {
       joints: out.joints,
       windows: out.windows,
       // The newest window's part codes, what a description is made from.
-      codes: out.codes(),
+      codes: out.codes,
       stepMs: 0,
       // finish() gives out frames no window end was waited for: no latency to measure.
       neededAt: null,

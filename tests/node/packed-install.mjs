@@ -1,6 +1,7 @@
 // Packs pkg/ with `npm pack`, installs the tarball into a new, empty Node project (offline: the
 // package has no dependencies) and runs every ```js example of the README's "In JavaScript"
-// section there unchanged, each as its own module. Fails if packing, installing or any example
+// section there unchanged, each as its own module (a ```javascript fragment, such as the one that
+// needs a server, is shown, not run). Fails if packing, installing or any example
 // fails, if an example prints nothing, or if the installed package lacks its licence of the
 // weights. Usage: node tests/node/packed-install.mjs (after scripts/build-wasm).
 import { execFileSync } from "node:child_process";
