@@ -133,6 +133,8 @@ async fn bad_codes_and_bodies_are_json_errors_naming_the_problem() {
     assert!(post(addr, "/api/describe", huge.as_bytes()).await.error(413).contains("--max-body-bytes"));
     let chat = post(addr, "/v1/chat/completions", json!({ "messages": [{ "role": "robot", "content": "hi" }] }).to_string().as_bytes()).await;
     assert!(chat.error(400).contains("role"));
+    let long = json!({ "messages": [{ "role": "user", "content": "word ".repeat(1000) }] });
+    assert!(post(addr, "/v1/chat/completions", long.to_string().as_bytes()).await.error(400).contains("at most 4000"));
 }
 
 #[tokio::test]

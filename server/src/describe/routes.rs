@@ -137,9 +137,17 @@ struct ChatBody {
     max_completion_tokens: Option<usize>,
 }
 
+/// Characters a conversation may hold: the prompt is read before the deadline is first checked,
+/// so its length bounds how long a request can hold a worker (about 1,000 tokens, seconds).
+const MAX_CHAT_CHARS: usize = 4000;
+
 fn chat_turns(messages: Vec<ChatMessage>) -> Result<Vec<(ChatRole, String)>, ApiError> {
     if messages.is_empty() {
         return Err(ApiError::new(StatusCode::BAD_REQUEST, "messages is empty"));
+    }
+    let length: usize = messages.iter().map(|m| m.content.as_str().map_or(0, |c| c.chars().count())).sum();
+    if length > MAX_CHAT_CHARS {
+        return Err(ApiError::new(StatusCode::BAD_REQUEST, format!("the messages hold {length} characters; this server reads at most {MAX_CHAT_CHARS}")));
     }
     messages
         .into_iter()
