@@ -20,6 +20,9 @@ pub fn describe_prompt(motion: Tensor, question: &str) -> Vec<Segment> {
     user_turn(vec![Segment::Embeddings(motion), Segment::Text(format!("\n{question}"))])
 }
 
+/// Most consecutive windows one description reads (12.8 s of motion).
+pub const MOST_WINDOWS: usize = 4;
+
 /// What a description is asked from: the motion features of consecutive windows of codes
 /// (`codes[part * token_times + token]` each), in order, and the first question. The motion
 /// embedding learnt from single windows; several windows' features simply follow each other.

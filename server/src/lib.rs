@@ -44,7 +44,7 @@ use error::ApiError;
 use limits::RateLimit;
 
 pub use config::{DescribeBackend, ServerConfig};
-pub use describe::{Describer, Description, Descriptions, MAX_WINDOWS};
+pub use describe::{Describer, Description, Descriptions, MOST_WINDOWS};
 pub use sessions::{Delivery, Message, NewSession, Refusal, Relay, Role, Subscription, TooManySessions};
 
 /// The client's address, as handlers read it (`ConnectInfo<Peer>`).

@@ -133,7 +133,10 @@ fn main() -> ego4o_lab::Result<()> {
         Report::Augmentations(options) => augmentations::run(&options).map(drop),
         Report::Real(options) => real::run(&options).map(drop),
         Report::Noise(options) => noise::run(&options).map(drop),
-        Report::Describe(options) => describe::run(&options).map(drop),
+        Report::Describe(options) => match &options.folder {
+            Some(folder) => describe::folder::run(folder, &options).map(drop),
+            None => describe::run(&options).map(drop),
+        },
         Report::HalfPrecision { weights, half_encoder, half_prior, source, reports } => {
             let half = CaptureWeights { encoder: half_encoder, prior: half_prior };
             half_precision::run(&HalfPrecisionOptions { full: weights, half, source, reports }).map(drop)

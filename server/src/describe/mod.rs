@@ -1,7 +1,7 @@
 //! Descriptions of motion from its codes (the paper's understanding half), served:
 //!
 //! - `POST /api/describe` `{"windows": [[codes], ...], "stream": false, "maxTokens": 40}`: the
-//!   codes of 1 to [`MAX_WINDOWS`] consecutive windows as the capture gives them
+//!   codes of 1 to [`MOST_WINDOWS`] consecutive windows as the capture gives them
 //!   (`codes[part * tokens + token]`, 96 a window), so no sensor data leaves the device. Answers
 //!   `{text, facts, model, ms, tokens, stop}`; with `"stream": true`, server-sent events: a
 //!   `token` event `{"text": piece}` per piece of text, then `done` with the whole answer (or
@@ -37,8 +37,7 @@ use openai::OpenAiClient;
 
 pub use routes::{chat_completions, describe};
 
-/// Most windows one description reads (12.8 s of motion).
-pub const MAX_WINDOWS: usize = 4;
+pub use ego4o_language::describe::MOST_WINDOWS;
 
 /// How long a refused client is told to wait.
 const RETRY_AFTER: Duration = Duration::from_secs(2);
@@ -175,8 +174,8 @@ impl Describer {
     /// Refuses windows that are not whole windows of codes before anything waits for a worker
     /// (the codebook range is checked where they are decoded).
     fn check(&self, windows: &[Vec<u32>]) -> Result<(), DescribeError> {
-        if windows.is_empty() || windows.len() > MAX_WINDOWS {
-            return Err(DescribeError::BadRequest(format!("{} windows given; a description reads 1 to {MAX_WINDOWS}", windows.len())));
+        if windows.is_empty() || windows.len() > MOST_WINDOWS {
+            return Err(DescribeError::BadRequest(format!("{} windows given; a description reads 1 to {MOST_WINDOWS}", windows.len())));
         }
         let per_window = self.parts * self.tokens;
         if let Some((i, window)) = windows.iter().enumerate().find(|(_, w)| w.len() != per_window) {

@@ -8,11 +8,13 @@
 //! configurations of `k` sensors). Metrics: [`text_metrics`], and the content, style and
 //! direction read back from the text ([`ego4o::understanding::read_back`]).
 
+pub mod folder;
 pub mod text_metrics;
 
 use std::path::PathBuf;
 use std::time::Instant;
 
+use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use ego4o::understanding::{MotionFacts, Phrasing, read_back, same_words};
 use ego4o_language::chat::{Segment, user_turn};
@@ -58,6 +60,10 @@ pub struct DescribeEvalOptions {
     pub inputs: Vec<DescribeInput>,
     #[arg(long, default_value_t = 40)]
     pub max_tokens: usize,
+    /// Describe every clip of this folder of motion files instead (unscored:
+    /// `reports/describe-folder.*`).
+    #[arg(long)]
+    pub folder: Option<PathBuf>,
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
 }
@@ -210,6 +216,15 @@ fn score(texts: &[String], windows: &[DescribedWindow]) -> RowScores {
     }
 }
 
+/// SmolLM2, its tokenizer and the motion embedding trained for `prior`'s codebooks.
+fn language_models(options: &DescribeEvalOptions, prior: &VqVaeBundle) -> Result<(LanguageModel, ChatTokenizer, MotionEmbedding)> {
+    let language = LanguageModel::load(&options.language_model, Precision::Quantized)?;
+    let tokenizer = ChatTokenizer::load(&options.language_model)?;
+    let (parts, codebook_size, _) = prior.config.codebooks();
+    let embedding = MotionEmbedding::load(&options.embedding, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width })?;
+    Ok((language, tokenizer, embedding))
+}
+
 /// The nearest training window by the number of codes that differ.
 fn nearest<'a>(codes: &[u32], memory: &'a [DescribedWindow]) -> &'a DescribedWindow {
     memory.iter().min_by_key(|m| m.codes.iter().zip(codes).filter(|(a, b)| a != b).count()).expect("a retrieval memory")
@@ -240,10 +255,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         };
         inputs.push(input);
     }
-    let language = LanguageModel::load(&options.language_model, Precision::Quantized)?;
-    let tokenizer = ChatTokenizer::load(&options.language_model)?;
-    let (parts, codebook_size, _) = model.prior.config.codebooks();
-    let embedding = MotionEmbedding::load(&options.embedding, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width })?;
+    let (language, tokenizer, embedding) = language_models(options, &model.prior)?;
     let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
     let say = |segments: &[Segment]| -> Result<String> { Ok(generate(&language, &tokenizer, segments, generation, |_| {})?.text.trim().to_string()) };
     let ask = |text: String| user_turn(vec![Segment::Text(text)]);
