@@ -5,6 +5,7 @@
 // plainly and capture goes on.
 
 const MIN_INTERVAL_MS = 4000;
+const UNREACHABLE = "Descriptions need the server, which is unreachable (offline?); capture works without it.";
 
 export class Describer {
   /** @param element where the description is shown */
@@ -27,7 +28,7 @@ export class Describer {
       this.show(this.model ? "Descriptions of your motion appear here while you move." : "This server does not describe motion (no language model loaded); capture works without it.", this.model ? "idle" : "off");
     } catch {
       this.model = null;
-      this.show("Descriptions need the server, which is unreachable (offline?); capture works without it.", "off");
+      this.show(UNREACHABLE, "off");
     }
     return this.model !== null;
   }
@@ -65,7 +66,7 @@ export class Describer {
         this.show(`No description: ${answer.error}`, "off");
       }
     } catch {
-      this.show("Descriptions need the server, which is unreachable (offline?); capture goes on.", "off");
+      this.show(UNREACHABLE, "off");
     } finally {
       this.busy = false;
       if (this.pending) this.next();

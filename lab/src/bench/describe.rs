@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::machine;
+use super::{machine, process_memory_bytes};
 use crate::Result;
 use crate::data::described::window_codes;
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, Split};
@@ -120,11 +120,9 @@ fn describe_request(addr: &str, codes: &[u32], max_tokens: usize) -> Result<Valu
     Ok(serde_json::from_str(body)?)
 }
 
-/// A field of `/proc/<pid>/status`, bytes.
+/// The server's memory line `field`, bytes.
 fn memory_of(pid: u32, field: &str) -> Result<u64> {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status"))?;
-    let line = status.lines().find(|l| l.starts_with(field)).ok_or_else(|| format!("no {field} in /proc/{pid}/status"))?;
-    Ok(line.split_whitespace().nth(1).and_then(|kb| kb.parse::<u64>().ok()).ok_or("unreadable memory line")? * 1024)
+    Ok(process_memory_bytes(&pid.to_string(), field).ok_or_else(|| format!("no {field} in /proc/{pid}/status"))?)
 }
 
 pub fn run(options: &DescribeBenchOptions) -> Result<DescribeSpeedReport> {

@@ -20,7 +20,12 @@ pub fn machine() -> String {
 
 /// Peak resident memory of this process (Linux `VmHWM`), bytes.
 pub fn peak_memory_bytes() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    process_memory_bytes("self", "VmHWM:")
+}
+
+/// A memory line (`VmHWM:`, `VmRSS:`) of `/proc/<process>/status` (a pid, or `self`), bytes.
+pub fn process_memory_bytes(process: &str, field: &str) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{process}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with(field))?;
     Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
 }
