@@ -82,6 +82,10 @@ pub struct ServerConfig {
     /// The motion embedding E_M (`train describe`).
     #[arg(long, default_value = "weights/describe-cpu.safetensors")]
     pub motion_embedding: PathBuf,
+    /// all-MiniLM-L6-v2's folder, for `/api/embed-text` and the feature of each description
+    /// (scripts/fetch-text-model unpacks it).
+    #[arg(long, default_value = ego4o_text::DEFAULT_MODEL_DIR)]
+    pub text_model: PathBuf,
     /// The OpenAI-compatible base URL of `--describe-backend openai`, up to `/chat/completions`
     /// (`http://host:port/v1`).
     #[arg(long)]

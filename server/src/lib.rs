@@ -8,6 +8,7 @@
 //!   `seq`), `Last-Event-ID` replay, `event: lagged` for a subscriber that fell too far behind
 //! - `POST /api/describe` and `POST /v1/chat/completions`: descriptions of motion codes, and the
 //!   language model as an OpenAI-compatible chat model (see [`describe`])
+//! - `POST /api/embed-text`: a text's feature for the capture's text token (see [`text`])
 //!
 //! Every error is JSON `{"error": "..."}`. What a stranger on the network can do is bounded: API
 //! posts must be JSON and same-origin (or from `--allow-origin`), session creation and pushes are
@@ -19,12 +20,14 @@ mod config;
 mod describe;
 mod error;
 mod events;
+mod gate;
 mod guard;
 mod limits;
 mod push;
 mod routes;
 mod sessions;
 mod static_files;
+mod text;
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -45,6 +48,7 @@ use limits::RateLimit;
 
 pub use config::{DescribeBackend, ServerConfig};
 pub use describe::{Describer, Description, Descriptions, MOST_WINDOWS};
+pub use text::{MOST_TEXT_CHARS, TextFeatures};
 pub use sessions::{Delivery, Message, NewSession, Refusal, Relay, Role, Subscription, TooManySessions};
 
 /// The client's address, as handlers read it (`ConnectInfo<Peer>`).
@@ -60,17 +64,20 @@ pub struct AppState {
     pub config: Arc<ServerConfig>,
     pub started: Instant,
     pub descriptions: Arc<Descriptions>,
+    pub text: Arc<TextFeatures>,
     creations: Arc<RateLimit>,
     pushes: Arc<RateLimit>,
 }
 
 impl AppState {
-    /// A server that does not describe (`/api/describe` answers 503 saying so).
+    /// A server that neither describes nor gives text features (`/api/describe` and
+    /// `/api/embed-text` answer 503 saying so).
     pub fn new(config: ServerConfig) -> Self {
-        Self::with_descriptions(config, Descriptions::Unavailable("descriptions were not loaded on this server".into()))
+        let descriptions = Descriptions::Unavailable("descriptions were not loaded on this server".into());
+        Self::with_models(config, descriptions, TextFeatures::Unavailable("text features were not loaded on this server".into()))
     }
 
-    pub fn with_descriptions(config: ServerConfig, descriptions: Descriptions) -> Self {
+    pub fn with_models(config: ServerConfig, descriptions: Descriptions, text: TextFeatures) -> Self {
         let per_minute = f64::from(config.sessions_per_minute);
         let per_second = f64::from(config.pushes_per_second);
         Self {
@@ -80,6 +87,7 @@ impl AppState {
             config: Arc::new(config),
             started: Instant::now(),
             descriptions: Arc::new(descriptions),
+            text: Arc::new(text),
         }
     }
 
@@ -175,9 +183,9 @@ pub async fn run(config: ServerConfig) -> std::io::Result<()> {
         }
     }
     let started = Instant::now();
-    let descriptions = tokio::task::spawn_blocking({
+    let (descriptions, text) = tokio::task::spawn_blocking({
         let config = config.clone();
-        move || Descriptions::load(&config)
+        move || (Descriptions::load(&config), TextFeatures::load(&config))
     })
     .await
     .map_err(std::io::Error::other)?;
@@ -185,6 +193,10 @@ pub async fn run(config: ServerConfig) -> std::io::Result<()> {
         Descriptions::Ready(describer) => println!("describing with {} (loaded in {:.1} s)", describer.model(), started.elapsed().as_secs_f64()),
         Descriptions::Unavailable(why) => eprintln!("warning: {why}"),
     }
+    match &text {
+        TextFeatures::Ready(_) => println!("text features from {}", text::MODEL_NAME),
+        TextFeatures::Unavailable(why) => eprintln!("warning: {why}"),
+    }
     println!("listening on http://{}", listener.local_addr()?);
-    serve(listener, AppState::with_descriptions(config, descriptions)).await
+    serve(listener, AppState::with_models(config, descriptions, text)).await
 }

@@ -8,7 +8,7 @@ use axum::routing::{any, get, post};
 use serde_json::{Value, json};
 
 use super::error::{self, ApiError};
-use super::{AppState, Peer, describe, events, push};
+use super::{AppState, Peer, describe, events, push, text};
 
 pub fn api_routes() -> Router<AppState> {
     Router::new()
@@ -18,6 +18,7 @@ pub fn api_routes() -> Router<AppState> {
         .route("/api/events/{id}", get(events::events))
         .route("/api/describe", post(describe::describe))
         .route("/v1/chat/completions", post(describe::chat_completions))
+        .route("/api/embed-text", post(text::embed_text))
         .route("/v1/{*rest}", any(error::not_found))
         // Anything else under /api/ is a mistake to report in JSON, not a static file to look for.
         .route("/api/{*rest}", any(error::not_found))
@@ -30,6 +31,8 @@ async fn health(State(state): State<AppState>) -> Json<Value> {
         "uptimeS": state.started.elapsed().as_secs(),
         // The model that describes, or null where /api/describe answers 503.
         "describe": state.descriptions.model_name(),
+        // The text encoder of /api/embed-text, or null where it answers 503.
+        "text": state.text.model_name(),
     }))
 }
 

@@ -2,8 +2,8 @@
 //! fixture the decoder tests read), streamed and not; `/v1/chat/completions`; bad codes and
 //! bodies as JSON errors; a burst past the queue refused with 429 while the relay keeps
 //! answering; and a second server describing through the first as its OpenAI-compatible
-//! backend. Needs what scripts/setup and `train describe` provide: models/ and
-//! weights/describe-cpu.safetensors.
+//! backend; `/api/embed-text` and the feature each description carries. Needs what scripts/setup
+//! and `train describe` provide: models/ and weights/describe-cpu.safetensors.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use ego4o_server::{AppState, Descriptions, ServerConfig, serve};
+use ego4o_server::{AppState, Descriptions, MOST_TEXT_CHARS, ServerConfig, TextFeatures, serve};
 use serde_json::{Value, json};
 use tokio::net::TcpListener;
 
@@ -27,7 +27,7 @@ fn config(flags: &[&str]) -> ServerConfig {
     let root = repository();
     let path = |p: &str| root.join(p).display().to_string();
     let mut arguments = vec!["serve".to_string(), "--www".into(), path("www"), "--pkg".into(), path("pkg")];
-    for (flag, file) in [("--prior", "weights/vqvae-part_aware-cpu.bin"), ("--language-model", ego4o_language_model()), ("--motion-embedding", "weights/describe-cpu.safetensors")] {
+    for (flag, file) in [("--prior", "weights/vqvae-part_aware-cpu.bin"), ("--language-model", ego4o_language_model()), ("--motion-embedding", "weights/describe-cpu.safetensors"), ("--text-model", "models/all-MiniLM-L6-v2")] {
         arguments.extend([flag.to_string(), path(file)]);
     }
     arguments.extend(flags.iter().map(|f| f.to_string()));
@@ -44,13 +44,17 @@ fn start_serving(config: ServerConfig) -> SocketAddr {
     if let Descriptions::Unavailable(why) = &descriptions {
         panic!("{why}");
     }
+    let text = TextFeatures::load(&config);
+    if let TextFeatures::Unavailable(why) = &text {
+        panic!("{why}");
+    }
     let (sender, receiver) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let runtime = tokio::runtime::Runtime::new().unwrap();
         runtime.block_on(async move {
             let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
             sender.send(listener.local_addr().unwrap()).unwrap();
-            serve(listener, AppState::with_descriptions(config, descriptions)).await.unwrap();
+            serve(listener, AppState::with_models(config, descriptions, text)).await.unwrap();
         });
     });
     receiver.recv().unwrap()
@@ -107,6 +111,39 @@ async fn a_window_of_codes_is_described_with_its_facts_streamed_or_not() {
     // Two windows read as one longer motion, with the facts of each.
     let two = describe(addr, &json!({ "windows": [codes, codes], "maxTokens": 4 })).await.json();
     assert_eq!((two["facts"].as_array().unwrap().len(), two["tokens"].as_u64()), (2, Some(4)));
+    // Each answer carries its own text's feature, the one /api/embed-text gives that text.
+    let own = features(&answer["feature"]);
+    assert_eq!(own.len(), 384);
+    assert_eq!(features(&done["feature"]), own);
+    let embedded = embed(addr, text).await.json();
+    assert_eq!(features(&embedded["feature"]), own);
+}
+
+async fn embed(addr: SocketAddr, text: &str) -> Reply {
+    post(addr, "/api/embed-text", json!({ "text": text }).to_string().as_bytes()).await
+}
+
+fn features(value: &Value) -> Vec<f32> {
+    value.as_array().unwrap_or_else(|| panic!("not an array: {value}")).iter().map(|x| x.as_f64().unwrap() as f32).collect()
+}
+
+#[tokio::test]
+async fn a_text_gets_its_unit_length_feature_and_bad_texts_are_refused() {
+    let addr = local_server();
+    assert_eq!(get(addr, "/health").await.json()["text"], "all-MiniLM-L6-v2");
+    let walk = embed(addr, "a person walks forward").await.json();
+    assert_eq!(walk["model"], "all-MiniLM-L6-v2");
+    let walk = features(&walk["feature"]);
+    let norm: f32 = walk.iter().map(|x| x * x).sum::<f32>().sqrt();
+    assert!((norm - 1.0).abs() < 1e-4, "{norm}");
+    let cosine = |a: &[f32], b: &[f32]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f32>();
+    let near = features(&embed(addr, "someone walking ahead").await.json()["feature"]);
+    let far = features(&embed(addr, "waving the left hand").await.json()["feature"]);
+    assert!(cosine(&walk, &near) > cosine(&walk, &far), "similar texts lie closer");
+    assert!(embed(addr, "   ").await.error(400).contains("empty"));
+    assert!(embed(addr, &"a".repeat(MOST_TEXT_CHARS + 1)).await.error(400).contains(&format!("at most {MOST_TEXT_CHARS}")));
+    assert!(post(addr, "/api/embed-text", br#"{"text": "hi", "lang": "en"}"#).await.error(400).contains("lang"));
+    assert!(post(addr, "/api/embed-text", br#"{"text": 3}"#).await.error(400).contains("body"));
 }
 
 #[tokio::test]
@@ -159,8 +196,10 @@ async fn the_language_model_answers_as_an_openai_chat_model() {
 
 #[tokio::test]
 async fn a_burst_past_the_queue_is_refused_at_once_and_nothing_hangs() {
-    // A server of its own, so the other tests' requests neither fill its queue nor meet it full.
-    let addr = start_serving(config(&["--describe-workers", "1", "--describe-queue", "2"]));
+    // A server of its own, so the other tests' requests neither fill its queue nor meet it full;
+    // its deadline well inside the client's patience, so a slow machine cannot make a queued
+    // request look hung.
+    let addr = start_serving(config(&["--describe-workers", "1", "--describe-queue", "2", "--describe-timeout-s", "5"]));
     let body = json!({ "windows": [window_codes()], "maxTokens": 8 });
     let started = Instant::now();
     let requests: Vec<_> = (0..20).map(|_| tokio::spawn({
@@ -180,7 +219,9 @@ async fn a_burst_past_the_queue_is_refused_at_once_and_nothing_hangs() {
     }
     let described = statuses.iter().filter(|&&s| s == 200).count();
     let refused = statuses.iter().filter(|&&s| s == 429).count();
-    assert_eq!(described + refused, 20, "{statuses:?}");
+    // A queued request whose deadline passes before a worker frees is told so (503).
+    let waited = statuses.iter().filter(|&&s| s == 503).count();
+    assert_eq!(described + refused + waited, 20, "{statuses:?}");
     assert!(described >= 1 && refused >= 10, "one worker and two waiting: {statuses:?}");
     assert!(started.elapsed() < Duration::from_secs(60));
 }

@@ -349,6 +349,15 @@ async fn other_api_paths_and_methods_are_json_errors() {
     assert_eq!(get(addr, "/api/sessions").await.error(405), "method not allowed on this path");
 }
 
+#[tokio::test]
+async fn a_server_without_its_models_says_so_for_descriptions_and_text() {
+    let addr = start(ServerConfig::default()).await;
+    let health = get(addr, "/health").await.json();
+    assert!(health["describe"].is_null() && health["text"].is_null(), "{health}");
+    assert!(post(addr, "/api/describe", br#"{"windows": []}"#).await.error(503).contains("not loaded"));
+    assert!(post(addr, "/api/embed-text", br#"{"text": "hi"}"#).await.error(503).contains("not loaded"));
+}
+
 /// A fresh folder under the system's temporary one.
 fn scratch_folder(name: &str) -> PathBuf {
     let folder = std::env::temp_dir().join(format!("ego4o-server-{name}-{}", std::process::id()));

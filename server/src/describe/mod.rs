@@ -3,7 +3,7 @@
 //! - `POST /api/describe` `{"windows": [[codes], ...], "stream": false, "maxTokens": 40}`: the
 //!   codes of 1 to [`MOST_WINDOWS`] consecutive windows as the capture gives them
 //!   (`codes[part * tokens + token]`, 96 a window), so no sensor data leaves the device. Answers
-//!   `{text, facts, model, ms, tokens, stop}`; with `"stream": true`, server-sent events: a
+//!   `{text, facts, model, ms, tokens, stop, feature}` (`feature`: [`crate::text`]); with `"stream": true`, server-sent events: a
 //!   `token` event `{"text": piece}` per piece of text, then `done` with the whole answer (or
 //!   `error`).
 //! - `POST /v1/chat/completions`: SmolLM2 itself, OpenAI-compatible, streaming or not (the local
@@ -13,7 +13,6 @@
 //! Retry-After past that; each within `--describe-max-tokens` tokens and `--describe-timeout-s`
 //! seconds. A stream whose reader leaves runs to those limits.
 
-mod gate;
 mod local;
 mod openai;
 mod routes;
@@ -31,7 +30,7 @@ use serde::Serialize;
 use tokio::sync::mpsc::UnboundedSender;
 
 use crate::config::{DescribeBackend, ServerConfig};
-use gate::{Gate, Ticket, Turn};
+use crate::gate::{Gate, Ticket, Turn};
 use local::LocalModel;
 use openai::OpenAiClient;
 
@@ -99,6 +98,9 @@ pub struct Description {
     pub ms: u64,
     pub tokens: usize,
     pub stop: &'static str,
+    /// The text's feature for the capture's text token (`/api/embed-text`'s), null where this
+    /// server has no text encoder.
+    pub feature: Option<Vec<f32>>,
 }
 
 /// Why a request gets no description.
@@ -246,7 +248,7 @@ impl Describer {
             }
         };
         let ms = admitted.elapsed().as_millis() as u64;
-        Ok(Description { text: text.trim().to_string(), facts, model: self.model.clone(), ms, tokens, stop: stop.key() })
+        Ok(Description { text: text.trim().to_string(), facts, model: self.model.clone(), ms, tokens, stop: stop.key(), feature: None })
     }
 
     /// A worker's turn, if one comes free by `deadline`.

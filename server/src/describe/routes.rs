@@ -19,7 +19,8 @@ use serde_json::{Value, json};
 use futures_util::StreamExt;
 use tokio::sync::{mpsc, oneshot};
 
-use super::{DescribeError, Describer, Descriptions, RETRY_AFTER, finish_reason};
+use super::{DescribeError, Describer, Description, Descriptions, RETRY_AFTER, finish_reason};
+use crate::text::TextFeatures;
 use crate::AppState;
 use crate::error::ApiError;
 use crate::push::body_error;
@@ -101,6 +102,13 @@ fn json_event(name: &str, value: &impl serde::Serialize) -> Event {
     Event::default().event(name).data(serde_json::to_string(value).unwrap_or_else(|e| json!({ "error": e.to_string() }).to_string()))
 }
 
+/// The description `job` makes, with its own text's feature for the capture's text token.
+async fn with_feature(job: impl Future<Output = Result<Description, DescribeError>>, text: Arc<TextFeatures>) -> Result<Description, DescribeError> {
+    let mut description = job.await?;
+    description.feature = text.feature_of_own_text(&description.text).await;
+    Ok(description)
+}
+
 /// `POST /api/describe`.
 pub async fn describe(State(state): State<AppState>, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let describer = describer(&state)?;
@@ -109,10 +117,11 @@ pub async fn describe(State(state): State<AppState>, body: Result<Bytes, BytesRe
     let max_tokens = describer.tokens_allowed(request.max_tokens)?;
     let ticket = describer.admit()?;
     if !request.stream {
-        return Ok(Json(describer.describe(ticket, request.windows, max_tokens, None).await?).into_response());
+        let job = describer.describe(ticket, request.windows, max_tokens, None);
+        return Ok(Json(with_feature(job, state.text.clone()).await?).into_response());
     }
     let (pieces, received) = mpsc::unbounded_channel();
-    let job = describer.describe(ticket, request.windows, max_tokens, Some(pieces));
+    let job = with_feature(describer.describe(ticket, request.windows, max_tokens, Some(pieces)), state.text.clone());
     Ok(event_stream(job, received, |item| match item {
         Streamed::Piece(text) => vec![json_event("token", &json!({ "text": text }))],
         Streamed::End(Ok(description)) => vec![json_event("done", &description)],

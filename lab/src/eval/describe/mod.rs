@@ -8,6 +8,7 @@
 //! configurations of `k` sensors). Metrics: [`text_metrics`], and the content, style and
 //! direction read back from the text ([`ego4o::understanding::read_back`]).
 
+pub mod bertscore;
 pub mod folder;
 pub mod text_metrics;
 
@@ -35,6 +36,8 @@ use crate::data::described::{DESCRIBE_HOP, DescribedWindow, described_windows};
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, Split};
 use crate::plot::grouped_bars;
 use crate::report::{OrderedMap, command, table, write_plot, write_report};
+use bertscore::bertscore_f1;
+use ego4o_text::TextEncoder;
 use text_metrics::{cider, corpus_bleu, rouge_l, words};
 
 /// Also the `eval describe` flags.
@@ -47,6 +50,9 @@ pub struct DescribeEvalOptions {
     pub weights: CaptureWeights,
     #[arg(long, default_value = ego4o_language::DEFAULT_MODEL)]
     pub language_model: PathBuf,
+    /// MiniLM, for the BERTScore-style F1.
+    #[arg(long, default_value = ego4o_text::DEFAULT_MODEL_DIR)]
+    pub text_model: PathBuf,
     #[arg(long, default_value = DEFAULT_MANIFEST)]
     pub manifest: PathBuf,
     /// `test`, or `val` to choose settings without looking at the test set.
@@ -146,6 +152,8 @@ pub struct RowScores {
     pub bleu4: f64,
     pub rouge_l: f64,
     pub cider: f64,
+    /// [`bertscore::bertscore_f1`], in [0, 1].
+    pub bertscore_minilm: f64,
     /// Share of windows whose text names the clip's content label (in any phrasing).
     pub content_acc: f64,
     pub style_acc: f64,
@@ -199,21 +207,23 @@ struct InputCodes {
     facts: Vec<MotionFacts>,
 }
 
-fn score(texts: &[String], windows: &[DescribedWindow]) -> RowScores {
+fn score(texts: &[String], windows: &[DescribedWindow], text_encoder: &TextEncoder) -> Result<RowScores> {
+    let reference_texts: Vec<String> = windows.iter().map(|w| w.description(Phrasing::Reference)).collect();
     let candidates: Vec<Vec<String>> = texts.iter().map(|t| words(t)).collect();
-    let references: Vec<Vec<String>> = windows.iter().map(|w| words(&w.description(Phrasing::Reference))).collect();
+    let references: Vec<Vec<String>> = reference_texts.iter().map(|t| words(t)).collect();
     let share = |hit: &dyn Fn(usize) -> bool| (0..texts.len()).filter(|&i| hit(i)).count() as f64 / texts.len().max(1) as f64;
     let read: Vec<_> = texts.iter().map(|t| read_back(t)).collect();
-    RowScores {
+    Ok(RowScores {
         bleu1: corpus_bleu(&candidates, &references, 1),
         bleu4: corpus_bleu(&candidates, &references, 4),
         rouge_l: rouge_l(&candidates, &references),
         cider: cider(&candidates, &references),
+        bertscore_minilm: bertscore_f1(text_encoder, texts, &reference_texts)?,
         content_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].content.is_some_and(|c| same_words(c, l.content)))),
         style_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].style.is_some_and(|s| same_words(s, l.style)))),
         direction_acc: share(&|i| read[i].direction == windows[i].facts.direction),
         examples: texts.iter().take(3).cloned().collect(),
-    }
+    })
 }
 
 /// SmolLM2, its tokenizer and the motion embedding trained for `prior`'s codebooks.
@@ -256,6 +266,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         inputs.push(input);
     }
     let (language, tokenizer, embedding) = language_models(options, &model.prior)?;
+    let text_encoder = TextEncoder::load(&options.text_model)?;
     let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
     let say = |segments: &[Segment]| -> Result<String> { Ok(generate(&language, &tokenizer, segments, generation, |_| {})?.text.trim().to_string()) };
     let ask = |text: String| user_turn(vec![Segment::Text(text)]);
@@ -278,7 +289,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
             }
         }
         for ((_, row), texts) in rows.iter_mut().zip(&texts) {
-            row.0.push((input.input, score(texts, &windows)));
+            row.0.push((input.input, score(texts, &windows, &text_encoder)?));
         }
     }
     let report = DescribeReport {
@@ -305,17 +316,17 @@ fn markdown(report: &DescribeReport) -> String {
     let mut rows = Vec::new();
     for (route, inputs) in &report.rows.0 {
         for (input, s) in &inputs.0 {
-            rows.push(vec![route.key().to_string(), input.key(), format!("{:.2}", 100.0 * s.bleu1), format!("{:.2}", 100.0 * s.bleu4), format!("{:.2}", 100.0 * s.rouge_l), format!("{:.3}", s.cider), format!("{:.0}%", 100.0 * s.content_acc), format!("{:.0}%", 100.0 * s.style_acc), format!("{:.0}%", 100.0 * s.direction_acc)]);
+            rows.push(vec![route.key().to_string(), input.key(), format!("{:.2}", 100.0 * s.bleu1), format!("{:.2}", 100.0 * s.bleu4), format!("{:.2}", 100.0 * s.rouge_l), format!("{:.3}", s.cider), format!("{:.2}", 100.0 * s.bertscore_minilm), format!("{:.0}%", 100.0 * s.content_acc), format!("{:.0}%", 100.0 * s.style_acc), format!("{:.0}%", 100.0 * s.direction_acc)]);
         }
     }
     let examples: Vec<Vec<String>> = report.rows.0.iter().flat_map(|(route, inputs)| inputs.0.iter().filter(|(input, _)| *input == DescribeInput::TrueCodes).map(move |(_, s)| vec![route.key().to_string(), table_cell(s.examples.first().map_or("", String::as_str))])).collect();
     format!(
-        "# Motion descriptions\n\nGenerated by `{}` ({:.0} s): {}.\n\nReferences are {}. BLEU and ROUGE-L in percent; CIDEr as the COCO toolkit's CIDEr-D; content, style and direction read back from the text.\n\n{}\nThe first window's description by each route, from the true codes:\n\n{}",
+        "# Motion descriptions\n\nGenerated by `{}` ({:.0} s): {}.\n\nReferences are {}. BLEU, ROUGE-L and BERTScore (an F1 over all-MiniLM-L6-v2's word pieces, not rescaled) in percent; CIDEr as the COCO toolkit's CIDEr-D; content, style and direction read back from the text.\n\n{}\nThe first window's description by each route, from the true codes:\n\n{}",
         report.command,
         report.seconds,
         report.source,
         report.references,
-        table(&["route", "input", "BLEU@1", "BLEU@4", "ROUGE-L", "CIDEr", "content", "style", "direction"], &rows),
+        table(&["route", "input", "BLEU@1", "BLEU@4", "ROUGE-L", "CIDEr", "BERTScore", "content", "style", "direction"], &rows),
         table(&["route", "description"], &examples)
     )
 }

@@ -1,5 +1,5 @@
-//! Admission to generation: `workers` generations at a time, `queue` more waiting, and past that
-//! a refusal at once (429), so a burst of requests cannot pile up behind the model.
+//! Admission to a model: `workers` requests running at a time, `queue` more waiting, and past
+//! that a refusal at once (429), so a burst of requests cannot pile up behind the model.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
