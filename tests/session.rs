@@ -58,6 +58,11 @@ fn device_sample(bone: Mat3, acceleration: Vec3, mounting: Mat3, turn: Quat) -> 
 /// Pushes `window` at about 100 Hz with jittered timestamps from `start_ms`, interpolating the
 /// 20 fps signals, and steps the session every 50 samples; returns everything given out.
 fn stream(session: &mut CaptureSession, pipeline: &Pipeline, window: &ImuWindow, wearing: Wearing, start_ms: f64) -> Vec<SessionOutput> {
+    stream_shaken(session, pipeline, window, wearing, start_ms, |_| Vec3::ZERO)
+}
+
+/// [`stream`], each sample's acceleration (in the body's world) plus `shake` of its time in ms.
+fn stream_shaken(session: &mut CaptureSession, pipeline: &Pipeline, window: &ImuWindow, wearing: Wearing, start_ms: f64, shake: impl Fn(f64) -> Vec3) -> Vec<SessionOutput> {
     let duration_ms = (window.frames - 1) as f64 * 50.0;
     let mut outputs = Vec::new();
     let mut sample = 0;
@@ -72,7 +77,7 @@ fn stream(session: &mut CaptureSession, pipeline: &Pipeline, window: &ImuWindow,
         let next = (frame + 1).min(window.frames - 1);
         for slot in window.slots() {
             let signal = window.signals[slot].as_ref().unwrap();
-            let acceleration = signal.acceleration[frame].lerp(signal.acceleration[next], fraction);
+            let acceleration = signal.acceleration[frame].lerp(signal.acceleration[next], fraction) + shake(t);
             let (a, b) = (Quat::from_mat3(&signal.orientation[frame]), Quat::from_mat3(&signal.orientation[next]));
             let bone = Mat3::from_quat(a.slerp(b, fraction));
             let (felt, quaternion) = device_sample(bone, acceleration, wearing.mounting[slot.index()], wearing.turn);
@@ -175,6 +180,34 @@ fn a_recording_shorter_than_a_window_still_gives_its_motion() {
     let direct = pipeline.model.capture(&[window_prefix(&window)]).unwrap().remove(0).joints;
     let difference = pose_difference(&joints[..20 * 22], &direct.positions()[..20 * 22]);
     assert!(difference < 0.05, "the short recording's poses differ by {difference} m on average");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_devices_vibration_does_not_reach_the_model_as_motion() {
+    // A real accelerometer at 100 Hz also reads what a 20 fps frame cannot hold (a 25 Hz
+    // tremor, footfalls): read at the frame times it aliases into a 5 Hz swing the virtual IMUs,
+    // smoothed over 5 frames, never had. The session averages each frame's span and smooths as
+    // the virtual IMUs do, so the shaken stream gives the model nearly the clean one's input.
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let (_, window) = reference();
+    let slots = window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+    let input_of = |shake: &dyn Fn(f64) -> Vec3| {
+        let mut session = phone_session(&slots);
+        let outputs = stream_shaken(&mut session, &pipeline, &window, PLAIN, 1_700_000_000_000.0, shake);
+        outputs.iter().flat_map(|o| o.inputs.clone()).next().expect("a window").window
+    };
+    let clean = input_of(&|_| Vec3::ZERO);
+    let shaken = input_of(&|t| Vec3::new(4.0, 2.0, -3.0) * (t * 0.025 * std::f64::consts::TAU).sin() as f32);
+    let mut total = 0.0;
+    let mut count = 0;
+    for (a, b) in clean.signals.values().flatten().zip(shaken.signals.values().flatten()) {
+        for (x, y) in a.acceleration.iter().zip(&b.acceleration) {
+            total += (*x - *y).length();
+            count += 1;
+        }
+    }
+    let mean = total / count as f32;
+    assert!(mean < 0.5, "a 5.4 m/s^2 tremor moves the model's input by {mean:.2} m/s^2 on average");
 }
 
 /// Two seconds standing still, arms hanging, as the devices of `wearing` report it.

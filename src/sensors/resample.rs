@@ -139,6 +139,41 @@ impl SampleBuffer {
             orientation: previous.orientation.slerp(next.orientation, t),
         })
     }
+
+    /// [`Self::at`], its acceleration the mean over the `width_ms` centred on `time_ms` (of the
+    /// samples joined linearly): a frame stands for that span, and a device sampling faster than
+    /// the frames would otherwise alias its vibration into them (a 25 Hz tremor read at 20 fps is
+    /// a 5 Hz swing). Waits for the samples to cover the span's end; the span is cut at the first
+    /// sample.
+    pub fn over_frame(&self, time_ms: f64, width_ms: f64, max_gap_ms: f64) -> AtTime {
+        let half = width_ms / 2.0;
+        let centre = self.at(time_ms, max_gap_ms);
+        let AtTime::Sample(mut sample) = centre else { return centre };
+        match self.at(time_ms + half, max_gap_ms) {
+            AtTime::Sample(_) => {}
+            other => return other,
+        }
+        let from = (time_ms - half).max(self.first_time_ms().unwrap_or(time_ms));
+        let to = time_ms + half;
+        if to - from > 0.0 {
+            sample.acceleration = self.mean_acceleration(from, to);
+        }
+        AtTime::Sample(sample)
+    }
+
+    /// The mean of the linearly joined accelerations over `[from_ms, to_ms]`, which the samples
+    /// cover: the trapezoids between the span's ends and the samples inside it.
+    fn mean_acceleration(&self, from_ms: f64, to_ms: f64) -> Vec3 {
+        let value_at = |time: f64| match self.at(time, f64::INFINITY) {
+            AtTime::Sample(sample) => sample.acceleration,
+            _ => Vec3::ZERO,
+        };
+        let first = self.samples.partition_point(|s| s.time_ms <= from_ms);
+        let inside = self.samples.range(first..).take_while(|s| s.time_ms < to_ms).map(|s| (s.time_ms, s.acceleration));
+        let points: Vec<(f64, Vec3)> = std::iter::once((from_ms, value_at(from_ms))).chain(inside).chain(std::iter::once((to_ms, value_at(to_ms)))).collect();
+        let area: Vec3 = points.windows(2).map(|pair| (pair[0].1 + pair[1].1) * 0.5 * (pair[1].0 - pair[0].0) as f32).sum();
+        area / (to_ms - from_ms) as f32
+    }
 }
 
 #[cfg(test)]
@@ -148,6 +183,24 @@ mod tests {
 
     fn sample(time_ms: f64, x: f32, angle: f32) -> WorldSample {
         WorldSample { time_ms, acceleration: Vec3::new(x, 0.0, 0.0), orientation: Quat::from_rotation_y(angle) }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_frame_averages_its_span_and_waits_for_the_end_of_it() {
+        let mut buffer = SampleBuffer::default();
+        // At 100 Hz: x alternates +-1 (a 50 Hz buzz) on a ramp of t / 100.
+        for i in 0..=12 {
+            let t = i as f64 * 10.0;
+            buffer.push(sample(t, t as f32 / 100.0 + if i % 2 == 0 { 1.0 } else { -1.0 }, 0.0)).unwrap();
+        }
+        // 50 ms centred on 60 ms: the buzz averages out, the ramp's mean is its centre value.
+        let AtTime::Sample(frame) = buffer.over_frame(60.0, 50.0, 100.0) else { panic!("covered") };
+        assert!((frame.acceleration.x - 0.6).abs() < 0.25, "{}", frame.acceleration.x);
+        let AtTime::Sample(point) = buffer.at(60.0, 100.0) else { panic!("covered") };
+        assert!((point.acceleration.x - 1.6).abs() < 1e-5, "read at a point, the buzz stays");
+        // Its span starts at the first sample; it ends past the last one: wait.
+        assert!(matches!(buffer.over_frame(0.0, 50.0, 100.0), AtTime::Sample(_)));
+        assert_eq!(buffer.over_frame(110.0, 50.0, 100.0), AtTime::NotYet);
     }
 
     #[wasm_bindgen_test(unsupported = test)]

@@ -149,7 +149,9 @@ impl Default for VirtualImuOptions {
     }
 }
 
-fn moving_average(values: &[Vec3], taps: usize) -> Vec<Vec3> {
+/// A centred moving average of `taps` frames, the ends clamped: the virtual IMUs' smoothing, which
+/// the streaming session gives real devices' frames too.
+pub fn moving_average(values: &[Vec3], taps: usize) -> Vec<Vec3> {
     if taps <= 1 {
         return values.to_vec();
     }

@@ -1,6 +1,7 @@
 //! Samples resampled on their timestamps to the motion's 20 fps: one frame holds each worn slot's
-//! linear acceleration and device orientation, in the world of the calibration (Y up, the body
-//! facing +Z). A hole no interpolation should bridge ends a run of frames.
+//! linear acceleration (its mean over the frame's 50 ms) and device orientation, in the world of
+//! the calibration (Y up, the body facing +Z). A hole no interpolation should bridge ends a run of
+//! frames.
 
 use std::collections::VecDeque;
 
@@ -90,7 +91,7 @@ impl Frames {
         while let Some(time) = self.next_time_ms() {
             let mut frame = Vec::with_capacity(ingest.slots().len());
             for &slot in ingest.slots() {
-                match ingest.buffer(slot).at(time, max_gap_ms) {
+                match ingest.buffer(slot).over_frame(time, FRAME_MS, max_gap_ms) {
                     AtTime::NotYet => return Resampled::CaughtUp,
                     AtTime::Gap { to_ms, .. } => {
                         // The whole hole at once, so that one hole is one gap: frames resume at

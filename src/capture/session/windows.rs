@@ -1,6 +1,6 @@
 //! The model's input cut from the frames: a window turned to the heading the body has at its
-//! start, as the model saw canonical windows in training, with bone orientations as the virtual
-//! IMUs give them.
+//! start, as the model saw canonical windows in training, with bone orientations and smoothed
+//! accelerations as the virtual IMUs give them.
 
 use glam::{Mat3, Vec3};
 
@@ -10,6 +10,7 @@ use crate::motion::representation::rotation_between;
 use crate::motion::skeleton::rest_direction;
 use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES};
 use crate::sensors::calibration::Calibration;
+use crate::sensors::virtual_imu::{VirtualImuOptions, moving_average};
 use crate::sensors::{ImuSignal, ImuWindow, PerSlot, Slot};
 
 /// The window starting at absolute frame `start`, and the heading it was turned from (past the
@@ -30,6 +31,9 @@ pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibrati
             signal.acceleration.push(unturn * acceleration);
             signal.orientation.push(Mat3::from_quat(rotation_between(rest_direction(child), direction)));
         }
+        // Smoothed as the virtual IMUs the models learned from are (over the window, as
+        // training synthesised them): real accelerometers are far rougher.
+        signal.acceleration = moving_average(&signal.acceleration, VirtualImuOptions::default().smoothing_taps);
         signals[slot] = Some(signal);
     }
     let window = ImuWindow { fps: MOTION_FPS, frames: WINDOW_FRAMES, signals };
