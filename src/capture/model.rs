@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::encoder::gumbel::mix_codes;
 use crate::encoder::input::token_inputs;
 pub use crate::encoder::config::CodeSelection;
-use crate::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
+use crate::encoder::{EncoderConfig, PART_ROWS, SensorEncoder, TextTokens};
 use crate::prior::{MotionDecoder, VqVaeBundle};
 use crate::weights::{self, CheckedConfig, Precision};
 use crate::motion::JointSequence;
@@ -130,6 +130,38 @@ impl CaptureModel {
     /// [`Self::capture`] with a choice of how the decoder's input is made; the codes are the
     /// most likely ones either way.
     pub fn capture_with(&self, windows: &[ImuWindow], selection: CodeSelection) -> Result<Vec<Capture>> {
+        self.capture_inputs(windows, None, selection)
+    }
+
+    /// [`Self::capture`] with a description of each window where one is known: its sentence
+    /// feature (`text_width` numbers, all-MiniLM-L6-v2's for the shipped text encoder), or `None`.
+    /// An encoder that reads no text refuses them.
+    pub fn capture_described(&self, windows: &[ImuWindow], texts: &[Option<&[f32]>]) -> Result<Vec<Capture>> {
+        let Some(width) = self.config.text_width else {
+            return Err(Error::Model("this encoder reads no text (its config has no text_width); capture without descriptions".into()));
+        };
+        if texts.len() != windows.len() {
+            return Err(Error::Shape(format!("{} descriptions for {} windows; give one (or none) per window", texts.len(), windows.len())));
+        }
+        let mut features = Vec::with_capacity(windows.len() * width);
+        let mut given = Vec::with_capacity(windows.len());
+        for (i, text) in texts.iter().enumerate() {
+            match text {
+                Some(feature) if feature.len() != width => return Err(Error::Shape(format!("description {i} has {} numbers; the encoder reads {width}", feature.len()))),
+                Some(feature) if !feature.iter().all(|x| x.is_finite()) => return Err(Error::Shape(format!("description {i} has a value that is not finite"))),
+                Some(feature) => features.extend_from_slice(feature),
+                None => features.extend(std::iter::repeat_n(0.0, width)),
+            }
+            given.push(if text.is_some() { 1.0f32 } else { 0.0 });
+        }
+        let text = TextTokens {
+            features: Tensor::from_data(TensorData::new(features, [windows.len(), width]), &self.device),
+            given: Tensor::from_data(TensorData::new(given, [windows.len()]), &self.device),
+        };
+        self.capture_inputs(windows, Some(text), self.config.selection)
+    }
+
+    fn capture_inputs(&self, windows: &[ImuWindow], text: Option<TextTokens>, selection: CodeSelection) -> Result<Vec<Capture>> {
         if windows.is_empty() {
             return Ok(Vec::new());
         }
@@ -149,7 +181,7 @@ impl CaptureModel {
         let batch = windows.len();
         let imu = Tensor::<4>::from_data(TensorData::new(values, [batch, PART_ROWS, tokens, per_token]), &self.device);
         let present = Tensor::<2>::from_data(TensorData::new(present, [batch, PART_ROWS]), &self.device);
-        let logits = self.encoder.forward(imu, present);
+        let logits = self.encoder.forward(imu, present, text);
         let per_part: Vec<Vec<i64>> = logits
             .iter()
             .map(|logits| {

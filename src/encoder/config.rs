@@ -28,6 +28,10 @@ pub struct EncoderConfig {
     /// How the decoder's input is made from the code logits, in training and at inference.
     #[serde(default)]
     pub selection: CodeSelection,
+    /// Width of the sentence feature the text token reads (all-MiniLM-L6-v2's 384); `None`: the
+    /// encoder reads no text and its text token is always the "missing" one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub text_width: Option<usize>,
 }
 
 /// How the decoder's input is made from the encoder's code logits.
@@ -58,6 +62,9 @@ impl CheckedConfig for EncoderConfig {
         check_within("dropout", self.dropout, 0.0..=0.99)?;
         check_within("codebook_size", self.codebook_size, 1..=8192)?;
         check_within("frames_per_token", self.frames_per_token, 1..=WINDOW_FRAMES)?;
+        if let Some(width) = self.text_width {
+            check_within("text_width", width, 1..=4096)?;
+        }
         if self.tokens * self.frames_per_token != WINDOW_FRAMES {
             return Err(crate::Error::Model(format!(
                 "the header's {} tokens of {} frames are not one {WINDOW_FRAMES}-frame window",
@@ -83,6 +90,7 @@ impl EncoderConfig {
             tokens: 16,
             codebook_size,
             selection: CodeSelection::Argmax,
+            text_width: None,
         }
     }
 
@@ -100,6 +108,7 @@ impl EncoderConfig {
             tokens: 16,
             codebook_size,
             selection: CodeSelection::Argmax,
+            text_width: None,
         }
     }
 
@@ -133,6 +142,9 @@ impl EncoderConfig {
             products.push(MatrixProduct::new(format!("{name} feed-forward out"), [sequence, ff, d], count, Operand::Weights));
         }
         products.push(MatrixProduct::new("code logits (per part)", [tokens, d, self.codebook_size], PART_ROWS, Operand::Weights));
+        if let Some(width) = self.text_width {
+            products.push(MatrixProduct::new("text projection", [1, width, d], 1, Operand::Weights));
+        }
         products
     }
 
@@ -166,7 +178,8 @@ mod tests {
     #[test]
     fn encoder_products_match_the_built_encoder() {
         let device = Device::flex();
-        for config in [EncoderConfig::cpu(512), EncoderConfig::paper(4096)] {
+        let reading_text = EncoderConfig { text_width: Some(384), ..EncoderConfig::cpu(512) };
+        for config in [EncoderConfig::cpu(512), EncoderConfig::paper(4096), reading_text] {
             let encoder = SensorEncoder::new(&config, &device);
             // What no product multiplies by: the missing-device, row, time and missing-modality
             // embeddings, and two layer norms (scale and shift) per transformer layer.
@@ -175,7 +188,7 @@ mod tests {
             assert_eq!(product_parameters(&config.products()) + embeddings + norms, encoder.num_params(), "{config:?}");
             // The code logits' product gives each part's `[tokens x codebook size]` logits.
             let imu = Tensor::zeros([1, PART_ROWS, config.tokens, config.token_inputs()], &device);
-            let logits = encoder.forward(imu, Tensor::ones([1, PART_ROWS], &device));
+            let logits = encoder.forward(imu, Tensor::ones([1, PART_ROWS], &device), None);
             let product = config.products().into_iter().find(|p| p.what.starts_with("code logits")).expect("logits product");
             assert_eq!(logits.len(), product.count);
             assert!(logits.iter().all(|l| l.dims() == [1, product.m, product.n]));

@@ -5,7 +5,9 @@
 //! Token layout, fixed so adding modalities changes nothing: six slot rows of `tokens` each, in
 //! body-part order (root, head, left arm, right arm, left leg, right leg: the root row never has a
 //! device), then one image token and one text token. The token of (part p, time t) predicts
-//! part p's code at time t. Absent devices and modalities are learned "missing" embeddings.
+//! part p's code at time t. Absent devices and modalities are learned "missing" embeddings; an
+//! encoder whose config has a `text_width` projects a description's sentence feature into the
+//! text token where one is given.
 
 pub mod config;
 pub mod gumbel;
@@ -31,6 +33,13 @@ pub fn part_of(slot: Slot) -> BodyPart {
     }
 }
 
+/// The descriptions of a batch of windows: sentence features `[batch, text_width]` and which
+/// windows have one, `[batch]` (1 = described; the others keep the "missing" text token).
+pub struct TextTokens {
+    pub features: Tensor<2>,
+    pub given: Tensor<1>,
+}
+
 /// Rows of the token grid: one per body part.
 pub const PART_ROWS: usize = 6;
 /// Extra tokens after the grid: image, text.
@@ -43,8 +52,10 @@ pub struct SensorEncoder {
     missing_device: Embedding,
     row_embedding: Embedding,
     time_embedding: Embedding,
-    /// Image and text tokens, "missing" until those modalities are added.
+    /// Image and text tokens where those modalities are absent.
     missing_modality: Embedding,
+    /// A description's sentence feature to the text token (encoders that read text).
+    text_projection: Option<Linear>,
     trunk: TransformerEncoder,
     head: TransformerEncoder,
     logits: Vec<Linear>,
@@ -64,6 +75,7 @@ impl SensorEncoder {
             row_embedding: EmbeddingConfig::new(PART_ROWS, config.d_model).init(device),
             time_embedding: EmbeddingConfig::new(config.tokens, config.d_model).init(device),
             missing_modality: EmbeddingConfig::new(MODALITY_TOKENS, config.d_model).init(device),
+            text_projection: config.text_width.map(|width| LinearConfig::new(width, config.d_model).init(device)),
             trunk: transformer(config.trunk_layers, config.trunk_ff),
             head: transformer(config.head_layers, config.head_ff),
             logits: (0..PART_ROWS)
@@ -73,8 +85,9 @@ impl SensorEncoder {
     }
 
     /// Code logits `[part][batch, tokens, codebook_size]` from IMU tokens
-    /// `[batch, 6 rows, tokens, token_inputs]` and a presence mask `[batch, 6 rows]` (1 = worn).
-    pub fn forward(&self, imu: Tensor<4>, present: Tensor<2>) -> Vec<Tensor<3>> {
+    /// `[batch, 6 rows, tokens, token_inputs]`, a presence mask `[batch, 6 rows]` (1 = worn), and
+    /// the windows' descriptions if any (ignored by an encoder that reads no text).
+    pub fn forward(&self, imu: Tensor<4>, present: Tensor<2>, text: Option<TextTokens>) -> Vec<Tensor<3>> {
         let [batch, rows, tokens, inputs] = imu.dims();
         let d = self.time_embedding.weight.dims()[1];
         let projected = self
@@ -87,12 +100,17 @@ impl SensorEncoder {
         let row = self.row_embedding.weight.val().reshape([1, rows, 1, d]);
         let time = self.time_embedding.weight.val().reshape([1, 1, tokens, d]);
         let grid = (devices + row + time).reshape([batch, rows * tokens, d]);
-        let modalities = self
-            .missing_modality
-            .weight
-            .val()
-            .reshape([1, MODALITY_TOKENS, d])
-            .repeat_dim(0, batch);
+        let missing = self.missing_modality.weight.val().reshape([1, MODALITY_TOKENS, d]).repeat_dim(0, batch);
+        let modalities = match (text, &self.text_projection) {
+            (Some(text), Some(projection)) => {
+                let image = missing.clone().slice([0..batch, 0..1, 0..d]);
+                let missing_text = missing.slice([0..batch, 1..2, 0..d]);
+                let given = text.given.reshape([batch, 1, 1]);
+                let described = projection.forward(text.features).reshape([batch, 1, d]);
+                Tensor::cat(vec![image, described * given.clone() + missing_text * given.neg().add_scalar(1.0)], 1)
+            }
+            _ => missing,
+        };
         let sequence = Tensor::cat(vec![grid, modalities], 1);
         let hidden = self.trunk.forward(TransformerEncoderInput::new(sequence));
         let hidden = self.head.forward(TransformerEncoderInput::new(hidden));

@@ -250,7 +250,7 @@ pub fn train(
         let step = state.step;
         let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
         let batch = make_batch(config, train_set, &train_data, real_data.as_ref(), &prior, &mut rng, &device)?;
-        let logits = network.encoder.forward(batch.imu, batch.present);
+        let logits = network.encoder.forward(batch.imu, batch.present, None);
         let mut classification = Vec::new();
         let mut selected = Vec::new();
         for ((part_logits, target), codebook) in logits.into_iter().zip(batch.targets).zip(&codebooks) {
