@@ -210,6 +210,63 @@ fn a_devices_vibration_does_not_reach_the_model_as_motion() {
     assert!(mean < 0.5, "a 5.4 m/s^2 tremor moves the model's input by {mean:.2} m/s^2 on average");
 }
 
+#[wasm_bindgen_test(unsupported = test)]
+fn a_forearm_raised_through_the_orientation_filter_rises_in_the_models_input() {
+    // A watch's raw accelerometer and gyroscope through OrientationFilter into the session, as a
+    // page without an orientation channel feeds them (UTD-MHAD's wrist, sp-sw-har's watch): the
+    // forearm hangs for a second (calibration), then rises forward to horizontal and back, twice.
+    // Its angle from vertical in the model's input must follow the truth.
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o::sensors::orientation_filter::OrientationFilter;
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let slot = Slot::RightWrist;
+    let rest = rest_direction(slot.bone().1);
+    // Forearm direction at time t (s): down, then forward and up to horizontal, 2 s a cycle.
+    let raise = |t: f64| if t < 1.0 { 0.0 } else { (std::f64::consts::PI / 4.0) * (1.0 - ((t - 1.0) * std::f64::consts::PI).cos()) } as f32;
+    let direction = |t: f64| Vec3::new(0.0, -raise(t).cos(), raise(t).sin());
+    // A watch strapped at an angle to the forearm.
+    let mounting = Mat3::from_rotation_x(0.4) * Mat3::from_rotation_z(-0.3);
+    let device = |t: f64| Mat3::from_quat(rotation_between(rest, direction(t))) * mounting;
+    let format = StreamFormat { includes_gravity: true, orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() };
+    let mut session = CaptureSession::new("RW", PerSlot::filled(format), SessionOptions::default()).unwrap();
+    let mut filter = OrientationFilter::default();
+    let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
+    let mut outputs = Vec::new();
+    for i in 0..500 {
+        let t = i as f64 * dt;
+        let (now, next) = (device(t), device(t + dt));
+        // The gyroscope: the device-frame rotation between samples; the accelerometer: gravity
+        // felt in the device frame (the wrist turns about a fixed elbow, slowly: no more).
+        let step = Quat::from_mat3(&(now.transpose() * next));
+        let rate = step.to_scaled_axis() / dt as f32;
+        let felt = now.transpose() * Vec3::Y * GRAVITY;
+        let quaternion = filter.update(start_ms + t * 1000.0, felt, rate).unwrap();
+        session.push(slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
+        if i == 90 {
+            session.calibrate(Pose::Standing, 0.8, None).unwrap();
+        }
+        if i > 90 && i % 50 == 0 {
+            outputs.push(session.step(&pipeline).unwrap());
+        }
+    }
+    outputs.push(session.finish(&pipeline).unwrap());
+    let elevation = |d: Vec3| d.normalize().y.clamp(-1.0, 1.0).acos().to_degrees();
+    let mut errors = Vec::new();
+    for input in outputs.iter().flat_map(|o| &o.inputs) {
+        let signal = input.window.signals[slot].as_ref().unwrap();
+        for (k, bone) in signal.orientation.iter().enumerate().take(input.frames) {
+            // Frames count from the calibration (the newest sample then).
+            let t = 0.9 + (input.start + k) as f64 * 0.05;
+            errors.push((elevation(*bone * rest) - elevation(direction(t))).abs());
+        }
+    }
+    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+    let worst = errors.iter().copied().fold(0.0, f32::max);
+    assert!(!errors.is_empty());
+    assert!(mean < 5.0 && worst < 15.0, "the input's forearm elevation is off by {mean:.1} degrees on average ({worst:.1} at worst)");
+}
+
 /// Two seconds standing still, arms hanging, as the devices of `wearing` report it.
 fn stand(session: &mut CaptureSession, slots: &[Slot], wearing: Wearing, start_ms: f64) {
     for i in 0..200 {

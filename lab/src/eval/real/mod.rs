@@ -209,12 +209,13 @@ impl RealReport {
                         correlation(s.height_correlation),
                         correlation(s.speed_correlation),
                         format!("{:.3} / {:.3}", s.pelvis_speed_m_s, s.pelvis_vertical_speed_m_s),
+                        if first { format!("{:.0} / {:.0}", g.input_elevation_error_deg, s.bone_elevation_error_deg) } else { format!("- / {:.0}", s.bone_elevation_error_deg) },
                         if first { format!("{:.0}% / {:.0}%", 100.0 * g.limb_beats_first_frame, 100.0 * g.body_beats_first_frame) } else { String::new() },
                     ]
                 })
                 .collect()
         };
-        let header = ["group (trials)", "method", "MPJPE sim (mm)", "PA-MPJPE (mm)", "sensed limb (mm)", "height r", "speed r", "pelvis speed / vertical (m/s)", "limb / body beat first frame"];
+        let header = ["group (trials)", "method", "MPJPE sim (mm)", "PA-MPJPE (mm)", "sensed limb (mm)", "height r", "speed r", "pelvis speed / vertical (m/s)", "bone elevation error, input / output (deg)", "limb / body beat first frame"];
         let groups: Vec<Vec<String>> = self.utd.iter().flat_map(|(key, g)| method_rows(key, g)).collect();
         let actions: Vec<Vec<String>> = self
             .utd_actions
@@ -248,10 +249,13 @@ impl RealReport {
              session as a page feeds it (the orientation filter on the accelerometer and gyroscope, a calibration, the\n\
              session's default options, no test-time optimisation).\n\n\
              ## UTD-MHAD, subjects {:?}\n\nA real IMU on the right wrist (actions 1-21) or right thigh (22-27), calibrated in the\n\
-             trial's opening pose (seated for sit to stand, standing otherwise) over its first 0.4 s of stillness (within its first half); scored against the Kinect skeleton at 17 SMPL landmarks over the frames after calibration.\n\
+             trial's opening pose (seated for sit to stand, standing otherwise) over its first 0.4 s of stillness within its first second (a later still stretch is a pause mid-action, not that pose); scored against the Kinect skeleton at 17 SMPL landmarks over the frames after calibration.\n\
              References that read no sensor: the person's own first frame held, and the package fed the same device held\n\
              motionless. `limb / body beat first frame`: share of trials whose sensed limb (right elbow and wrist, or right\n\
-             knee and ankle) is closer to the truth than the held frame's, and whose whole body is at most the held frame's.\n\n{}\n\
+             knee and ankle) is closer to the truth than the held frame's, and whose whole body is at most the held frame's.\n\
+             `bone elevation error`: the sensed bone's (forearm's or thigh's) angle from vertical against the truth's, mean\n\
+             absolute difference: in the model's input (what calibration and the orientation filter made of the device) and\n\
+             in its output.\n\n{}\n\
              Per action (sensed limb, mm):\n\n{}\nSamples refused by the sessions of the scored trials: {}. Trials refused:\n{}\n\n\
              ## sp-sw-har, {} executions\n\nThe phone in the right pocket, the watch on the left wrist, calibrated seated over the end of the\n\
              opening seated segment; each labelled segment of at least 0.5 s checked: `pelvis_low` (pelvis above the lowest foot\n\

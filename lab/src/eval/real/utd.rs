@@ -13,14 +13,17 @@ use crate::eval::metrics::{aligned_pose_error, procrustes};
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
 use ego4o::capture::session::Pose;
-use ego4o::motion::skeleton::JOINT_COUNT;
+use ego4o::motion::skeleton::{JOINT_COUNT, rest_direction};
 use ego4o::motion::representation::Features;
 use ego4o::motion::window::{MIN_PADDED_FRAMES, MOTION_FPS, WINDOW_FRAMES, padded_windows};
 use ego4o::sensors::{ImuWindow, Slot};
 
 /// UTD-MHAD calibrates standing over the first stretch this long in which the device holds
-/// still, within the first half of the trial (many trials open mid-motion), ms.
+/// still, within the trial's first second (many trials open mid-motion), ms.
 const UTD_CALIBRATION_MS: f64 = 400.0;
+/// Calibration must end within this much of a trial's start, ms: the trials open in the pose they
+/// are calibrated in, and the Kinect shows the forearm within 20 degrees of hanging until then.
+const OPENING_MS: f64 = 1000.0;
 /// Holding still, as a page waiting to calibrate would judge it from the raw device: mean
 /// gyroscope rate below this, rad/s...
 const STILL_RATE: f32 = 0.3;
@@ -54,6 +57,20 @@ pub struct TrialScores {
     pub pelvis_speed_m_s: f64,
     /// The vertical part of it: how fast the pelvis rises and sinks, m/s.
     pub pelvis_vertical_speed_m_s: f64,
+    /// Mean difference between the sensed bone's (forearm's or thigh's) angle from vertical and
+    /// the truth's, degrees: free of heading, so it needs no alignment.
+    pub bone_elevation_error_deg: f64,
+}
+
+/// A bone's angle from vertical, degrees.
+fn elevation_deg(parent: Vec3, child: Vec3) -> f64 {
+    ((child - parent).normalize_or(Vec3::NEG_Y).y.clamp(-1.0, 1.0) as f64).acos().to_degrees()
+}
+
+/// The sensed bone's mapped joints (parent, child).
+fn sensed_bone(slot: Slot) -> (usize, usize) {
+    let (parent, child) = slot.bone();
+    (mapped_index(parent), mapped_index(child))
 }
 
 /// The mapped joints of each frame.
@@ -103,6 +120,8 @@ fn score(predicted: &[Mapped], truth: &[Mapped], slot: Slot) -> TrialScores {
     };
     let (heights, speeds) = track(&|f| aligned[f * joints + sensed]);
     let (true_heights, true_speeds) = track(&|f| targets[f * joints + sensed].as_dvec3());
+    let (parent, child) = sensed_bone(slot);
+    let bone_elevation_error = predicted.iter().zip(truth).map(|(p, t)| (elevation_deg(p[parent], p[child]) - elevation_deg(t[parent], t[child])).abs()).sum::<f64>() / predicted.len() as f64;
     let pelvis = mapped_index(0);
     let mean_speed = |of: fn(Vec3) -> f32| predicted.windows(2).map(|pair| of(pair[1][pelvis] - pair[0][pelvis]) as f64).sum::<f64>() * MOTION_FPS as f64 / (predicted.len() - 1) as f64;
     TrialScores {
@@ -113,6 +132,7 @@ fn score(predicted: &[Mapped], truth: &[Mapped], slot: Slot) -> TrialScores {
         limb_mm: limb_error * 1000.0,
         height_correlation: pearson(&heights, &true_heights),
         speed_correlation: pearson(&speeds, &true_speeds),
+        bone_elevation_error_deg: bone_elevation_error,
     }
 }
 
@@ -125,21 +145,40 @@ struct UtdTrial {
     sensor: TrialScores,
     first_frame: TrialScores,
     motionless: TrialScores,
+    /// [`TrialScores::bone_elevation_error_deg`] of the model's input: the bone orientation the
+    /// session gave the model (calibration and orientation filter), against the truth's.
+    input_elevation_error_deg: f64,
 }
 
-/// The first stretch of [`UTD_CALIBRATION_MS`] in the first half of `samples` in which the device
-/// holds still: calibrate in the trial's opening pose at its end.
+/// The sensed bone's elevation in the model's input at each of `frames` (session frame indices),
+/// from the newest window covering it.
+fn input_elevations(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<f64> {
+    let child = slot.bone().1;
+    frames
+        .iter()
+        .map(|&frame| {
+            let covering = replayed.inputs.iter().rev().find(|input| input.start <= frame && frame < input.start + input.frames);
+            let orientation = covering.and_then(|input| input.window.signals[slot].as_ref().map(|signal| signal.orientation[frame - input.start]));
+            orientation.map_or(f64::NAN, |bone| elevation_deg(Vec3::ZERO, bone * rest_direction(child)))
+        })
+        .collect()
+}
+
+/// The first stretch of [`UTD_CALIBRATION_MS`] within the trial's opening [`OPENING_MS`] in which
+/// the device holds still: calibrate in the trial's opening pose at its end. A later still stretch
+/// is not that pose: in half of the arm trials the first one is a pause mid-action (arms crossed,
+/// a hand raised to catch), where the forearm is 90-146 degrees from hanging.
 fn still_calibration(samples: &[InertialSample], pose: Pose) -> Option<Calibration> {
     let per_stretch = (UTD_CALIBRATION_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize;
-    let half = samples.len() / 2;
-    (per_stretch..=half.max(per_stretch)).find_map(|end| {
+    let opening = ((OPENING_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize).min(samples.len() / 2);
+    (per_stretch..=opening.max(per_stretch)).find_map(|end| {
         let stretch = samples.get(end - per_stretch..end)?;
         let at_ms = samples.get(end)?.time_ms;
         holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD).then_some(Calibration { pose, at_ms, seconds: UTD_CALIBRATION_MS / 1000.0 - 0.02 })
     })
 }
 
-const NOT_STILL: &str = "the device never holds still for 0.4 s in the first half of the trial, to calibrate";
+const NOT_STILL: &str = "the device never holds still for 0.4 s in the trial's first second, to calibrate in its opening pose";
 
 /// Real sensor windows paired with the truth: each window's model input as the session cut it
 /// from a trial's IMU, and the trial's Kinect motion over the same frames as features.
@@ -208,7 +247,15 @@ fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording) -> Resul
     let truth: Vec<Mapped> = frames.iter().map(|&i| recording.truth_at(sensor.origin_ms + i as f64 * FRAME_MS)).collect();
     let captured = |replayed: &Replayed| -> Vec<Mapped> { frames.iter().map(|&i| map(replayed.frames[i].as_ref().expect("kept frames were given out"))).collect() };
     let held = vec![truth[0]; truth.len()];
+    let (parent, child) = sensed_bone(slot);
+    let input_errors: Vec<f64> = input_elevations(&sensor, &frames, slot)
+        .into_iter()
+        .zip(&truth)
+        .filter(|(input, _)| input.is_finite())
+        .map(|(input, t)| (input - elevation_deg(t[parent], t[child])).abs())
+        .collect();
     Ok(UtdTrial {
+        input_elevation_error_deg: input_errors.iter().sum::<f64>() / input_errors.len().max(1) as f64,
         action: trial.action,
         group: trial.group(),
         samples_refused: sensor.refused,
@@ -229,6 +276,8 @@ pub struct UtdGroup {
     pub limb_beats_first_frame: f64,
     /// Share of trials whose whole body (`mpjpe_sim_mm`) is at most the held first frame's.
     pub body_beats_first_frame: f64,
+    /// The sensed bone's elevation error in the model's input (the sensor method's), degrees.
+    pub input_elevation_error_deg: f64,
 }
 
 fn mean_scores<'a>(scores: impl Iterator<Item = &'a TrialScores>) -> TrialScores {
@@ -247,6 +296,7 @@ fn mean_scores<'a>(scores: impl Iterator<Item = &'a TrialScores>) -> TrialScores
         speed_correlation: mean_some(|s| s.speed_correlation),
         pelvis_speed_m_s: mean(|s| s.pelvis_speed_m_s),
         pelvis_vertical_speed_m_s: mean(|s| s.pelvis_vertical_speed_m_s),
+        bone_elevation_error_deg: mean(|s| s.bone_elevation_error_deg),
     }
 }
 
@@ -260,6 +310,7 @@ fn group_of(trials: &[&UtdTrial]) -> UtdGroup {
         motionless: mean_scores(trials.iter().map(|t| &t.motionless)),
         limb_beats_first_frame: share(|t| t.sensor.limb_mm < t.first_frame.limb_mm),
         body_beats_first_frame: share(|t| t.sensor.mpjpe_sim_mm <= t.first_frame.mpjpe_sim_mm),
+        input_elevation_error_deg: trials.iter().map(|t| t.input_elevation_error_deg).sum::<f64>() / n,
     }
 }
 
