@@ -9,6 +9,7 @@ use axum::http::{HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde_json::json;
 
+use super::gate::NoWorker;
 use super::sessions::{Refusal, Role};
 
 #[derive(Debug)]
@@ -33,6 +34,15 @@ impl ApiError {
         let seconds = wait.as_secs_f64().ceil().max(1.0) as u64;
         let message = format!("too many {what}; retry after {seconds} s");
         Self { retry_after_s: Some(seconds), ..Self::new(StatusCode::TOO_MANY_REQUESTS, message) }
+    }
+
+    /// 503 for a request admitted to a model whose workers stayed busy past `limit`, or 500 for
+    /// a closed gate.
+    pub fn no_worker(no_worker: NoWorker, limit: Duration) -> Self {
+        match no_worker {
+            NoWorker::Waited => Self::new(StatusCode::SERVICE_UNAVAILABLE, format!("no worker came free within {} s; try again", limit.as_secs())),
+            NoWorker::Closed => Self::new(StatusCode::INTERNAL_SERVER_ERROR, "the model's workers are closed"),
+        }
     }
 
     /// Why a request to session `id` is refused.

@@ -4,7 +4,9 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use tokio::sync::{AcquireError, OwnedSemaphorePermit, Semaphore};
+use std::time::Instant;
+
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 pub struct Gate {
     workers: Arc<Semaphore>,
@@ -48,11 +50,23 @@ impl Gate {
             .map_err(|_| Full)
     }
 
-    /// Waits for a worker (the error, a closed semaphore, cannot happen: it is never closed).
-    pub async fn turn(&self, ticket: Ticket) -> Result<Turn, AcquireError> {
-        let permit = self.workers.clone().acquire_owned().await?;
-        Ok(Turn { _permit: permit, _ticket: ticket })
+    /// Waits for a worker until `deadline`.
+    pub async fn turn_by(&self, ticket: Ticket, deadline: Instant) -> Result<Turn, NoWorker> {
+        match tokio::time::timeout_at(deadline.into(), self.workers.clone().acquire_owned()).await {
+            Ok(Ok(permit)) => Ok(Turn { _permit: permit, _ticket: ticket }),
+            Ok(Err(_)) => Err(NoWorker::Closed),
+            Err(_) => Err(NoWorker::Waited),
+        }
     }
+}
+
+/// Why no worker's turn came.
+#[derive(Debug, PartialEq, Eq)]
+pub enum NoWorker {
+    /// None came free by the deadline.
+    Waited,
+    /// The gate was closed (it never is).
+    Closed,
 }
 
 #[cfg(test)]
@@ -62,12 +76,13 @@ mod tests {
     #[tokio::test]
     async fn past_the_workers_and_the_queue_requests_are_refused_until_one_finishes() {
         let gate = Gate::new(1, 2);
-        let running = gate.turn(gate.admit().unwrap()).await.unwrap();
+        let soon = || Instant::now() + std::time::Duration::from_secs(1);
+        let running = gate.turn_by(gate.admit().unwrap(), soon()).await.unwrap();
         let waiting = [gate.admit().unwrap(), gate.admit().unwrap()];
         assert!(gate.admit().is_err(), "one running and two queued fill it");
         drop(running);
         let next = gate.admit().unwrap();
         drop(waiting);
-        let _turn = tokio::time::timeout(std::time::Duration::from_secs(1), gate.turn(next)).await.expect("a free worker takes the next").unwrap();
+        let _turn = gate.turn_by(next, soon()).await.expect("a free worker takes the next");
     }
 }

@@ -6,6 +6,7 @@ use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, PathRejection};
 use axum::extract::{ConnectInfo, Path, RawQuery, State};
 use axum::http::StatusCode;
+use serde::de::DeserializeOwned;
 use serde_json::{Value, json};
 
 use super::error::ApiError;
@@ -47,6 +48,12 @@ pub(crate) fn body_error(rejection: BytesRejection, max_body_bytes: usize) -> Ap
     } else {
         ApiError::new(rejection.status(), rejection.body_text())
     }
+}
+
+/// A request's JSON body as `T`: 413 past `--max-body-bytes`, 400 naming what is wrong.
+pub(crate) fn json_body<T: DeserializeOwned>(state: &AppState, body: Result<Bytes, BytesRejection>) -> Result<T, ApiError> {
+    let body = body.map_err(|rejection| body_error(rejection, state.config.max_body_bytes))?;
+    serde_json::from_slice(&body).map_err(|error| ApiError::new(StatusCode::BAD_REQUEST, format!("body: {error}")))
 }
 
 /// Checks the shape the page relies on and returns the number of payload entries; the error names

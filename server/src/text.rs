@@ -23,7 +23,7 @@ use crate::AppState;
 use crate::config::ServerConfig;
 use crate::error::ApiError;
 use crate::gate::Gate;
-use crate::push::body_error;
+use crate::push::json_body;
 
 /// Longer texts are refused: a description is a sentence or two, and the forward's cost grows
 /// with the square of the length.
@@ -100,8 +100,7 @@ pub async fn embed_text(State(state): State<AppState>, body: Result<Bytes, Bytes
         TextFeatures::Ready(embedder) => embedder.clone(),
         TextFeatures::Unavailable(why) => return Err(ApiError::new(StatusCode::SERVICE_UNAVAILABLE, why.clone())),
     };
-    let body = body.map_err(|rejection| body_error(rejection, state.config.max_body_bytes))?;
-    let request: EmbedBody = serde_json::from_slice(&body).map_err(|error| ApiError::new(StatusCode::BAD_REQUEST, format!("body: {error}")))?;
+    let request: EmbedBody = json_body(&state, body)?;
     let length = request.text.chars().count();
     if length > MOST_TEXT_CHARS {
         return Err(ApiError::new(StatusCode::BAD_REQUEST, format!("the text has {length} characters; this server reads at most {MOST_TEXT_CHARS}")));
@@ -111,10 +110,7 @@ pub async fn embed_text(State(state): State<AppState>, body: Result<Bytes, Bytes
     }
     let started = Instant::now();
     let ticket = embedder.gate.admit().map_err(|_| ApiError::too_many("text feature requests waiting (--describe-queue)", RETRY_AFTER))?;
-    let turn = tokio::time::timeout(embedder.timeout, embedder.gate.turn(ticket))
-        .await
-        .map_err(|_| ApiError::new(StatusCode::SERVICE_UNAVAILABLE, format!("no worker came free within {} s; try again", embedder.timeout.as_secs())))?
-        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
+    let turn = embedder.gate.turn_by(ticket, started + embedder.timeout).await.map_err(|no_worker| ApiError::no_worker(no_worker, embedder.timeout))?;
     let feature = tokio::task::spawn_blocking(move || {
         let _turn = turn;
         embedder.feature(&request.text)

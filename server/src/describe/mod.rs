@@ -30,7 +30,7 @@ use serde::Serialize;
 use tokio::sync::mpsc::UnboundedSender;
 
 use crate::config::{DescribeBackend, ServerConfig};
-use crate::gate::{Gate, Ticket, Turn};
+use crate::gate::{Gate, NoWorker, Ticket, Turn};
 use local::LocalModel;
 use openai::OpenAiClient;
 
@@ -111,7 +111,7 @@ pub enum DescribeError {
     /// Every worker is busy and the queue is full (429).
     Busy,
     /// No worker came free before the request's time ran out (503).
-    Waited(Duration),
+    Waited(NoWorker, Duration),
     /// This backend cannot do it (503).
     Unsupported(String),
     /// The model or the other server failed (502 for the other server, 500 here).
@@ -253,10 +253,7 @@ impl Describer {
 
     /// A worker's turn, if one comes free by `deadline`.
     async fn wait_turn(&self, ticket: Ticket, deadline: Instant) -> Result<Turn, DescribeError> {
-        tokio::time::timeout_at(deadline.into(), self.gate.turn(ticket))
-            .await
-            .map_err(|_| DescribeError::Waited(self.timeout))?
-            .map_err(|e| DescribeError::Internal(e.to_string()))
+        self.gate.turn_by(ticket, deadline).await.map_err(|no_worker| DescribeError::Waited(no_worker, self.timeout))
     }
 
     fn local(&self) -> Result<&LocalModel, DescribeError> {

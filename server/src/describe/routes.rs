@@ -14,7 +14,6 @@ use axum::response::{IntoResponse, Response};
 use ego4o_language::chat::ChatRole;
 use futures_util::stream;
 use serde::Deserialize;
-use serde::de::DeserializeOwned;
 use serde_json::{Value, json};
 use futures_util::StreamExt;
 use tokio::sync::{mpsc, oneshot};
@@ -23,14 +22,14 @@ use super::{DescribeError, Describer, Description, Descriptions, RETRY_AFTER, fi
 use crate::text::TextFeatures;
 use crate::AppState;
 use crate::error::ApiError;
-use crate::push::body_error;
+use crate::push::json_body;
 
 impl From<DescribeError> for ApiError {
     fn from(error: DescribeError) -> Self {
         match error {
             DescribeError::BadRequest(message) => ApiError::new(StatusCode::BAD_REQUEST, message),
             DescribeError::Busy => ApiError::too_many("description requests waiting (--describe-queue)", RETRY_AFTER),
-            DescribeError::Waited(limit) => ApiError::new(StatusCode::SERVICE_UNAVAILABLE, format!("no worker came free within {} s; try again", limit.as_secs())),
+            DescribeError::Waited(no_worker, limit) => ApiError::no_worker(no_worker, limit),
             DescribeError::Unsupported(message) => ApiError::new(StatusCode::SERVICE_UNAVAILABLE, message),
             DescribeError::Upstream(message) => ApiError::new(StatusCode::BAD_GATEWAY, message),
             DescribeError::Internal(message) => ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, message),
@@ -52,11 +51,6 @@ fn describer(state: &AppState) -> Result<Arc<Describer>, ApiError> {
         Descriptions::Ready(describer) => Ok(describer.clone()),
         Descriptions::Unavailable(why) => Err(ApiError::new(StatusCode::SERVICE_UNAVAILABLE, why.clone())),
     }
-}
-
-fn parse_body<T: DeserializeOwned>(state: &AppState, body: Result<Bytes, BytesRejection>) -> Result<T, ApiError> {
-    let body = body.map_err(|rejection| body_error(rejection, state.config.max_body_bytes))?;
-    serde_json::from_slice(&body).map_err(|error| ApiError::new(StatusCode::BAD_REQUEST, format!("body: {error}")))
 }
 
 /// What a streamed generation sends: pieces, then its end.
@@ -112,7 +106,7 @@ async fn with_feature(job: impl Future<Output = Result<Description, DescribeErro
 /// `POST /api/describe`.
 pub async fn describe(State(state): State<AppState>, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let describer = describer(&state)?;
-    let request: DescribeBody = parse_body(&state, body)?;
+    let request: DescribeBody = json_body(&state, body)?;
     describer.check(&request.windows)?;
     let max_tokens = describer.tokens_allowed(request.max_tokens)?;
     let ticket = describer.admit()?;
@@ -179,7 +173,7 @@ fn chat_turns(messages: Vec<ChatMessage>) -> Result<Vec<(ChatRole, String)>, Api
 /// `POST /v1/chat/completions`, OpenAI's shape.
 pub async fn chat_completions(State(state): State<AppState>, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let describer = describer(&state)?;
-    let request: ChatBody = parse_body(&state, body)?;
+    let request: ChatBody = json_body(&state, body)?;
     let turns = chat_turns(request.messages)?;
     let max_tokens = describer.tokens_allowed(request.max_completion_tokens.or(request.max_tokens))?;
     let ticket = describer.admit()?;

@@ -36,7 +36,7 @@ use crate::data::described::{DESCRIBE_HOP, DescribedWindow, described_windows};
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, Split};
 use crate::plot::grouped_bars;
 use crate::report::{OrderedMap, command, table, write_plot, write_report};
-use bertscore::bertscore_f1;
+use bertscore::{bertscore_f1, reference_pieces};
 use ego4o_text::TextEncoder;
 use text_metrics::{cider, corpus_bleu, rouge_l, words};
 
@@ -207,10 +207,23 @@ struct InputCodes {
     facts: Vec<MotionFacts>,
 }
 
-fn score(texts: &[String], windows: &[DescribedWindow], text_encoder: &TextEncoder) -> Result<RowScores> {
-    let reference_texts: Vec<String> = windows.iter().map(|w| w.description(Phrasing::Reference)).collect();
+/// The windows' held-out reference descriptions, as words and as MiniLM word pieces: the same
+/// for every route and input.
+struct References {
+    words: Vec<Vec<String>>,
+    pieces: Vec<Vec<Vec<f32>>>,
+}
+
+impl References {
+    fn of(windows: &[DescribedWindow], text_encoder: &TextEncoder) -> Result<Self> {
+        let texts: Vec<String> = windows.iter().map(|w| w.description(Phrasing::Reference)).collect();
+        Ok(Self { words: texts.iter().map(|t| words(t)).collect(), pieces: reference_pieces(text_encoder, &texts)? })
+    }
+}
+
+fn score(texts: &[String], windows: &[DescribedWindow], references: &References, text_encoder: &TextEncoder) -> Result<RowScores> {
     let candidates: Vec<Vec<String>> = texts.iter().map(|t| words(t)).collect();
-    let references: Vec<Vec<String>> = reference_texts.iter().map(|t| words(t)).collect();
+    let (pieces, references) = (&references.pieces, &references.words);
     let share = |hit: &dyn Fn(usize) -> bool| (0..texts.len()).filter(|&i| hit(i)).count() as f64 / texts.len().max(1) as f64;
     let read: Vec<_> = texts.iter().map(|t| read_back(t)).collect();
     Ok(RowScores {
@@ -218,7 +231,7 @@ fn score(texts: &[String], windows: &[DescribedWindow], text_encoder: &TextEncod
         bleu4: corpus_bleu(&candidates, &references, 4),
         rouge_l: rouge_l(&candidates, &references),
         cider: cider(&candidates, &references),
-        bertscore_minilm: bertscore_f1(text_encoder, texts, &reference_texts)?,
+        bertscore_minilm: bertscore_f1(text_encoder, texts, pieces)?,
         content_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].content.is_some_and(|c| same_words(c, l.content)))),
         style_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].style.is_some_and(|s| same_words(s, l.style)))),
         direction_acc: share(&|i| read[i].direction == windows[i].facts.direction),
@@ -267,6 +280,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
     }
     let (language, tokenizer, embedding) = language_models(options, &model.prior)?;
     let text_encoder = TextEncoder::load(&options.text_model)?;
+    let references = References::of(&windows, &text_encoder)?;
     let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
     let say = |segments: &[Segment]| -> Result<String> { Ok(generate(&language, &tokenizer, segments, generation, |_| {})?.text.trim().to_string()) };
     let ask = |text: String| user_turn(vec![Segment::Text(text)]);
@@ -289,7 +303,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
             }
         }
         for ((_, row), texts) in rows.iter_mut().zip(&texts) {
-            row.0.push((input.input, score(texts, &windows, &text_encoder)?));
+            row.0.push((input.input, score(texts, &windows, &references, &text_encoder)?));
         }
     }
     let report = DescribeReport {
