@@ -74,6 +74,11 @@ fn whole_number(value: f64, name: &str, max: usize) -> Result<usize, JsError> {
     }
 }
 
+/// An optional description feature: `null` or `undefined` for none.
+fn description_of(value: &JsValue) -> Result<Option<Vec<f32>>, JsError> {
+    (!value.is_null_or_undefined()).then(|| floats_of(value, "description")).transpose()
+}
+
 /// A string argument, refusing anything else before the glue sees it.
 fn text_of(value: &JsValue, name: &str) -> Result<String, JsError> {
     value.as_string().ok_or_else(|| JsError::new(&format!("{name} must be a string such as \"LW\"")))
@@ -222,6 +227,13 @@ impl MotionCapture {
         Ok(Self { pipeline: Rc::new(Pipeline::new(model)) })
     }
 
+    /// The length of the description feature the encoder reads (384, all-MiniLM-L6-v2's), or
+    /// `undefined` for an encoder that reads no text.
+    #[wasm_bindgen(getter, js_name = textWidth)]
+    pub fn text_width(&self) -> Option<usize> {
+        self.pipeline.model.config.text_width
+    }
+
     /// A streaming session over live samples (see `SessionOptions` in the type definitions).
     #[wasm_bindgen(js_name = startSession)]
     pub fn start_session(&self, options: SessionOptionsJs) -> Result<LiveSession, JsError> {
@@ -242,7 +254,8 @@ impl MotionCapture {
     /// Captures one 64-frame window at 20 fps. `slots` names the worn slots (`"LW+RP"`; LW, RW,
     /// LP, RP, H); per frame and slot, `acceleration` holds `[x, y, z]` m/s^2 without gravity and
     /// `orientation` a unit quaternion `[x, y, z, w]`, both in the window's world frame (Y up).
-    /// `iterations` of test-time optimisation; 0 turns it off.
+    /// `iterations` of test-time optimisation; 0 turns it off. `description`, optional: the
+    /// sentence feature of what the person is doing (see `LiveSession.describe`).
     #[wasm_bindgen(js_name = captureWindow)]
     pub fn capture_window(
         &self,
@@ -250,13 +263,18 @@ impl MotionCapture {
         #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] acceleration: JsValue,
         #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] orientation: JsValue,
         iterations: f64,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null | undefined")] description: JsValue,
     ) -> Result<CapturedWindow, JsError> {
         let slots = text_of(&slots, "slots")?;
         let (acceleration, orientation) = (floats_of(&acceleration, "acceleration")?, floats_of(&orientation, "orientation")?);
         let iterations = whole_number(iterations, "iterations", MAX_ITERATIONS)?;
+        let description = description_of(&description)?;
         let window = ImuWindow::from_flat(MOTION_FPS, &slots, &acceleration, &orientation).map_err(js_error)?;
         let options = (iterations > 0).then(|| OptimiseOptions { iterations, ..OptimiseOptions::default() });
-        let window = self.pipeline.capture_window(&window, options.as_ref()).map_err(js_error)?;
+        let window = match &description {
+            Some(text) => self.pipeline.capture_described(std::slice::from_ref(&window), &[Some(text)], options.as_ref()).map_err(js_error)?.remove(0),
+            None => self.pipeline.capture_window(&window, options.as_ref()).map_err(js_error)?,
+        };
         Ok(CapturedWindow { window })
     }
 }
@@ -422,6 +440,15 @@ impl LiveSession {
         let slot = Slot::from_code(&text_of(&slot, "slot")?).map_err(js_error)?;
         let (acceleration, orientation) = (floats_of(&acceleration, "acceleration")?, floats_of(&orientation, "orientation")?);
         self.session.push(slot, timestamp_ms, &acceleration, &orientation).map_err(js_error)
+    }
+
+    /// What the person is doing, for the windows captured from now on: a description's
+    /// sentence feature (a Float32Array of the encoder's text width, 384: what the server's
+    /// `/api/embed-text` and `/api/describe` answer as `feature`), or `null` for the IMUs alone.
+    /// Needs an encoder that reads text.
+    pub fn describe(&mut self, #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null")] feature: JsValue) -> Result<(), JsError> {
+        let feature = description_of(&feature)?;
+        self.session.describe(feature, &self.pipeline).map_err(js_error)
     }
 
     /// Captures every complete window and returns the frames that are final.

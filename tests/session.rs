@@ -13,7 +13,7 @@ use wasm_bindgen_test::wasm_bindgen_test;
 
 mod common;
 
-use common::{ENCODER, PRIOR, reference};
+use common::{ENCODER, PRIOR, fresh_model, reference, stand_in_feature};
 
 /// The fixture's window played forwards, backwards and forwards again (a valid motion: positions,
 /// accelerations and orientations all read the same backwards), 190 frames at 20 fps.
@@ -451,4 +451,34 @@ fn hostile_timestamps_and_limits_are_refused_and_the_session_goes_on() {
     let mut unstepped = phone_session("LP");
     let refused = (0..40_000).find_map(|i| unstepped.push(Slot::LeftHip, i as f64, &still.0, &still.1).err());
     assert!(refused.is_some_and(|e| e.to_string().contains("call step()")));
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_description_reaches_the_windows_captured_after_it() {
+    let window = long_window();
+    let slots = window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+    let mut session = phone_session(&slots);
+    let refused = session.describe(Some(stand_in_feature(1)), &Pipeline::new(fresh_model(None))).unwrap_err().to_string();
+    assert!(refused.contains("reads no text"), "{refused}");
+
+    // A freshly initialised encoder that reads text: this checks the plumbing, not what a
+    // description teaches. Bad features are refused; a description changes the motion of the
+    // windows after it, and taking it back restores the motion without one.
+    let reading = Pipeline::new(fresh_model(Some(384)));
+    assert!(session.describe(Some(vec![0.5; 3]), &reading).unwrap_err().to_string().contains("384"));
+    let mut broken = stand_in_feature(1);
+    broken[0] = f32::NAN;
+    assert!(session.describe(Some(broken), &reading).unwrap_err().to_string().contains("not finite"));
+    let plain = joints_of(&stream(&mut phone_session(&slots), &reading, &window, PLAIN, 0.0));
+    // Loud, so that a random projection's effect shows through a random encoder.
+    let loud: Vec<f32> = stand_in_feature(1).iter().map(|x| x * 100.0).collect();
+    session.describe(Some(loud), &reading).unwrap();
+    let described = joints_of(&stream(&mut session, &reading, &window, PLAIN, 0.0));
+    let moved = pose_difference(&plain, &described);
+    assert!(moved > 1e-3, "the description moved the motion by {moved} m only");
+    let mut session = phone_session(&slots);
+    session.describe(Some(stand_in_feature(1)), &reading).unwrap();
+    session.describe(None, &reading).unwrap();
+    let taken_back = joints_of(&stream(&mut session, &reading, &window, PLAIN, 0.0));
+    assert!(pose_difference(&plain, &taken_back) < 1e-5);
 }

@@ -6,28 +6,22 @@
 
 use burn::prelude::*;
 use ego4o::capture::CaptureModel;
-use ego4o::encoder::{EncoderConfig, PART_ROWS, SensorEncoder, TextTokens};
-use ego4o::prior::VqVaeBundle;
+use ego4o::encoder::{PART_ROWS, TextTokens};
 use ego4o::weights::Precision;
 use wasm_bindgen_test::wasm_bindgen_test;
 
 mod common;
 
-use common::{ENCODER, PRIOR, reference};
+use common::{PRIOR, fresh_model, reference, stand_in_feature};
 
 const WIDTH: usize = 384;
 
 fn reading_text() -> CaptureModel {
-    let prior = VqVaeBundle::from_bytes(PRIOR).unwrap();
-    let config = EncoderConfig { text_width: Some(WIDTH), ..EncoderConfig::cpu(prior.config.codebook_size) };
-    let encoder = SensorEncoder::new(&config, &Device::flex());
-    CaptureModel::new(config, encoder, prior, None)
+    fresh_model(Some(WIDTH))
 }
 
 fn feature(seed: usize) -> Vec<f32> {
-    let raw: Vec<f32> = (0..WIDTH).map(|i| ((i * 7 + seed * 13) % 23) as f32 - 11.0).collect();
-    let norm = raw.iter().map(|x| x * x).sum::<f32>().sqrt();
-    raw.into_iter().map(|x| x / norm).collect()
+    stand_in_feature(seed)
 }
 
 fn largest_difference(a: &[f32], b: &[f32]) -> f32 {
@@ -66,8 +60,8 @@ fn a_description_reaches_the_text_token_and_its_absence_changes_nothing() {
 fn descriptions_an_encoder_cannot_read_are_refused() {
     let (_, window) = reference();
     let windows = [window];
-    let shipped = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
-    let message = shipped.capture_described(&windows, &[Some(&feature(1))]).unwrap_err().to_string();
+    let not_reading = fresh_model(None);
+    let message = not_reading.capture_described(&windows, &[Some(&feature(1))]).unwrap_err().to_string();
     assert!(message.contains("reads no text"), "{message}");
 
     let model = reading_text();
@@ -77,4 +71,15 @@ fn descriptions_an_encoder_cannot_read_are_refused() {
     broken[3] = f32::NAN;
     assert!(model.capture_described(&windows, &[Some(&broken)]).unwrap_err().to_string().contains("not finite"));
     assert!(model.capture_described(&windows, &[None, None]).unwrap_err().to_string().contains("2 descriptions for 1 windows"));
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn an_encoder_extended_to_read_text_starts_exactly_where_it_was() {
+    let trained_without_text = fresh_model(None);
+    let (_, window) = reference();
+    let windows = [window];
+    let before = trained_without_text.capture(&windows).unwrap();
+    let extended = trained_without_text.reading_text(WIDTH).unwrap();
+    let described = extended.capture_described(&windows, &[Some(&feature(3))]).unwrap();
+    assert!(largest_difference(&described[0].latent, &before[0].latent) < 1e-5, "a fresh text projection gives the missing token");
 }

@@ -30,6 +30,22 @@ fn capture_matches_the_native_reference() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn described_capture_matches_the_native_reference() {
+    let (reference, window) = reference();
+    let model = CaptureModel::from_bytes(ENCODER, PRIOR).unwrap();
+    match (&reference.described, model.config.text_width) {
+        (Some(described), Some(_)) => {
+            let capture = model.capture_described(&[window], &[Some(&described.feature)]).unwrap().remove(0);
+            assert_eq!(capture.codes, described.codes, "codes with \"{}\"", described.text);
+            let worst = worst_difference(&capture.joints.to_flat(), &described.joints);
+            assert!(worst <= 1e-4, "worst difference {worst}");
+        }
+        (None, None) => {}
+        _ => panic!("the fixture's described capture and the shipped encoder disagree on reading text: regenerate the fixture"),
+    }
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn refinement_matches_the_native_reference() {
     let (reference, window) = reference();
     let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();

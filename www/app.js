@@ -7,6 +7,7 @@ import { requestMotionPermission, startPhoneSensors, PermissionError } from "./s
 import { createRelaySession, RelayListener, STREAMS } from "./relay.js";
 import { readSensorLoggerFiles, demoStreams, playStreams } from "./recording.js";
 import { Describer } from "./describe.js";
+import { Doing } from "./doing.js";
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -41,6 +42,7 @@ const hooks = {
 let capture = null;
 let view = null;
 let describer = null; // descriptions of the latest window from the server (describe.js)
+let doing = null; // what the person says they are doing, or fed-back descriptions (doing.js)
 let run = null; // the current live or replay run: { pipeline, clock(), stop() }
 
 // ---------------------------------------------------------------------------------------------
@@ -158,6 +160,7 @@ function startRun(pipeline, { clock, stop, speed = 1, label }) {
     if (eager && soon === null && pipeline.ready()) soon = setTimeout(step, 0);
   };
   const statusTimer = setInterval(renderStatus, 500);
+  if (doing?.feature) pipeline.describe(doing.feature);
   run = {
     pipeline, clock, label,
     stop() {
@@ -502,7 +505,8 @@ async function boot() {
     $("view-fallback").textContent += ` (${error.message})`;
   }
   requestAnimationFrame(animate);
-  describer = new Describer($("description"));
+  doing = new Doing($("doing"), (feature) => run?.pipeline.describe(feature));
+  describer = new Describer($("description"), location.origin, (answer) => doing.described(answer));
   describer.check();
   $("start").addEventListener("click", onStart);
   $("stop").addEventListener("click", stopRun);
@@ -516,6 +520,7 @@ async function boot() {
   try {
     await init();
     capture = new MotionCapture();
+    doing.enable(capture.textWidth);
     warmUp(capture);
     hooks.jointNames = jointNames();
     hooks.wasmReady = true;

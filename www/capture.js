@@ -71,6 +71,11 @@ export class Pipeline {
     return true;
   }
 
+  /** A description's sentence feature (Float32Array of 384) for the windows from now on; null: sensors only. */
+  describe(feature) {
+    if (!this.closed) this.session.describe(feature);
+  }
+
   /** Captures what is complete; returns { joints, frames, firstFrame, neededAt, stepMs } or null. */
   step() {
     if (this.closed) return null;

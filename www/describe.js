@@ -9,14 +9,15 @@ const UNREACHABLE = "Descriptions need the server, which is unreachable (offline
 
 export class Describer {
   /** @param element where the description is shown */
-  constructor(element, base = location.origin) {
+  constructor(element, base = location.origin, onDescribed = () => {}) {
     this.element = element;
     this.base = base;
+    this.onDescribed = onDescribed;
     this.model = null;
     this.pending = null;
     this.busy = false;
     this.lastAt = -Infinity;
-    this.latest = null; // { text, facts, model, ms }
+    this.latest = null; // { text, facts, feature, model, ms }
     this.count = 0;
   }
 
@@ -62,6 +63,7 @@ export class Describer {
         this.latest = answer;
         this.count++;
         this.show(answer.text, "live");
+        this.onDescribed(answer);
       } else if (response.status !== 429) {
         this.show(`No description: ${answer.error}`, "off");
       }

@@ -84,6 +84,18 @@ impl CaptureModel {
     }
 
     /// Whether decoding uses a decoder fine-tuned with the encoder rather than the prior's.
+    /// This model, its encoder trained without text, made to read `width`-number description
+    /// features (see [`SensorEncoder::reading_text`]): it captures as before until trained on.
+    pub fn reading_text(mut self, width: usize) -> Result<Self> {
+        if self.config.text_width.is_some() {
+            return Err(Error::Model("this encoder already reads text".into()));
+        }
+        self.config.text_width = Some(width);
+        self.config.check()?;
+        self.encoder = self.encoder.reading_text(width, &self.device);
+        Ok(self)
+    }
+
     pub fn has_tuned_decoder(&self) -> bool {
         self.tuned_decoder
     }
@@ -147,9 +159,10 @@ impl CaptureModel {
         let mut given = Vec::with_capacity(windows.len());
         for (i, text) in texts.iter().enumerate() {
             match text {
-                Some(feature) if feature.len() != width => return Err(Error::Shape(format!("description {i} has {} numbers; the encoder reads {width}", feature.len()))),
-                Some(feature) if !feature.iter().all(|x| x.is_finite()) => return Err(Error::Shape(format!("description {i} has a value that is not finite"))),
-                Some(feature) => features.extend_from_slice(feature),
+                Some(feature) => {
+                    self.check_description(feature).map_err(|e| Error::Shape(format!("description {i}: {e}")))?;
+                    features.extend_from_slice(feature);
+                }
                 None => features.extend(std::iter::repeat_n(0.0, width)),
             }
             given.push(if text.is_some() { 1.0f32 } else { 0.0 });
@@ -159,6 +172,21 @@ impl CaptureModel {
             given: Tensor::from_data(TensorData::new(given, [windows.len()]), &self.device),
         };
         self.capture_inputs(windows, Some(text), self.config.selection)
+    }
+
+    /// Whether this encoder can read `feature` as a description: it reads text, and the feature
+    /// has its width and finite values.
+    pub fn check_description(&self, feature: &[f32]) -> Result<()> {
+        let Some(width) = self.config.text_width else {
+            return Err(Error::Model("this encoder reads no text (its config has no text_width); capture without descriptions".into()));
+        };
+        if feature.len() != width {
+            return Err(Error::Shape(format!("a description feature of {} numbers; the encoder reads {width}", feature.len())));
+        }
+        if !feature.iter().all(|x| x.is_finite()) {
+            return Err(Error::Shape("a description feature with a value that is not finite".into()));
+        }
+        Ok(())
     }
 
     fn capture_inputs(&self, windows: &[ImuWindow], text: Option<TextTokens>, selection: CodeSelection) -> Result<Vec<Capture>> {

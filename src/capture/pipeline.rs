@@ -64,8 +64,21 @@ impl Pipeline {
     /// Captures `windows` in one batch through the encoder and decoder, then optimises each on its
     /// own when `optimise` is given.
     pub fn capture(&self, windows: &[ImuWindow], optimise: Option<&OptimiseOptions>) -> Result<Vec<CapturedWindow>> {
+        self.capture_texts(windows, None, optimise)
+    }
+
+    /// [`Self::capture`] with each window's description feature where one is known (see
+    /// [`CaptureModel::capture_described`]).
+    pub fn capture_described(&self, windows: &[ImuWindow], texts: &[Option<&[f32]>], optimise: Option<&OptimiseOptions>) -> Result<Vec<CapturedWindow>> {
+        self.capture_texts(windows, Some(texts), optimise)
+    }
+
+    fn capture_texts(&self, windows: &[ImuWindow], texts: Option<&[Option<&[f32]>]>, optimise: Option<&OptimiseOptions>) -> Result<Vec<CapturedWindow>> {
         let started = now_ms();
-        let captures = self.model.capture(windows)?;
+        let captures = match texts {
+            Some(texts) => self.model.capture_described(windows, texts)?,
+            None => self.model.capture(windows)?,
+        };
         let encode_ms = (now_ms() - started) / windows.len().max(1) as f64;
         captures.into_iter().zip(windows).map(|(capture, window)| self.refine(capture, window, encode_ms, optimise)).collect()
     }

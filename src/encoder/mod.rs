@@ -14,6 +14,7 @@ pub mod gumbel;
 pub mod input;
 
 use burn::nn::transformer::{TransformerEncoder, TransformerEncoderConfig, TransformerEncoderInput};
+use burn::module::Param;
 use burn::nn::{Embedding, EmbeddingConfig, Linear, LinearConfig};
 use burn::prelude::*;
 
@@ -84,6 +85,19 @@ impl SensorEncoder {
         }
     }
 
+    /// This encoder, trained without text, made to read `width`-number sentence features: the new
+    /// projection starts at the "missing" text token whatever it reads, so the extended encoder
+    /// begins exactly where this one is and learns what descriptions add.
+    pub fn reading_text(mut self, width: usize, device: &Device) -> Self {
+        let d = self.time_embedding.weight.dims()[1];
+        let missing_text = self.missing_modality.weight.val().slice([1..2, 0..d]).reshape([d]).to_device(device);
+        self.text_projection = Some(Linear {
+            weight: Param::from_tensor(Tensor::zeros([width, d], device)),
+            bias: Some(Param::from_tensor(missing_text)),
+        });
+        self
+    }
+
     /// Code logits `[part][batch, tokens, codebook_size]` from IMU tokens
     /// `[batch, 6 rows, tokens, token_inputs]`, a presence mask `[batch, 6 rows]` (1 = worn), and
     /// the windows' descriptions if any (ignored by an encoder that reads no text).
@@ -106,7 +120,10 @@ impl SensorEncoder {
                 let image = missing.clone().slice([0..batch, 0..1, 0..d]);
                 let missing_text = missing.slice([0..batch, 1..2, 0..d]);
                 let given = text.given.reshape([batch, 1, 1]);
-                let described = projection.forward(text.features).reshape([batch, 1, d]);
+                // Sentence features are unit length: scaled so their entries are about unit
+                // size, as the IMU inputs are, so the projection learns at the same pace.
+                let width = text.features.dims()[1];
+                let described = projection.forward(text.features.mul_scalar((width as f64).sqrt())).reshape([batch, 1, d]);
                 Tensor::cat(vec![image, described * given.clone() + missing_text * given.neg().add_scalar(1.0)], 1)
             }
             _ => missing,

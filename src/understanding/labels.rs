@@ -85,4 +85,28 @@ impl ClipLabels {
             style: STYLES.iter().find(|label| label.key == style)?,
         })
     }
+
+    /// The labels of the clip mirrored left to right: a content naming a side names the other.
+    pub fn mirrored(self) -> Self {
+        let swapped: String = self.content.key.split('-').map(|word| match word {
+            "left" => "right",
+            "right" => "left",
+            word => word,
+        }).collect::<Vec<_>>().join("-");
+        let content = CONTENTS.iter().find(|label| label.key == swapped).unwrap_or(self.content);
+        Self { content, style: self.style }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirrored_labels_name_the_other_side() {
+        let labels = |name: &str| ClipLabels::of_clip(name).unwrap();
+        assert_eq!(labels("dataset-1_wave-left-hand_happy_001").mirrored().content.key, "wave-right-hand");
+        assert_eq!(labels("dataset-2_walk-turn-right_normal_003").mirrored().content.key, "walk-turn-left");
+        assert_eq!(labels("dataset-1_walk-back_sad_002").mirrored(), labels("dataset-1_walk-back_sad_002"));
+    }
 }

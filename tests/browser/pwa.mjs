@@ -342,6 +342,9 @@ try {
   await new Promise((r) => setTimeout(r, startEpoch + CALIBRATE_AT_MS - Date.now()));
   await page.selectOption("#calibration-pose", "seated");
   await page.click("#calibrate");
+  // What the person says they are doing reaches the capture (the server embeds the text).
+  await page.fill("#doing-text", "sits on a chair, then stands up");
+  await page.click("#doing button[type=submit]");
   // Frames rendered must keep growing while the recording plays.
   const rendered = [];
   const endAt = startEpoch + STILL_MS + recording.seconds * 1000 + 1500;
@@ -378,6 +381,8 @@ try {
     description: window.ego4o.description,
     descriptions: window.ego4o.descriptions,
     descriptionShown: document.getElementById("description").textContent,
+    doingShown: !document.getElementById("doing").hidden,
+    doingState: document.getElementById("doing-state").textContent,
   }));
   live.sent = phoneStream(live.stamps);
   const phoneRow = live.status?.slots.find((s) => s.slot === "RP");
@@ -392,6 +397,7 @@ try {
   check("the watch's relayed samples reached the page", watchRow && watchRow.samples >= 0.9 * posted.posted && live.relay?.samples > 0, `posted ${posted.posted} in ${posted.messages} pushes (${posted.failures} failed), page got ${live.relay?.samples} (${live.relay?.dropped} dropped), status ${watchRow?.samples}`);
   check("watch rate shown near the rate sent", watchRow && Math.abs(watchRow.rateHz - posted.rateHz) / posted.rateHz < 0.2, `sent ${posted.rateHz.toFixed(1)} Hz, shown ${watchRow?.rateHz.toFixed(1)} Hz`);
   check("a description of the replayed motion appears under the skeleton", live.descriptions >= 1 && live.description?.text?.length > 0 && live.descriptionShown === live.description.text, `${live.descriptions} descriptions, shown ${JSON.stringify(live.descriptionShown)}`);
+  check("a typed description reaches the capture", live.doingShown && /now reads/.test(live.doingState), `form shown: ${live.doingShown}; ${JSON.stringify(live.doingState)}`);
   report.description = live.description && { text: live.description.text, model: live.description.model, ms: live.description.ms, descriptions: live.descriptions };
   check("the status table shows both devices", live.table.length === 2 && live.table.every((r) => Number(r[2]) > 0), JSON.stringify(live.table));
   // Events are stamped when the page dispatches them: a page starved of CPU makes real holes in

@@ -91,7 +91,9 @@ const OPERATIONS = {
       }
       return q;
     };
-    const window = capture.captureWindow(maybe(() => "LW+RP"), maybe(() => values(64 * 2 * 3)), maybe(quaternions), maybe(() => pick([0, 0, 1, 5])));
+    // A description feature (384 numbers) is optional, and refused by an encoder without text.
+    const description = random() < 0.5 ? undefined : maybe(() => values(384));
+    const window = capture.captureWindow(maybe(() => "LW+RP"), maybe(() => values(64 * 2 * 3)), maybe(quaternions), maybe(() => pick([0, 0, 1, 5])), description);
     const out = [window.joints, window.codes];
     window.free();
     return out;
@@ -114,6 +116,13 @@ const OPERATIONS = {
           frames.free();
         }
         if (random() < 0.01) session[pick(["calibrateStanding", "calibrateSeated", "calibrateTPose"])](maybe(() => pick([1, 2, 5])), random() < 0.5 ? undefined : number());
+        if (random() < 0.01) {
+          try {
+            session.describe(maybe(() => Float32Array.from({ length: 384 }, () => random() - 0.5)));
+          } catch (error) {
+            if (error instanceof WebAssembly.RuntimeError) throw error;
+          }
+        }
       }
       const last = session.finish();
       out.push(last.joints, last.root);

@@ -107,6 +107,23 @@ throwsWith(() => session.push("RP", 1010, [0, "9.8", 0], [0, 0, 0, 1]), "not a n
 throwsWith(() => capture.captureWindow("RP", new Float32Array(64 * 3), new Float32Array(64 * 4), NaN), "iterations must be a whole number");
 throwsWith(() => capture.captureWindow("RP", new Float32Array(64 * 3), new Float32Array(64 * 4), 1e9), "iterations must be a whole number");
 throwsWith(() => capture.startSession({ slots: "RP", optimise: { iterations: 1e9 } }), "more than 1000");
+// A description's feature: 384 finite numbers, read only by an encoder that reads text.
+const still = [new Float32Array(64 * 3), new Float32Array(64 * 4).map((_, i) => (i % 4 === 3 ? 1 : 0))];
+const unit = new Float32Array(384).fill(1 / Math.sqrt(384));
+if (capture.textWidth === undefined) {
+  throwsWith(() => capture.captureWindow("RP", ...still, 0, unit), "reads no text");
+  throwsWith(() => session.describe(unit), "reads no text");
+} else {
+  assert.strictEqual(capture.textWidth, 384);
+  const described = capture.captureWindow("RP", ...still, 0, unit);
+  assert.ok(Array.from(described.joints).every(Number.isFinite));
+  described.free();
+  throwsWith(() => capture.captureWindow("RP", ...still, 0, new Float32Array(383)), "384");
+  throwsWith(() => session.describe(new Float32Array(384).fill(NaN)), "not finite");
+  session.describe(unit);
+  session.describe(null);
+}
+throwsWith(() => capture.captureWindow("RP", ...still, 0, "waving"), "description must be a Float32Array");
 const filter = new OrientationFilter();
 throwsWith(() => filter.update(0, { length: -1 }, [0, 0, 0]), "acceleration must be");
 filter.update(0, [0, 0, 9.81], [0, 0, 0]);

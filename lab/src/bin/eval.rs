@@ -62,6 +62,9 @@ enum Report {
         reports: PathBuf,
         #[arg(long, default_value = "capture")]
         name: String,
+        /// The sentence encoder of the reference descriptions, for an encoder that reads text.
+        #[arg(long, default_value = ego4o_text::DEFAULT_MODEL_DIR)]
+        text_model: PathBuf,
     },
     /// Test-time optimisation at several iteration budgets: error, residuals and time per window.
     OptimBudget {
@@ -121,9 +124,9 @@ enum Report {
 fn main() -> ego4o_lab::Result<()> {
     match Cli::parse().report {
         Report::Vqvae(options) => vqvae::run(&options).map(drop),
-        Report::Capture { weights, imuposer, source, seed, iterations, acceleration_weight, orientation_weight, windows, wasm_runs, reports, name } => {
+        Report::Capture { weights, imuposer, source, seed, iterations, acceleration_weight, orientation_weight, windows, wasm_runs, reports, name, text_model } => {
             let optimise = capture_report::optimise_options(iterations, acceleration_weight, orientation_weight);
-            capture_report::run(&CaptureOptions { weights, imuposer, source, seed, optimise, windows, wasm_runs, reports, name }).map(drop)
+            capture_report::run(&CaptureOptions { weights, imuposer, source, seed, optimise, windows, wasm_runs, reports, name, text_model }).map(drop)
         }
         Report::OptimBudget { weights, budgets, anchors, windows, source, seed, reports, name } => {
             optim_budget::run(&BudgetOptions { weights, budgets, windows, anchors, source, seed, reports, name }).map(drop)

@@ -12,7 +12,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use ego4o::capture::CodeSelection;
 use ego4o::motion::normalise::StdScope;
 use ego4o::prior::Variant;
-use ego4o_lab::train::runs::{self, DescribeOptions, EncoderLoss, RealSensorOptions, RunOptions};
+use ego4o_lab::train::runs::{self, DescribeOptions, EncoderLoss, RealSensorOptions, RunOptions, TextOptions};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum VariantArg {
@@ -88,6 +88,8 @@ enum Model {
         #[command(flatten)]
         real: RealSensorOptions,
         #[command(flatten)]
+        text: TextOptions,
+        #[command(flatten)]
         run: RunOptions,
     },
     /// The IMUPoser-style baseline, on the encoder's windows (the prior gives the normaliser).
@@ -152,7 +154,7 @@ fn main() -> ego4o_lab::Result<()> {
             };
             runs::train_vqvae(variant, std_scope, &run, &command)
         }
-        Model::Encoder { prior, loss, real, run } => runs::train_encoder(&prior, &loss.into(), &real, &run, &command),
+        Model::Encoder { prior, loss, real, text, run } => runs::train_encoder(&prior, &loss.into(), &real, &text, &run, &command),
         Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),
         Model::Describe(options) => runs::train_describe(&options, &command),
         Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),

@@ -40,6 +40,17 @@ pub struct MotionFile {
     pub amc_fps: f32,
 }
 
+/// How a window relates to the clip it is named after.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WindowOrigin {
+    /// The clip as recorded, or time-warped or perturbed: its labels hold.
+    Recorded,
+    /// The clip mirrored left to right: labels naming a side name the other one.
+    Mirrored,
+    /// Arms of one window on another's body: no one clip's labels hold.
+    Recombined,
+}
+
 /// Windows of one split with what was skipped and a hash of the source files.
 #[derive(Debug, Default)]
 pub struct WindowSet {
@@ -48,6 +59,8 @@ pub struct WindowSet {
     pub valid: Vec<usize>,
     /// Clip name of each window.
     pub clips: Vec<String>,
+    /// How each window relates to its clip (what its clip's labels say of it).
+    pub origins: Vec<WindowOrigin>,
     /// Clips shorter than one window, padded to one.
     pub padded: Vec<String>,
     /// Clips too short to use at all (under `MIN_PADDED_FRAMES` at 20 fps).
@@ -65,6 +78,7 @@ impl WindowSet {
         self.windows = indices.iter().map(|&i| self.windows[i].clone()).collect();
         self.valid = indices.iter().map(|&i| self.valid[i]).collect();
         self.clips = indices.iter().map(|&i| self.clips[i].clone()).collect();
+        self.origins = indices.iter().map(|&i| self.origins[i]).collect();
     }
 
     /// Appends `other`, whose windows training draws `repeat` times as often as once each.
@@ -79,6 +93,7 @@ impl WindowSet {
         self.windows.extend(other.windows);
         self.valid.extend(other.valid);
         self.clips.extend(other.clips);
+        self.origins.extend(other.origins);
         self.padded.extend(other.padded);
         self.skipped.extend(other.skipped);
         let mut hash = Sha256::new();
@@ -97,6 +112,7 @@ impl WindowSet {
                 extra.windows.push(with_arms_of(&self.windows[body], &self.windows[donor])?);
                 extra.valid.push(self.valid[body].min(self.valid[donor]));
                 extra.clips.push(format!("{}+arms:{}", self.clips[body], self.clips[donor]));
+                extra.origins.push(WindowOrigin::Recombined);
             }
         }
         let hash = self.data_hash.clone();
@@ -174,7 +190,7 @@ pub fn load_motion(file: &MotionFile) -> Result<JointSequence> {
 /// One clip's windows, mirrored copies after them when `mirror` is set, and those of the clip's
 /// time-warped and perturbed copies that `augment` asks for (seeded by the clip's name);
 /// `None` when the clip is too short to use.
-fn clip_windows(file: &MotionFile, hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<Option<Vec<PaddedWindow>>> {
+fn clip_windows(file: &MotionFile, hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<Option<Vec<(PaddedWindow, WindowOrigin)>>> {
     let joints = load_motion(file)?;
     let mut clips = vec![joints.clone()];
     if augment.contains(&Augmentation::TimeWarp) {
@@ -186,13 +202,14 @@ fn clip_windows(file: &MotionFile, hop: usize, mirror: bool, augment: &[Augmenta
         let seed = file.name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
         clips.push(perturbed_bones(&joints, BONE_PERTURBATION_DEGREES, &mut SmallRng::seed_from_u64(seed))?);
     }
+    let mut clips: Vec<(JointSequence, WindowOrigin)> = clips.into_iter().map(|c| (c, WindowOrigin::Recorded)).collect();
     if mirror {
-        clips.extend(clips.iter().map(|c| c.mirrored()).collect::<Vec<_>>());
+        clips.extend(clips.iter().map(|(c, _)| (c.mirrored(), WindowOrigin::Mirrored)).collect::<Vec<_>>());
     }
     let mut cut = Vec::new();
-    for clip in &clips {
+    for (clip, origin) in &clips {
         match padded_windows(clip, WINDOW_FRAMES, hop) {
-            Ok(windows) => cut.extend(windows),
+            Ok(windows) => cut.extend(windows.into_iter().map(|w| (w, *origin))),
             Err(Error::TooShort { .. }) if cut.is_empty() => return Ok(None),
             // A warped copy may fall under the shortest clip; the others stay.
             Err(Error::TooShort { .. }) => {}
@@ -212,7 +229,7 @@ pub fn load_windows(files: &[MotionFile], hop: usize, mirror: bool) -> Result<Wi
 /// perturbations); part recombination works on windows ([`WindowSet::recombine_arms`]).
 pub fn load_augmented_windows(files: &[MotionFile], hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<WindowSet> {
     let middle = files.len() / 2;
-    let results: Vec<Result<Vec<(&MotionFile, Option<Vec<PaddedWindow>>, Vec<u8>)>>> = std::thread::scope(|scope| {
+    let results: Vec<Result<Vec<(&MotionFile, Option<Vec<(PaddedWindow, WindowOrigin)>>, Vec<u8>)>>> = std::thread::scope(|scope| {
         let handles: Vec<_> = [&files[..middle], &files[middle..]]
             .into_iter()
             .map(|part| {
@@ -235,11 +252,12 @@ pub fn load_augmented_windows(files: &[MotionFile], hop: usize, mirror: bool, au
                 set.skipped.push(file.name.clone());
                 continue;
             };
-            if cut.iter().any(|w| w.valid < WINDOW_FRAMES) {
+            if cut.iter().any(|(w, _)| w.valid < WINDOW_FRAMES) {
                 set.padded.push(file.name.clone());
             }
-            for window in cut {
+            for (window, origin) in cut {
                 set.clips.push(file.name.clone());
+                set.origins.push(origin);
                 set.valid.push(window.valid);
                 set.windows.push(window.features);
             }

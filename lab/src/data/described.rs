@@ -6,7 +6,11 @@ use ego4o::motion::window::MOTION_FPS;
 use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::understanding::{ClipLabels, MotionFacts, Phrasing, describe};
 
-use super::dataset::WindowSet;
+use std::collections::HashMap;
+
+use ego4o_text::TextEncoder;
+
+use super::dataset::{WindowOrigin, WindowSet};
 use crate::Result;
 
 #[derive(Clone, Debug)]
@@ -43,10 +47,45 @@ pub fn described_windows(set: &WindowSet, prior: &VqVaeBundle) -> Result<Vec<Des
     set.windows
         .iter()
         .zip(codes)
-        .zip(&set.clips)
-        .map(|((window, codes), clip)| {
+        .enumerate()
+        .map(|(i, (window, codes))| {
             let joints = recover_joints(window, MOTION_FPS)?;
-            Ok(DescribedWindow { labels: ClipLabels::of_clip(clip), clip: clip.clone(), codes, facts: MotionFacts::measure(&joints)? })
+            Ok(DescribedWindow { labels: window_labels(set, i), clip: set.clips[i].clone(), codes, facts: MotionFacts::measure(&joints)? })
         })
         .collect()
+}
+
+/// What window `i`'s clip labels say of it: side-swapped for a mirrored window, none for a
+/// recombined one (or a clip without Bandai's labels).
+pub fn window_labels(set: &WindowSet, i: usize) -> Option<ClipLabels> {
+    let labels = ClipLabels::of_clip(&set.clips[i])?;
+    match set.origins[i] {
+        WindowOrigin::Recorded => Some(labels),
+        WindowOrigin::Mirrored => Some(labels.mirrored()),
+        WindowOrigin::Recombined => None,
+    }
+}
+
+/// A label + fact description of every window of `set`, phrased by `phrasing(i)`, its facts
+/// measured on the window's real frames.
+pub fn window_descriptions(set: &WindowSet, phrasing: impl Fn(usize) -> Phrasing) -> Result<Vec<String>> {
+    (0..set.windows.len())
+        .map(|i| {
+            let joints = recover_joints(&set.windows[i], MOTION_FPS)?;
+            let facts = MotionFacts::measure(&joints.slice(0, set.valid[i].min(joints.frames())))?;
+            Ok(describe(window_labels(set, i).as_ref(), &facts, phrasing(i)))
+        })
+        .collect()
+}
+
+/// The sentence feature of each of `texts`, each distinct text encoded once, 64 at a time.
+pub fn description_features(encoder: &TextEncoder, texts: &[String]) -> Result<Vec<Vec<f32>>> {
+    let mut distinct: Vec<&str> = texts.iter().map(String::as_str).collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    let mut features = HashMap::with_capacity(distinct.len());
+    for chunk in distinct.chunks(64) {
+        features.extend(chunk.iter().copied().zip(encoder.sentence_features(chunk)?));
+    }
+    Ok(texts.iter().map(|text| features[text.as_str()].clone()).collect())
 }

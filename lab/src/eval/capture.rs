@@ -23,24 +23,47 @@ use crate::report::OrderedMap;
 
 /// Anything that turns sensor windows into joints.
 pub trait Capturer {
-    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>>;
+    /// `first`: the index of `windows[0]` among the windows evaluated, so a method given a
+    /// description of each window finds theirs.
+    fn capture_joints(&self, windows: &[ImuWindow], first: usize) -> Result<Vec<JointSequence>>;
 }
 
 impl Capturer for CaptureModel {
-    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+    fn capture_joints(&self, windows: &[ImuWindow], _first: usize) -> Result<Vec<JointSequence>> {
         Ok(self.capture(windows)?.into_iter().map(|c| c.joints).collect())
     }
 }
 
 impl Capturer for ImuPoserBundle {
-    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+    fn capture_joints(&self, windows: &[ImuWindow], _first: usize) -> Result<Vec<JointSequence>> {
         crate::baselines::imuposer::capture(self, windows)
     }
 }
 
 impl Capturer for MeanPose {
-    fn capture_joints(&self, windows: &[ImuWindow]) -> Result<Vec<JointSequence>> {
+    fn capture_joints(&self, windows: &[ImuWindow], _first: usize) -> Result<Vec<JointSequence>> {
         self.capture(windows)
+    }
+}
+
+/// The capture model given a description of every evaluated window (its sentence feature).
+pub struct DescribedCapture<'a> {
+    pub model: &'a CaptureModel,
+    pub descriptions: &'a [Vec<f32>],
+}
+
+/// The description features of `count` windows from `first`, as capture takes them.
+pub fn descriptions_from(descriptions: &[Vec<f32>], first: usize, count: usize) -> Result<Vec<Option<&[f32]>>> {
+    let chosen = descriptions.get(first..first + count).ok_or_else(|| {
+        ego4o::Error::Shape(format!("descriptions for {} windows; windows {first}..{} were asked for", descriptions.len(), first + count))
+    })?;
+    Ok(chosen.iter().map(|d| Some(d.as_slice())).collect())
+}
+
+impl Capturer for DescribedCapture<'_> {
+    fn capture_joints(&self, windows: &[ImuWindow], first: usize) -> Result<Vec<JointSequence>> {
+        let texts = descriptions_from(self.descriptions, first, windows.len())?;
+        Ok(self.model.capture_described(windows, &texts)?.into_iter().map(|c| c.joints).collect())
     }
 }
 
@@ -128,6 +151,11 @@ pub enum MethodKey {
     Ego4oImuArgmax,
     /// Decoded from the expected code, for an encoder trained for the argmax.
     Ego4oImuExpected,
+    /// Ego4o given each window's reference description (labels + facts of the true motion, the
+    /// held-out phrasing) beside the IMUs, encoder and decoder alone.
+    Ego4oTextRefNoOptim,
+    /// The same with test-time optimisation.
+    Ego4oTextRef,
 }
 
 impl MethodKey {
@@ -140,6 +168,8 @@ impl MethodKey {
             MethodKey::Ego4oImu => "ego4o_imu",
             MethodKey::Ego4oImuArgmax => "ego4o_imu_argmax",
             MethodKey::Ego4oImuExpected => "ego4o_imu_expected",
+            MethodKey::Ego4oTextRefNoOptim => "ego4o_text_ref_no_optim",
+            MethodKey::Ego4oTextRef => "ego4o_text_ref",
         }
     }
 
@@ -203,6 +233,8 @@ impl MethodScores {
 pub struct CaptureEvaluation {
     /// The scores of each configuration, in [`CONFIGURATIONS`] order.
     pub configs: OrderedMap<&'static str, MethodScores>,
+    /// Each window's MPJPE (mm) per configuration (in the same order) and score key.
+    pub window_mpjpe: Vec<OrderedMap<ScoreKey, Vec<f64>>>,
     pub gt_jitter_km_s3: f64,
 }
 
@@ -221,6 +253,12 @@ impl CaptureEvaluation {
             .collect()
     }
 
+    /// The mean MPJPE (mm) of `key` over every configuration and the windows `windows`.
+    pub fn mean_mpjpe_over(&self, key: ScoreKey, windows: &[usize]) -> f64 {
+        let values: Vec<f64> = self.window_mpjpe.iter().filter_map(|c| c.get(&key)).flat_map(|each| windows.iter().map(|&i| each[i])).collect();
+        values.iter().sum::<f64>() / values.len().max(1) as f64
+    }
+
     /// The configurations on which `better` has the lower MPJPE than `worse`.
     pub fn configs_below(&self, better: ScoreKey, worse: ScoreKey) -> usize {
         self.configs.values().filter(|s| s.of(better).mpjpe_mm < s.of(worse).mpjpe_mm).count()
@@ -232,14 +270,15 @@ pub fn sensor_count(config: &str) -> usize {
     config.split('+').count()
 }
 
-fn score_all(capturer: &dyn Capturer, windows: &[ImuWindow], truth: &[JointSequence]) -> Result<CaptureScores> {
+/// The mean scores of `capturer` over `windows`, and each window's MPJPE.
+fn score_all(capturer: &dyn Capturer, windows: &[ImuWindow], truth: &[JointSequence]) -> Result<(CaptureScores, Vec<f64>)> {
     let mut scores = Vec::with_capacity(windows.len());
-    for (chunk, truth) in windows.chunks(64).zip(truth.chunks(64)) {
-        for ((predicted, truth), sensed) in capturer.capture_joints(chunk)?.iter().zip(truth).zip(chunk) {
+    for (k, (chunk, truth)) in windows.chunks(64).zip(truth.chunks(64)).enumerate() {
+        for ((predicted, truth), sensed) in capturer.capture_joints(chunk, k * 64)?.iter().zip(truth).zip(chunk) {
             scores.push(CaptureScores::of(predicted, truth, sensed)?);
         }
     }
-    Ok(CaptureScores::mean(&scores))
+    Ok((CaptureScores::mean(&scores), scores.iter().map(|s| s.mpjpe_mm).collect()))
 }
 
 /// Scores every method on every configuration. `signals[i]` holds all five clean slots of the
@@ -253,6 +292,7 @@ pub fn evaluate_capture(
     seed: u64,
 ) -> Result<CaptureEvaluation> {
     let mut configs = Vec::with_capacity(CONFIGURATIONS.len());
+    let mut window_mpjpe = Vec::with_capacity(CONFIGURATIONS.len());
     for (c, &config) in CONFIGURATIONS.iter().enumerate() {
         let slots = parse_configuration(config)?;
         let mut clean = Vec::with_capacity(signals.len());
@@ -263,16 +303,24 @@ pub fn evaluate_capture(
             noisy.push(window.keep(&slots, Some(noise), &mut rng)?);
         }
         let mut scores = Vec::new();
+        let mut per_window = Vec::new();
         for method in methods {
-            scores.push((method.key.clean(), score_all(method.capturer, &clean, truth)?));
+            let mut score = |key: ScoreKey, windows: &[ImuWindow]| -> Result<()> {
+                let (mean, each) = score_all(method.capturer, windows, truth)?;
+                scores.push((key, mean));
+                per_window.push((key, each));
+                Ok(())
+            };
+            score(method.key.clean(), &clean)?;
             if method.key.reads_sensors() {
-                scores.push((method.key.noisy(), score_all(method.capturer, &noisy, truth)?));
+                score(method.key.noisy(), &noisy)?;
             }
         }
         configs.push((config, OrderedMap(scores)));
+        window_mpjpe.push(OrderedMap(per_window));
     }
     let gt_jitter_km_s3 = truth.iter().map(jitter).sum::<f64>() / truth.len().max(1) as f64;
-    Ok(CaptureEvaluation { configs: OrderedMap(configs), gt_jitter_km_s3 })
+    Ok(CaptureEvaluation { configs: OrderedMap(configs), window_mpjpe, gt_jitter_km_s3 })
 }
 
 /// Mean MPJPE (mm) of `capturer` on windows each keeping one configuration in turn (window i
@@ -284,7 +332,7 @@ pub fn rotating_configuration_mpjpe(capturer: &dyn Capturer, truth: &[JointSeque
         .enumerate()
         .map(|(i, window)| window.keep(&parse_configuration(CONFIGURATIONS[i % CONFIGURATIONS.len()])?, None, &mut rng))
         .collect::<Result<Vec<_>>>()?;
-    Ok(score_all(capturer, &windows, truth)?.mpjpe_mm)
+    Ok(score_all(capturer, &windows, truth)?.0.mpjpe_mm)
 }
 
 #[cfg(test)]

@@ -10,13 +10,16 @@ use ego4o::motion::window::WINDOW_FRAMES;
 use ego4o::optimise::OptimiseOptions;
 use ego4o::sensors::noise::NoiseModel;
 
-use super::capture::{CaptureEvaluation, Method, MethodKey, MethodScores, ScoreKey, evaluate_capture, sensor_count};
+use super::capture::{CaptureEvaluation, DescribedCapture, Method, MethodKey, MethodScores, ScoreKey, evaluate_capture, sensor_count};
 use super::ego4o_imu::{OptimisedCapture, OtherSelection, thread_pipelines};
 use super::inputs::{CaptureWeights, ScoredSet, Source, sensed, spread};
 use crate::Result;
 use crate::baselines::imuposer::ImuPoserBundle;
 use crate::bench::node::time_in_node;
 use crate::data::dataset::WindowSet;
+use crate::data::described::{description_features, window_descriptions, window_labels};
+use ego4o::understanding::Phrasing;
+use ego4o_text::TextEncoder;
 use crate::data::read_file;
 use crate::plot::grouped_bars;
 use crate::report::{OrderedMap, command, table, write_plot, write_report};
@@ -38,6 +41,8 @@ pub struct CaptureOptions {
     pub wasm_runs: usize,
     pub reports: PathBuf,
     pub name: String,
+    /// The sentence encoder of the reference descriptions (for an encoder that reads text).
+    pub text_model: PathBuf,
 }
 
 /// The library's optimisation options with the budget and energy weights given in their place.
@@ -76,7 +81,40 @@ pub struct SetScores {
     pub average: MethodScores,
     /// Means over the configurations of 1, 2 and 3 sensors.
     pub by_sensor_count: OrderedMap<usize, MethodScores>,
+    /// Clean MPJPE over the 24 configurations of the windows of each content group where text
+    /// should help most (Bandai's labels; empty for unlabelled motion).
+    pub by_content: OrderedMap<&'static str, ContentScores>,
     pub comparison: Comparison,
+}
+
+/// One content group's windows and each method's clean MPJPE (mm) over them.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContentScores {
+    pub windows: usize,
+    pub mpjpe_mm: OrderedMap<ScoreKey, f64>,
+}
+
+/// The content groups of [`SetScores::by_content`], by Bandai content label.
+const CONTENT_GROUPS: [(&str, &[&str]); 5] = [
+    ("one_hand_waves_or_raises", &["wave-left-hand", "wave-right-hand", "raise-up-left-hand", "raise-up-right-hand"]),
+    ("both_hands_wave_or_raise", &["wave-both-hands", "raise-up-both-hands"]),
+    ("walking", &["walk", "walk-back", "walk-left", "walk-right"]),
+    ("running", &["run", "dash"]),
+    ("turning", &["walk-turn-left", "walk-turn-right"]),
+];
+
+fn content_scores(set: &WindowSet, evaluation: &CaptureEvaluation) -> OrderedMap<&'static str, ContentScores> {
+    let clean: Vec<ScoreKey> = evaluation.keys().into_iter().filter(|k| !k.noisy).collect();
+    CONTENT_GROUPS
+        .iter()
+        .filter_map(|&(group, contents)| {
+            let windows: Vec<usize> = (0..set.windows.len()).filter(|&i| window_labels(set, i).is_some_and(|l| contents.contains(&l.content.key))).collect();
+            (!windows.is_empty()).then(|| {
+                let mpjpe_mm = clean.iter().map(|&key| (key, evaluation.mean_mpjpe_over(key, &windows))).collect();
+                (group, ContentScores { windows: windows.len(), mpjpe_mm })
+            })
+        })
+        .collect()
 }
 
 impl SetScores {
@@ -92,6 +130,7 @@ impl SetScores {
             scored,
             gt_jitter_km_s3: evaluation.gt_jitter_km_s3,
             by_sensor_count: (1..=3).map(|n| (n, evaluation.average_where(|c| sensor_count(c) == n))).collect(),
+            by_content: content_scores(set, &evaluation),
             comparison: Comparison::of(&evaluation, &average),
             average,
             configs: evaluation.configs,
@@ -138,6 +177,21 @@ pub struct Comparison {
     pub configs_no_optim_below_imuposer_noisy: usize,
     pub configs_optim_below_no_optim: usize,
     pub configs_optim_below_no_optim_noisy: usize,
+    /// With the reference descriptions (an encoder that reads text).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub text_ref: Option<TextComparison>,
+}
+
+/// Ego4o given descriptions against IMUPoser and against itself without them.
+#[derive(Clone, Debug, Serialize)]
+pub struct TextComparison {
+    pub mpjpe_ratio_to_imuposer: f64,
+    pub mpjpe_ratio_to_imuposer_noisy: f64,
+    pub mpjpe_ratio_to_ego4o_imu: f64,
+    /// The same over the one-wrist configurations (`LW`, `RW`).
+    pub mpjpe_ratio_to_ego4o_imu_one_wrist: f64,
+    pub configs_below_ego4o_imu: usize,
+    pub configs_below_ego4o_imu_noisy: usize,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -219,21 +273,35 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
     let mean_pose = options.source.train_mean_pose()?;
     let optimised = OptimisedCapture::new(&pipelines, options.optimise);
     let (other_key, other_selection) = OtherSelection::of(&ego4o);
-    let methods = [
-        Method { key: MethodKey::MeanPose, capturer: &mean_pose },
-        Method { key: MethodKey::Imuposer, capturer: &imuposer },
-        // The paper's Ego4o-IMU refines the encoder's latent; its "w/o optim" is the ablation.
-        Method { key: MethodKey::Ego4oImuNoOptim, capturer: &ego4o },
-        Method { key: MethodKey::Ego4oImu, capturer: &optimised },
-        Method { key: other_key, capturer: &other_selection },
-    ];
+    let text_encoder = ego4o.config.text_width.map(|_| TextEncoder::load(&options.text_model)).transpose()?;
     let noise = NoiseModel::consumer_devices();
+    // The described rows read each set's own descriptions, so each set gets its methods.
+    let score_set = |set: &WindowSet, source: String| -> Result<SetScores> {
+        let descriptions = match &text_encoder {
+            Some(encoder) => Some(description_features(encoder, &window_descriptions(set, |_| Phrasing::Reference)?)?),
+            None => None,
+        };
+        let described = descriptions.as_deref().map(|d| (DescribedCapture { model: &ego4o, descriptions: d }, OptimisedCapture::described(&pipelines, options.optimise, d)));
+        let mut methods = vec![
+            Method { key: MethodKey::MeanPose, capturer: &mean_pose },
+            Method { key: MethodKey::Imuposer, capturer: &imuposer },
+            // The paper's Ego4o-IMU refines the encoder's latent; its "w/o optim" is the ablation.
+            Method { key: MethodKey::Ego4oImuNoOptim, capturer: &ego4o },
+            Method { key: MethodKey::Ego4oImu, capturer: &optimised },
+            Method { key: other_key, capturer: &other_selection },
+        ];
+        if let Some((plain, refined)) = &described {
+            methods.push(Method { key: MethodKey::Ego4oTextRefNoOptim, capturer: plain });
+            methods.push(Method { key: MethodKey::Ego4oTextRef, capturer: refined });
+        }
+        SetScores::of(&methods, set, source, &noise, options.seed)
+    };
     let (test, source) = options.source.spread_windows(options.windows)?;
-    let scored = SetScores::of(&methods, &test, source, &noise, options.seed)?;
+    let scored = score_set(&test, source)?;
     let ood = match options.source.ood_windows()? {
         Some((set, source)) => {
             let (set, source) = spread(set, source, options.windows);
-            Some(SetScores::of(&methods, &set, source, &noise, options.seed)?)
+            Some(score_set(&set, source)?)
         }
         None => None,
     };
@@ -302,6 +370,18 @@ impl Comparison {
             configs_no_optim_below_imuposer_noisy: below(no_optim.noisy(), imuposer.noisy()),
             configs_optim_below_no_optim: below(ego4o.clean(), no_optim.clean()),
             configs_optim_below_no_optim_noisy: below(ego4o.noisy(), no_optim.noisy()),
+            text_ref: average.get(&MethodKey::Ego4oTextRef.clean()).map(|_| {
+                let text = MethodKey::Ego4oTextRef;
+                let one_wrist = evaluation.average_where(|c| c == "LW" || c == "RW");
+                TextComparison {
+                    mpjpe_ratio_to_imuposer: ratio(text.clean(), imuposer.clean()),
+                    mpjpe_ratio_to_imuposer_noisy: ratio(text.noisy(), imuposer.noisy()),
+                    mpjpe_ratio_to_ego4o_imu: ratio(text.clean(), ego4o.clean()),
+                    mpjpe_ratio_to_ego4o_imu_one_wrist: one_wrist.of(text.clean()).mpjpe_mm / one_wrist.of(ego4o.clean()).mpjpe_mm,
+                    configs_below_ego4o_imu: below(text.clean(), ego4o.clean()),
+                    configs_below_ego4o_imu_noisy: below(text.noisy(), ego4o.noisy()),
+                }
+            }),
         }
     }
 }
@@ -387,13 +467,40 @@ impl SetScores {
             .collect();
         let c = &self.comparison;
         let figure = plot.map_or(String::new(), |name| format!("![per-configuration MPJPE]({name}.svg)\n"));
+        let text = c.text_ref.as_ref().map_or(String::new(), |t| {
+            format!(
+                "With each window's reference description (its labels and measured facts, the held-out phrasing): \
+                 **{:.3}** of Ego4o-IMU's MPJPE ({:.3} on the one-wrist configurations), below it on {} of 24 ({} noisy); \
+                 {:.3} of IMUPoser's ({:.3} noisy).\n\n",
+                t.mpjpe_ratio_to_ego4o_imu, t.mpjpe_ratio_to_ego4o_imu_one_wrist, t.configs_below_ego4o_imu, t.configs_below_ego4o_imu_noisy,
+                t.mpjpe_ratio_to_imuposer, t.mpjpe_ratio_to_imuposer_noisy
+            )
+        });
+        let content = match self.by_content.values().next() {
+            None => String::new(),
+            Some(first) => {
+                let keys: Vec<String> = first.mpjpe_mm.keys().map(|k| k.to_string()).collect();
+                let mut header = vec!["content", "windows"];
+                header.extend(keys.iter().map(|k| k.as_str()));
+                let rows: Vec<Vec<String>> = self
+                    .by_content
+                    .iter()
+                    .map(|(group, scores)| {
+                        let mut row = vec![group.to_string(), scores.windows.to_string()];
+                        row.extend(scores.mpjpe_mm.values().map(|mm| format!("{mm:.1}")));
+                        row
+                    })
+                    .collect();
+                format!("## By content (clean MPJPE over the 24 configurations, mm)\n\n{}\n", table(&header, &rows))
+            }
+        };
         format!(
             "{} windows; {} clips shorter than a window padded, {} too short to use. Ground-truth jitter: {:.3} km/s^3.\n\n\
              Ego4o-IMU / IMUPoser average MPJPE: **{:.3}** clean, {:.3} noisy (the paper: 0.91); Ego4o-IMU / mean pose:\n\
              **{:.3}**. Ego4o-IMU is below IMUPoser on {} of 24 configurations clean ({} noisy) and below the mean pose on\n\
-             {} of 24. Without optimisation: {:.3} clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n\
+             {} of 24. Without optimisation: {:.3} clean, {:.3} noisy; below IMUPoser on {} of 24 clean ({} noisy).\n\n{text}\
              ## MPJPE (mm) per configuration\n\n{}\n{figure}\n\
-             ## By number of sensors (MPJPE, mm)\n\n{}\n## Averages over the 24 configurations\n\n{}\n",
+             ## By number of sensors (MPJPE, mm)\n\n{}\n## Averages over the 24 configurations\n\n{}\n{content}",
             self.scored.windows,
             self.scored.padded_clips,
             self.scored.skipped_clips,

@@ -9,7 +9,7 @@ use ego4o::motion::JointSequence;
 use ego4o::optimise::OptimiseOptions;
 use ego4o::sensors::ImuWindow;
 
-use super::capture::{Capturer, MethodKey};
+use super::capture::{Capturer, MethodKey, descriptions_from};
 use super::inputs::CaptureWeights;
 use crate::timing::{Latency, latency};
 
@@ -27,6 +27,8 @@ pub fn thread_pipelines(weights: &CaptureWeights) -> crate::Result<Vec<Mutex<Pip
 pub struct OptimisedCapture<'a> {
     pipelines: &'a [Mutex<Pipeline>],
     options: OptimiseOptions,
+    /// A description feature of every evaluated window, given to the encoder.
+    descriptions: Option<&'a [Vec<f32>]>,
     milliseconds: Mutex<Vec<f64>>,
 }
 
@@ -34,7 +36,12 @@ impl<'a> OptimisedCapture<'a> {
     /// Refines with `options` on as many threads as there are `pipelines` (at least one).
     pub fn new(pipelines: &'a [Mutex<Pipeline>], options: OptimiseOptions) -> Self {
         assert!(!pipelines.is_empty(), "optimised capture needs a pipeline");
-        Self { pipelines, options, milliseconds: Default::default() }
+        Self { pipelines, options, descriptions: None, milliseconds: Default::default() }
+    }
+
+    /// The same, its encoder given each evaluated window's description feature.
+    pub fn described(pipelines: &'a [Mutex<Pipeline>], options: OptimiseOptions, descriptions: &'a [Vec<f32>]) -> Self {
+        Self { descriptions: Some(descriptions), ..Self::new(pipelines, options) }
     }
 
     pub fn threads(&self) -> usize {
@@ -48,8 +55,13 @@ impl<'a> OptimisedCapture<'a> {
 }
 
 impl Capturer for OptimisedCapture<'_> {
-    fn capture_joints(&self, windows: &[ImuWindow]) -> ego4o::Result<Vec<JointSequence>> {
-        let encoded = self.pipelines[0].lock().expect("pipeline lock").capture(windows, None)?;
+    fn capture_joints(&self, windows: &[ImuWindow], first: usize) -> ego4o::Result<Vec<JointSequence>> {
+        let pipeline = self.pipelines[0].lock().expect("pipeline lock");
+        let encoded = match self.descriptions {
+            Some(descriptions) => pipeline.capture_described(windows, &descriptions_from(descriptions, first, windows.len())?, None)?,
+            None => pipeline.capture(windows, None)?,
+        };
+        drop(pipeline);
         let part = windows.len().div_ceil(self.threads()).max(1);
         let mut encoded = encoded.into_iter();
         let parts = std::thread::scope(|scope| {
@@ -97,7 +109,7 @@ impl<'a> OtherSelection<'a> {
 }
 
 impl Capturer for OtherSelection<'_> {
-    fn capture_joints(&self, windows: &[ImuWindow]) -> ego4o::Result<Vec<JointSequence>> {
+    fn capture_joints(&self, windows: &[ImuWindow], _first: usize) -> ego4o::Result<Vec<JointSequence>> {
         Ok(self.0.capture_with(windows, self.1)?.into_iter().map(|c| c.joints).collect())
     }
 }

@@ -15,7 +15,10 @@ use ego4o::sensors::virtual_imu::sensed_window;
 
 use super::inputs::{CaptureWeights, Source};
 use crate::Result;
+use crate::data::described::window_descriptions;
 use crate::data::read_file;
+use ego4o::understanding::Phrasing;
+use ego4o_text::TextEncoder;
 use crate::report::write_fixture;
 
 /// L-BFGS iterations of the reference's refined joints.
@@ -38,6 +41,18 @@ pub struct CaptureReference {
     pub refined_iterations: usize,
     pub refined_energy: f64,
     pub refined_joints: Vec<f32>,
+    /// For an encoder that reads text: the window's reference description, its sentence
+    /// feature, and what capture makes of the window with it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub described: Option<DescribedReference>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DescribedReference {
+    pub text: String,
+    pub feature: Vec<f32>,
+    pub codes: Vec<u32>,
+    pub joints: Vec<f32>,
 }
 
 impl CaptureReference {
@@ -63,6 +78,9 @@ pub struct CaptureReferenceOptions {
     pub source: Source,
     #[arg(long, default_value = "tests/fixtures/capture-reference.json")]
     pub out: PathBuf,
+    /// The sentence encoder of the described capture (for an encoder that reads text).
+    #[arg(long, default_value = ego4o_text::DEFAULT_MODEL_DIR)]
+    pub text_model: PathBuf,
 }
 
 /// Captures and refines the reference window and writes the fixture to `options.out`.
@@ -77,6 +95,15 @@ pub fn capture_reference(options: &CaptureReferenceOptions) -> Result<CaptureRef
     let options_refined = OptimiseOptions { iterations: REFERENCE_ITERATIONS, ..OptimiseOptions::default() };
     let captured = pipeline.capture_window(&window, Some(&options_refined))?;
     let refined = captured.refinement.as_ref().ok_or("the reference was not refined")?;
+    let described = match pipeline.model.config.text_width {
+        None => None,
+        Some(_) => {
+            let text = window_descriptions(&test, |_| Phrasing::Reference)?.swap_remove(0);
+            let feature = TextEncoder::load(&options.text_model)?.sentence_features(&[&text])?.swap_remove(0);
+            let capture = pipeline.model.capture_described(std::slice::from_ref(&window), &[Some(&feature)])?.remove(0);
+            Some(DescribedReference { text, feature, codes: capture.codes, joints: capture.joints.to_flat() })
+        }
+    };
     let reference = CaptureReference {
         clip: test.clips[0].clone(),
         fps: window.fps,
@@ -88,6 +115,7 @@ pub fn capture_reference(options: &CaptureReferenceOptions) -> Result<CaptureRef
         refined_iterations: REFERENCE_ITERATIONS,
         refined_energy: refined.energy_after,
         refined_joints: refined.joints.to_flat(),
+        described,
     };
     write_fixture(&options.out, &reference)?;
     Ok(reference)

@@ -69,7 +69,7 @@ pub fn run(options: &HalfPrecisionOptions) -> Result<HalfPrecisionReport> {
     for config in CONFIGURATIONS {
         let slots = parse_configuration(config)?;
         let windows = signals.iter().map(|w| w.keep(&slots, None, &mut rng)).collect::<ego4o::Result<Vec<_>>>()?;
-        let [full_joints, half_joints] = [&models[0], &models[1]].map(|m| m.capture_joints(&windows));
+        let [full_joints, half_joints] = [&models[0], &models[1]].map(|m| m.capture_joints(&windows, 0));
         for ((a, b), t) in full_joints?.iter().zip(&half_joints?).zip(&truth) {
             error_m[0] += mpjpe(a, t);
             error_m[1] += mpjpe(b, t);

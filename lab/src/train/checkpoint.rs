@@ -21,6 +21,9 @@ pub struct LoopState {
     /// Each validation set's figure at each validation step.
     #[serde(default)]
     pub validation_by_set: Vec<ValidationPoint>,
+    /// With each validation window's reference description (encoders that read text).
+    #[serde(default)]
+    pub validation_described: Vec<ValidationPoint>,
     pub seconds: f64,
 }
 

@@ -22,12 +22,12 @@ use crate::data::dataset::WindowSet;
 use crate::data::described::window_codes;
 use super::record::{DataFacts, TrainRecord};
 use super::validation::{ValidationSets, validate};
-use crate::eval::capture::rotating_configuration_mpjpe;
+use crate::eval::capture::{DescribedCapture, rotating_configuration_mpjpe};
 use crate::eval::real::SensorPairs;
 use ego4o::capture::model::{CaptureModel, CodeSelection, EncoderWithDecoder};
 use ego4o::encoder::gumbel::{gumbel_softmax, mix_codes};
 use ego4o::encoder::input::token_inputs;
-use ego4o::encoder::{EncoderConfig, PART_ROWS, SensorEncoder};
+use ego4o::encoder::{EncoderConfig, PART_ROWS, SensorEncoder, TextTokens};
 use ego4o::prior::VqVaeBundle;
 use ego4o::weights::Precision;
 use ego4o::motion::JointSequence;
@@ -80,6 +80,14 @@ pub struct EncoderTrainConfig {
     /// Share of each batch drawn from those real windows.
     #[serde(default)]
     pub real_fraction: f32,
+    /// Share of virtual samples given their window's label + fact description as the text token;
+    /// the rest keep the "missing" one (the paper's random text masking). Needs a model with a
+    /// `text_width`.
+    #[serde(default)]
+    pub text_fraction: f32,
+    /// The sentence encoder of those descriptions (all-MiniLM-L6-v2's folder).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub text_model: Option<String>,
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
@@ -127,25 +135,51 @@ pub fn prepare(set: &WindowSet, prior: &VqVaeBundle) -> Result<EncoderData> {
 struct Batch {
     imu: Tensor<4>,
     present: Tensor<2>,
+    text: Option<TextTokens>,
     targets: Vec<Tensor<1, Int>>,
     features: Tensor<3>,
 }
 
-fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, real: Option<&RealData>, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
+/// Sentence features of the windows' descriptions: the train set's, drawn for `text_fraction` of
+/// the virtual samples, and each validation set's, for its described figure.
+pub struct Descriptions {
+    pub train: Vec<Vec<f32>>,
+    pub validation: Vec<Vec<Vec<f32>>>,
+}
+
+fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, real: Option<&RealData>, descriptions: Option<&[Vec<f32>]>, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
     let (tokens, per_token) = (config.model.tokens, config.model.token_inputs());
     let mut values = Vec::new();
     let mut present = Vec::new();
     let mut targets = vec![Vec::new(); PART_ROWS];
     let mut features = Vec::new();
+    let text_width = descriptions.and(config.model.text_width);
+    let mut text_features = Vec::new();
+    let mut text_given = Vec::new();
     for _ in 0..config.batch {
         // Drawn only with real windows to draw, so a virtual-only run keeps its old sequence.
         let real_pick = real.filter(|r| !r.codes.is_empty() && rng.random::<f32>() < config.real_fraction).map(|r| (r, rng.random_range(0..r.codes.len())));
         let (window, codes, truth) = match real_pick {
-            Some((real, k)) => (real.pairs.inputs[k].clone(), &real.codes[k], &real.pairs.features[k]),
+            Some((real, k)) => {
+                if let Some(width) = text_width {
+                    text_features.extend(std::iter::repeat_n(0.0, width));
+                    text_given.push(0.0);
+                }
+                (real.pairs.inputs[k].clone(), &real.codes[k], &real.pairs.features[k])
+            }
             None => {
                 let pick = set.draw(rng);
                 let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
                 let noisy = rng.random::<f32>() < config.noisy_fraction;
+                // Drawn only when descriptions train, so a run without keeps its old sequence.
+                if let (Some(width), Some(descriptions)) = (text_width, descriptions) {
+                    let described = rng.random::<f32>() < config.text_fraction;
+                    match described {
+                        true => text_features.extend_from_slice(&descriptions[pick]),
+                        false => text_features.extend(std::iter::repeat_n(0.0, width)),
+                    }
+                    text_given.push(if described { 1.0f32 } else { 0.0 });
+                }
                 (data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?, &data.codes[pick], &data.features[pick])
             }
         };
@@ -160,9 +194,14 @@ fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, 
     prior.normaliser.normalise(&mut features);
     let batch = config.batch;
     let frames = features.len() / batch / FEATURE_DIM;
+    let text = text_width.map(|width| TextTokens {
+        features: Tensor::from_data(TensorData::new(text_features, [batch, width]), device),
+        given: Tensor::from_data(TensorData::new(text_given, [batch]), device),
+    });
     Ok(Batch {
         imu: Tensor::from_data(TensorData::new(values, [batch, PART_ROWS, tokens, per_token]), device),
         present: Tensor::from_data(TensorData::new(present, [batch, PART_ROWS]), device),
+        text,
         targets: targets
             .into_iter()
             .map(|t| Tensor::from_data(TensorData::new(t.clone(), [t.len()]), device))
@@ -181,6 +220,8 @@ pub struct TrainInputs<'a> {
     pub data: &'a DataFacts,
     /// Real sensor windows with their truth, drawn for `real_fraction` of each batch.
     pub real_pairs: Option<&'a SensorPairs>,
+    /// The windows' description features, when descriptions train the text token.
+    pub descriptions: Option<&'a Descriptions>,
 }
 
 /// Trains and returns the encoder's weight file and record; resumes from `run_dir`.
@@ -190,7 +231,10 @@ pub fn train(
     run_dir: &Path,
     command: &str,
 ) -> Result<(Vec<u8>, TrainRecord<EncoderTrainConfig>)> {
-    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_sets, data, real_pairs } = inputs;
+    let TrainInputs { prior, prior_path, prior_bytes, train_set, validation_sets, data, real_pairs, descriptions } = inputs;
+    if descriptions.is_some() != config.model.text_width.is_some() {
+        return Err(Error::Model("descriptions train an encoder with a text_width, and only such an encoder".into()));
+    }
     let started_prep = Instant::now();
     let train_data = prepare(train_set, &prior)?;
     let real_data = real_pairs.map(|pairs| prepare_real(pairs, &prior)).transpose()?;
@@ -215,6 +259,10 @@ pub fn train(
             let mut start = CaptureModel::from_bytes(&read_file(path)?, prior_bytes)?;
             if config.decoder_from_prior {
                 start = CaptureModel::new(start.config.clone(), start.encoder, VqVaeBundle::from_bytes(prior_bytes)?, None);
+            }
+            // An encoder trained without text learns to read it from where it is.
+            if let (Some(width), None) = (config.model.text_width, start.config.text_width) {
+                start = start.reading_text(width)?;
             }
             if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
                 return Err(Error::Model(format!("{path} has another encoder size than this run")));
@@ -249,8 +297,8 @@ pub fn train(
     while state.step < config.steps {
         let step = state.step;
         let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
-        let batch = make_batch(config, train_set, &train_data, real_data.as_ref(), &prior, &mut rng, &device)?;
-        let logits = network.encoder.forward(batch.imu, batch.present, None);
+        let batch = make_batch(config, train_set, &train_data, real_data.as_ref(), descriptions.map(|d| d.train.as_slice()), &prior, &mut rng, &device)?;
+        let logits = network.encoder.forward(batch.imu, batch.present, batch.text);
         let mut classification = Vec::new();
         let mut selected = Vec::new();
         for ((part_logits, target), codebook) in logits.into_iter().zip(batch.targets).zip(&codebooks) {
@@ -285,6 +333,14 @@ pub fn train(
                 started.elapsed().as_secs_f64()
             );
             state.validated(point);
+            if let Some(descriptions) = descriptions {
+                let described: Vec<_> = validation_data.iter().zip(&descriptions.validation).map(|((name, data), features)| (name.clone(), (data, features))).collect();
+                let point = validate(state.step, &described, |(data, features)| {
+                    rotating_configuration_mpjpe(&DescribedCapture { model: &model, descriptions: features }, &data.joints, &data.signals)
+                })?;
+                println!("step {} val MPJPE with reference descriptions {}", state.step, point.describe());
+                state.validation_described.push(point);
+            }
         }
         if state.step % config.checkpoint_every == 0 || done {
             state.seconds = started.elapsed().as_secs_f64();
@@ -301,5 +357,6 @@ pub fn train(
     record.seconds = started.elapsed().as_secs_f64();
     record.validation = state.validation;
     record.validation_by_set = state.validation_by_set;
+    record.validation_described = state.validation_described;
     Ok((model.encoder_bytes(Precision::Full)?, record))
 }

@@ -28,6 +28,9 @@ pub struct TrainRecord<C> {
     /// Each validation set's figure at each validation step.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub validation_by_set: Vec<ValidationPoint>,
+    /// The same with each validation window's reference description (encoders that read text).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub validation_described: Vec<ValidationPoint>,
 }
 
 /// What a run trained on: the data sets' titles and parts, and their licences.
@@ -52,6 +55,7 @@ impl<C> TrainRecord<C> {
             seconds: 0.0,
             validation: Vec::new(),
             validation_by_set: Vec::new(),
+            validation_described: Vec::new(),
         }
     }
 }

@@ -23,6 +23,8 @@ use rand::rngs::SmallRng;
 
 use crate::data::augment::Augmentation;
 use crate::data::dataset::{WindowSet, load_augmented_windows};
+use crate::data::described::{description_features, window_descriptions};
+use ego4o::understanding::Phrasing;
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, parse_parts};
 use crate::data::read_file;
 
@@ -177,6 +179,18 @@ pub struct RealSensorOptions {
     pub utd: PathBuf,
 }
 
+/// The `train encoder` flags for descriptions in the text token.
+#[derive(Clone, Debug, clap::Args)]
+pub struct TextOptions {
+    /// Share of virtual samples given their window's label + fact description (the rest keep
+    /// the "missing" text token); above 0, the encoder reads text.
+    #[arg(long, default_value_t = 0.0)]
+    pub text_fraction: f32,
+    /// The sentence encoder of those descriptions.
+    #[arg(long, default_value = ego4o_text::DEFAULT_MODEL_DIR)]
+    pub text_model: PathBuf,
+}
+
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum NoiseArg {
     Consumer,
@@ -251,7 +265,7 @@ pub fn train_vqvae(variant: Variant, std_scope: StdScope, run: &RunOptions, comm
 }
 
 /// Trains the sensor encoder against the frozen VQ-VAE in `prior` (defaults: 4,000 steps, seed 11).
-pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions, run: &RunOptions, command: &str) -> Result<()> {
+pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions, text: &TextOptions, run: &RunOptions, command: &str) -> Result<()> {
     let prior_bytes = read_file(prior)?;
     let bundle = VqVaeBundle::from_bytes(&prior_bytes)?;
     let codebook_size = bundle.config.codebook_size;
@@ -261,6 +275,10 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
         _ => return Err(run.unknown_size()),
     };
     model.selection = loss.selection;
+    let reads_text = text.text_fraction > 0.0;
+    if reads_text {
+        model.text_width = Some(ego4o_text::FEATURE_WIDTH);
+    }
     let config = EncoderTrainConfig {
         model,
         size: run.size.clone(),
@@ -283,6 +301,8 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
         },
         real_subjects: real.real_subjects.clone(),
         real_fraction: if real.real_subjects.is_empty() { 0.0 } else { real.real_fraction },
+        text_fraction: text.text_fraction,
+        text_model: reads_text.then(|| text.text_model.display().to_string()),
         seed: run.seed.unwrap_or(11),
         validate_every: 500,
         checkpoint_every: 250,
@@ -307,6 +327,22 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
             Some(pairs)
         }
     };
+    let descriptions = match reads_text {
+        false => None,
+        true => {
+            let started = std::time::Instant::now();
+            let text_encoder = ego4o_text::TextEncoder::load(&text.text_model)?;
+            let features = |set: &WindowSet, phrasing: &dyn Fn(usize) -> Phrasing| -> Result<Vec<Vec<f32>>> {
+                description_features(&text_encoder, &window_descriptions(set, phrasing)?)
+            };
+            // Training phrasings vary by window; validation reads the held-out ones, as the tests do.
+            let train = features(&train_set, &|i| Phrasing::Training(i as u64))?;
+            let validation = validation_sets.iter().map(|(_, set)| features(set, &|_| Phrasing::Reference)).collect::<Result<Vec<_>>>()?;
+            println!("described {} train windows with all-MiniLM-L6-v2 in {:.0} s", train.len(), started.elapsed().as_secs_f64());
+            data.data.push_str(&format!("; label + fact descriptions of the windows for {:.0}% of the virtual samples", 100.0 * text.text_fraction));
+            Some(encoder::Descriptions { train, validation })
+        }
+    };
     let (run_dir, out) = run.paths(&format!("encoder-{}", run.size));
     let inputs = encoder::TrainInputs {
         prior: bundle,
@@ -316,6 +352,7 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
         validation_sets: &validation_sets,
         data: &data,
         real_pairs: real_pairs.as_ref(),
+        descriptions: descriptions.as_ref(),
     };
     let (bytes, record) = encoder::train(&config, inputs, &run_dir, command)?;
     write_weights(&out, &bytes, &record)

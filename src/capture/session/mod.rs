@@ -119,6 +119,8 @@ pub struct CaptureSession {
     blender: Blender,
     windows: usize,
     gaps: usize,
+    /// The sentence feature of what the person is doing, for the windows captured from now on.
+    description: Option<Vec<f32>>,
 }
 
 impl CaptureSession {
@@ -144,6 +146,7 @@ impl CaptureSession {
             blender: Blender::default(),
             windows: 0,
             gaps: 0,
+            description: None,
         })
     }
 
@@ -168,6 +171,18 @@ impl CaptureSession {
         self.frames = Frames::starting_at(Some(self.ingest.newest_ms()));
         self.next_window = 0;
         self.blender = Blender::default();
+        Ok(())
+    }
+
+    /// What the person is doing, as a description's sentence feature (all-MiniLM-L6-v2's, as
+    /// the server's `/api/embed-text` answers), for the windows captured from now on; `None`
+    /// goes back to the IMUs alone. Refused, keeping the one before, when the pipeline's encoder
+    /// cannot read it.
+    pub fn describe(&mut self, feature: Option<Vec<f32>>, pipeline: &Pipeline) -> Result<()> {
+        if let Some(feature) = &feature {
+            pipeline.model.check_description(feature)?;
+        }
+        self.description = feature;
         Ok(())
     }
 
@@ -223,7 +238,11 @@ impl CaptureSession {
     /// (all but at the end of a recording shorter than a window).
     fn capture_window(&mut self, start: usize, frames: usize, pipeline: &Pipeline, output: &mut SessionOutput) -> Result<()> {
         let (window, heading) = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, start)?;
-        let captured = pipeline.capture_window(&window, self.options.optimise.as_ref())?;
+        let optimise = self.options.optimise.as_ref();
+        let captured = match &self.description {
+            Some(text) => pipeline.capture_described(std::slice::from_ref(&window), &[Some(text)], optimise)?.remove(0),
+            None => pipeline.capture_window(&window, optimise)?,
+        };
         output.encode_ms += captured.encode_ms;
         output.optimise_ms += captured.optimise_ms();
         output.stop = captured.stop();
