@@ -271,10 +271,7 @@ impl MotionCapture {
         let description = description_of(&description)?;
         let window = ImuWindow::from_flat(MOTION_FPS, &slots, &acceleration, &orientation).map_err(js_error)?;
         let options = (iterations > 0).then(|| OptimiseOptions { iterations, ..OptimiseOptions::default() });
-        let window = match &description {
-            Some(text) => self.pipeline.capture_described(std::slice::from_ref(&window), &[Some(text)], options.as_ref()).map_err(js_error)?.remove(0),
-            None => self.pipeline.capture_window(&window, options.as_ref()).map_err(js_error)?,
-        };
+        let window = self.pipeline.capture_window_described(&window, description.as_deref(), options.as_ref()).map_err(js_error)?;
         Ok(CapturedWindow { window })
     }
 }

@@ -44,7 +44,7 @@ fn a_description_reaches_the_text_token_and_its_absence_changes_nothing() {
     let device = Device::flex();
     let imu = || Tensor::<4>::zeros([1, PART_ROWS, config.tokens, config.token_inputs()], &device);
     let present = || Tensor::<2>::ones([1, PART_ROWS], &device);
-    let text = |feature: &[f32]| TextTokens { features: Tensor::from_data(TensorData::new(feature.to_vec(), [1, WIDTH]), &device), given: Tensor::ones([1], &device) };
+    let text = |feature: &[f32]| TextTokens::new(&[Some(feature)], WIDTH, &device);
     let logits = |text: Option<TextTokens>| -> Vec<f32> { model.encoder.forward(imu(), present(), text).into_iter().flat_map(|l| l.into_data().try_to_vec::<f32>().unwrap()).collect() };
     let (none, with_first, with_second) = (logits(None), logits(Some(text(&first))), logits(Some(text(&second))));
     assert!(largest_difference(&none, &with_first) > 1e-3, "a description moves the logits");

@@ -149,37 +149,22 @@ impl CaptureModel {
     /// feature (`text_width` numbers, all-MiniLM-L6-v2's for the shipped text encoder), or `None`.
     /// An encoder that reads no text refuses them.
     pub fn capture_described(&self, windows: &[ImuWindow], texts: &[Option<&[f32]>]) -> Result<Vec<Capture>> {
-        let Some(width) = self.config.text_width else {
-            return Err(Error::Model("this encoder reads no text (its config has no text_width); capture without descriptions".into()));
-        };
+        let width = self.text_width()?;
         if texts.len() != windows.len() {
             return Err(Error::Shape(format!("{} descriptions for {} windows; give one (or none) per window", texts.len(), windows.len())));
         }
-        let mut features = Vec::with_capacity(windows.len() * width);
-        let mut given = Vec::with_capacity(windows.len());
-        for (i, text) in texts.iter().enumerate() {
-            match text {
-                Some(feature) => {
-                    self.check_description(feature).map_err(|e| Error::Shape(format!("description {i}: {e}")))?;
-                    features.extend_from_slice(feature);
-                }
-                None => features.extend(std::iter::repeat_n(0.0, width)),
+        for (i, feature) in texts.iter().enumerate() {
+            if let Some(feature) = feature {
+                self.check_description(feature).map_err(|e| Error::Shape(format!("description {i}: {e}")))?;
             }
-            given.push(if text.is_some() { 1.0f32 } else { 0.0 });
         }
-        let text = TextTokens {
-            features: Tensor::from_data(TensorData::new(features, [windows.len(), width]), &self.device),
-            given: Tensor::from_data(TensorData::new(given, [windows.len()]), &self.device),
-        };
-        self.capture_inputs(windows, Some(text), self.config.selection)
+        self.capture_inputs(windows, Some(TextTokens::new(texts, width, &self.device)), self.config.selection)
     }
 
     /// Whether this encoder can read `feature` as a description: it reads text, and the feature
     /// has its width and finite values.
     pub fn check_description(&self, feature: &[f32]) -> Result<()> {
-        let Some(width) = self.config.text_width else {
-            return Err(Error::Model("this encoder reads no text (its config has no text_width); capture without descriptions".into()));
-        };
+        let width = self.text_width()?;
         if feature.len() != width {
             return Err(Error::Shape(format!("a description feature of {} numbers; the encoder reads {width}", feature.len())));
         }
@@ -187,6 +172,11 @@ impl CaptureModel {
             return Err(Error::Shape("a description feature with a value that is not finite".into()));
         }
         Ok(())
+    }
+
+    /// The width of the description features the encoder reads; an error for one that reads none.
+    fn text_width(&self) -> Result<usize> {
+        self.config.text_width.ok_or_else(|| Error::Model("this encoder reads no text (its config has no text_width); capture without descriptions".into()))
     }
 
     fn capture_inputs(&self, windows: &[ImuWindow], text: Option<TextTokens>, selection: CodeSelection) -> Result<Vec<Capture>> {

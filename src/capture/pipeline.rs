@@ -88,6 +88,15 @@ impl Pipeline {
         Ok(self.capture(std::slice::from_ref(window), optimise)?.remove(0))
     }
 
+    /// [`Self::capture_window`] with the window's description feature when one is given (an
+    /// encoder that reads no text captures a window without one as ever).
+    pub fn capture_window_described(&self, window: &ImuWindow, text: Option<&[f32]>, optimise: Option<&OptimiseOptions>) -> Result<CapturedWindow> {
+        match text {
+            Some(text) => Ok(self.capture_described(std::slice::from_ref(window), &[Some(text)], optimise)?.remove(0)),
+            None => self.capture_window(window, optimise),
+        }
+    }
+
     /// The optimisation step alone, for an encoder's `capture` of `window` made elsewhere (a
     /// caller that spreads the refinements of one batch over threads).
     pub fn refine(&self, capture: Capture, window: &ImuWindow, encode_ms: f64, optimise: Option<&OptimiseOptions>) -> Result<CapturedWindow> {

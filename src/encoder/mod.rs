@@ -41,6 +41,24 @@ pub struct TextTokens {
     pub given: Tensor<1>,
 }
 
+impl TextTokens {
+    /// From each window's feature of `width` numbers, or `None` where it has no description.
+    pub fn new(texts: &[Option<&[f32]>], width: usize, device: &Device) -> Self {
+        let mut features = Vec::with_capacity(texts.len() * width);
+        for text in texts {
+            match text {
+                Some(feature) => features.extend_from_slice(feature),
+                None => features.extend(std::iter::repeat_n(0.0, width)),
+            }
+        }
+        let given = texts.iter().map(|text| if text.is_some() { 1.0f32 } else { 0.0 }).collect();
+        Self {
+            features: Tensor::from_data(TensorData::new(features, [texts.len(), width]), device),
+            given: Tensor::from_data(TensorData::new(given, [texts.len()]), device),
+        }
+    }
+}
+
 /// Rows of the token grid: one per body part.
 pub const PART_ROWS: usize = 6;
 /// Extra tokens after the grid: image, text.

@@ -66,16 +66,16 @@ pub fn window_labels(set: &WindowSet, i: usize) -> Option<ClipLabels> {
     }
 }
 
-/// A label + fact description of every window of `set`, phrased by `phrasing(i)`, its facts
-/// measured on the window's real frames.
+/// A label + fact description of window `i` of `set`, its facts measured on its real frames.
+pub fn window_description(set: &WindowSet, i: usize, phrasing: Phrasing) -> Result<String> {
+    let joints = recover_joints(&set.windows[i], MOTION_FPS)?;
+    let facts = MotionFacts::measure(&joints.slice(0, set.valid[i].min(joints.frames())))?;
+    Ok(describe(window_labels(set, i).as_ref(), &facts, phrasing))
+}
+
+/// [`window_description`] of every window of `set`, phrased by `phrasing(i)`.
 pub fn window_descriptions(set: &WindowSet, phrasing: impl Fn(usize) -> Phrasing) -> Result<Vec<String>> {
-    (0..set.windows.len())
-        .map(|i| {
-            let joints = recover_joints(&set.windows[i], MOTION_FPS)?;
-            let facts = MotionFacts::measure(&joints.slice(0, set.valid[i].min(joints.frames())))?;
-            Ok(describe(window_labels(set, i).as_ref(), &facts, phrasing(i)))
-        })
-        .collect()
+    (0..set.windows.len()).map(|i| window_description(set, i, phrasing(i))).collect()
 }
 
 /// The sentence feature of each of `texts`, each distinct text encoded once, 64 at a time.

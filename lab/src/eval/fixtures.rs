@@ -15,7 +15,7 @@ use ego4o::sensors::virtual_imu::sensed_window;
 
 use super::inputs::{CaptureWeights, Source};
 use crate::Result;
-use crate::data::described::window_descriptions;
+use crate::data::described::window_description;
 use crate::data::read_file;
 use ego4o::understanding::Phrasing;
 use ego4o_text::TextEncoder;
@@ -98,7 +98,7 @@ pub fn capture_reference(options: &CaptureReferenceOptions) -> Result<CaptureRef
     let described = match pipeline.model.config.text_width {
         None => None,
         Some(_) => {
-            let text = window_descriptions(&test, |_| Phrasing::Reference)?.swap_remove(0);
+            let text = window_description(&test, 0, Phrasing::Reference)?;
             let feature = TextEncoder::load(&options.text_model)?.sentence_features(&[&text])?.swap_remove(0);
             let capture = pipeline.model.capture_described(std::slice::from_ref(&window), &[Some(&feature)])?.remove(0);
             Some(DescribedReference { text, feature, codes: capture.codes, joints: capture.joints.to_flat() })

@@ -154,17 +154,13 @@ fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, 
     let mut targets = vec![Vec::new(); PART_ROWS];
     let mut features = Vec::new();
     let text_width = descriptions.and(config.model.text_width);
-    let mut text_features = Vec::new();
-    let mut text_given = Vec::new();
+    let mut texts: Vec<Option<&[f32]>> = Vec::with_capacity(config.batch);
     for _ in 0..config.batch {
         // Drawn only with real windows to draw, so a virtual-only run keeps its old sequence.
         let real_pick = real.filter(|r| !r.codes.is_empty() && rng.random::<f32>() < config.real_fraction).map(|r| (r, rng.random_range(0..r.codes.len())));
         let (window, codes, truth) = match real_pick {
             Some((real, k)) => {
-                if let Some(width) = text_width {
-                    text_features.extend(std::iter::repeat_n(0.0, width));
-                    text_given.push(0.0);
-                }
+                texts.push(None);
                 (real.pairs.inputs[k].clone(), &real.codes[k], &real.pairs.features[k])
             }
             None => {
@@ -172,14 +168,8 @@ fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, 
                 let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
                 let noisy = rng.random::<f32>() < config.noisy_fraction;
                 // Drawn only when descriptions train, so a run without keeps its old sequence.
-                if let (Some(width), Some(descriptions)) = (text_width, descriptions) {
-                    let described = rng.random::<f32>() < config.text_fraction;
-                    match described {
-                        true => text_features.extend_from_slice(&descriptions[pick]),
-                        false => text_features.extend(std::iter::repeat_n(0.0, width)),
-                    }
-                    text_given.push(if described { 1.0f32 } else { 0.0 });
-                }
+                let described = text_width.is_some() && rng.random::<f32>() < config.text_fraction;
+                texts.push(descriptions.filter(|_| described).map(|d| d[pick].as_slice()));
                 (data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?, &data.codes[pick], &data.features[pick])
             }
         };
@@ -194,10 +184,7 @@ fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, 
     prior.normaliser.normalise(&mut features);
     let batch = config.batch;
     let frames = features.len() / batch / FEATURE_DIM;
-    let text = text_width.map(|width| TextTokens {
-        features: Tensor::from_data(TensorData::new(text_features, [batch, width]), device),
-        given: Tensor::from_data(TensorData::new(text_given, [batch]), device),
-    });
+    let text = text_width.map(|width| TextTokens::new(&texts, width, device));
     Ok(Batch {
         imu: Tensor::from_data(TensorData::new(values, [batch, PART_ROWS, tokens, per_token]), device),
         present: Tensor::from_data(TensorData::new(present, [batch, PART_ROWS]), device),

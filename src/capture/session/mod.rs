@@ -238,11 +238,7 @@ impl CaptureSession {
     /// (all but at the end of a recording shorter than a window).
     fn capture_window(&mut self, start: usize, frames: usize, pipeline: &Pipeline, output: &mut SessionOutput) -> Result<()> {
         let (window, heading) = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, start)?;
-        let optimise = self.options.optimise.as_ref();
-        let captured = match &self.description {
-            Some(text) => pipeline.capture_described(std::slice::from_ref(&window), &[Some(text)], optimise)?.remove(0),
-            None => pipeline.capture_window(&window, optimise)?,
-        };
+        let captured = pipeline.capture_window_described(&window, self.description.as_deref(), self.options.optimise.as_ref())?;
         output.encode_ms += captured.encode_ms;
         output.optimise_ms += captured.optimise_ms();
         output.stop = captured.stop();
