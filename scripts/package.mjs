@@ -38,6 +38,9 @@ fs.writeFileSync(new URL("LICENSE-WEIGHTS.md", pkg), `# Licences
   Documentation Mocap Database HDM05, CG-2007-2, 2007; http://resources.mpi-inf.mpg.de/HDM05/), released for
   research use with citation: cite that report. A commercial product needs weights trained on data that
   allows it (pass them to \`new MotionCapture(encoderBytes, priorBytes)\`).
+- The offline text table embedded for \`TextEmbedder\` holds all-MiniLM-L6-v2's vocabulary (Apache-2.0,
+  https://huggingface.co/sentence-transformers/all-MiniLM-L6-v2) and word-piece vectors fitted to MiniLM's
+  features of descriptions made from the same data's labels and motion: the terms above apply to it too.
 `);
 
 const files = ["ego4o_bg.wasm", "ego4o.js", "ego4o.d.ts", "ego4o_bg.wasm.d.ts", "node.js", "README.md", "LICENSE-WEIGHTS.md"];

@@ -7,7 +7,7 @@
 //! formats), [`prior`] (the part-aware VQ-VAE), [`sensors`] (slots, virtual IMUs, noise,
 //! calibration, live streams), [`encoder`] (the multi-modal sensor encoder), [`optimise`]
 //! (test-time refinement against the sensors), [`capture`] (the capture model, the one-window
-//! pipeline and the streaming session), [`understanding`] (descriptions of motion);
+//! pipeline and the streaming session), [`understanding`] (descriptions of motion), [`text`] (an offline sentence feature for the text token);
 //! [`weights`] is the file format every model uses and `web` the only `wasm_bindgen` surface.
 
 pub mod capture;
@@ -18,6 +18,7 @@ pub mod motion;
 pub mod optimise;
 pub mod prior;
 pub mod sensors;
+pub mod text;
 pub mod understanding;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

@@ -15,6 +15,7 @@ use crate::optimise::refine::MAX_ITERATIONS;
 use crate::optimise::{OptimiseOptions, Stop};
 use crate::prior::VqVaeBundle;
 use crate::sensors::{ImuWindow, Slot};
+use crate::text::StaticTextEncoder;
 
 fn js_error(error: crate::Error) -> JsError {
     JsError::new(&error.to_string())
@@ -286,6 +287,56 @@ fn embedded_model() -> crate::Result<CaptureModel> {
 #[cfg(not(feature = "embedded-weights"))]
 fn embedded_model() -> crate::Result<CaptureModel> {
     Err(crate::Error::Model("this build embeds no weights (feature `embedded-weights`): pass the encoder and VQ-VAE weight bytes".into()))
+}
+
+/// The sentence feature of a description without the server: MiniLM's own word pieces and a
+/// table of their vectors distilled from MiniLM (`train text-table`; its agreement with MiniLM is
+/// in `reports/static-text.md`), for `captureWindow` and `LiveSession.describe` offline.
+#[wasm_bindgen]
+pub struct TextEmbedder {
+    table: StaticTextEncoder,
+}
+
+#[wasm_bindgen]
+impl TextEmbedder {
+    /// With no argument, the table embedded in the package (`weights/text-static.bin`); or a
+    /// table file's bytes.
+    #[wasm_bindgen(constructor)]
+    pub fn new(#[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] table: JsValue) -> Result<TextEmbedder, JsError> {
+        let table = match table.is_null_or_undefined() {
+            true => embedded_text_table(),
+            false => StaticTextEncoder::from_bytes(&bytes_of(&table, "table")?),
+        }
+        .map_err(js_error)?;
+        Ok(Self { table })
+    }
+
+    /// The unit-length feature of `text` (384 numbers); an error for a text that is empty, over
+    /// 4096 bytes, or made of no word the table knows.
+    pub fn embed(&self, #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue) -> Result<Float32Array, JsError> {
+        let text = text.as_string().ok_or_else(|| JsError::new("text must be a string"))?;
+        let feature = self.table.feature(&text).map_err(js_error)?;
+        Ok(Float32Array::from(feature.feature.as_slice()))
+    }
+
+    /// The share of `text`'s word pieces the table has a vector for (0 to 1).
+    #[wasm_bindgen(js_name = knownShare)]
+    pub fn known_share(&self, #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue) -> Result<f64, JsError> {
+        let text = text.as_string().ok_or_else(|| JsError::new("text must be a string"))?;
+        let feature = self.table.feature(&text).map_err(js_error)?;
+        Ok(feature.known as f64 / feature.pieces as f64)
+    }
+}
+
+#[cfg(feature = "embedded-weights")]
+fn embedded_text_table() -> crate::Result<StaticTextEncoder> {
+    static TABLE: &[u8] = include_bytes!("../weights/text-static.bin");
+    StaticTextEncoder::from_bytes(TABLE)
+}
+
+#[cfg(not(feature = "embedded-weights"))]
+fn embedded_text_table() -> crate::Result<StaticTextEncoder> {
+    Err(crate::Error::Model("this build embeds no text table (feature `embedded-weights`): pass a table file's bytes".into()))
 }
 
 /// The 22 SMPL joint names in output order.

@@ -56,12 +56,30 @@ pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M, prec
     };
     fields.insert(CHECKSUM_FIELD.into(), format!("{:016x}", fnv1a64(&record)).into());
     let header = serde_json::to_vec(&header).map_err(|e| Error::Model(e.to_string()))?;
-    let mut out = Vec::with_capacity(12 + header.len() + record.len());
+    Ok(frame(magic, &header, &record))
+}
+
+/// The framing every ego4o file shares: the 8-byte magic, a little-endian u32 header length, the
+/// header, then the body.
+pub fn frame(magic: &[u8; 8], header: &[u8], body: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(12 + header.len() + body.len());
     out.extend_from_slice(magic);
     out.extend_from_slice(&(header.len() as u32).to_le_bytes());
-    out.extend_from_slice(&header);
-    out.extend_from_slice(&record);
-    Ok(out)
+    out.extend_from_slice(header);
+    out.extend_from_slice(body);
+    out
+}
+
+/// The header and body of a [`frame`]d file, refusing another file or one cut short; `name` says
+/// what the file should have been.
+pub fn unframe<'a>(magic: &[u8; 8], bytes: &'a [u8], name: &str) -> Result<(&'a [u8], &'a [u8])> {
+    let bad = |problem: &str| Error::Model(format!("not {name}: {problem}"));
+    if bytes.len() < 12 || &bytes[..8] != magic {
+        return Err(bad(&format!("missing the {} header", String::from_utf8_lossy(magic))));
+    }
+    let length = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
+    let header = bytes.get(12..12usize.saturating_add(length)).ok_or_else(|| bad("truncated header"))?;
+    Ok((header, &bytes[12 + length..]))
 }
 
 /// The header and record of a weight file, refusing files of another model, cut short, or whose
@@ -69,13 +87,8 @@ pub fn pack<M: Module>(magic: &[u8; 8], header: &impl Serialize, module: M, prec
 pub fn unpack<H: DeserializeOwned>(magic: &[u8; 8], bytes: &[u8]) -> Result<(H, ModuleRecord)> {
     let name = String::from_utf8_lossy(magic).to_string();
     let bad = |problem: String| Error::Model(format!("not {name} weights: {problem}"));
-    if bytes.len() < 12 || &bytes[..8] != magic {
-        return Err(bad(format!("missing the {name} header")));
-    }
-    let length = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
-    let header_bytes = bytes.get(12..12usize.saturating_add(length)).ok_or_else(|| bad("truncated header".into()))?;
+    let (header_bytes, record_bytes) = unframe(magic, bytes, &format!("{name} weights"))?;
     let mut header: serde_json::Value = serde_json::from_slice(header_bytes).map_err(|e| bad(format!("header: {e}")))?;
-    let record_bytes = &bytes[12 + length..];
     if let Some(stored) = header.as_object_mut().and_then(|fields| fields.remove(CHECKSUM_FIELD)) {
         let found = format!("{:016x}", fnv1a64(record_bytes));
         if stored.as_str() != Some(found.as_str()) {

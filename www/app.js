@@ -1,7 +1,7 @@
 // The page: sets up the devices the user wears, runs one capture session over them (live or a
 // replayed recording), plays the frames it gives out at 20 fps on the 3D view, and exposes
 // window.ego4o for tests (see the end of the file).
-import init, { MotionCapture, OrientationFilter, jointNames } from "/pkg/ego4o.js";
+import init, { MotionCapture, OrientationFilter, TextEmbedder, jointNames } from "/pkg/ego4o.js";
 import { Pipeline, MOTION_FPS, percentiles } from "./capture.js";
 import { requestMotionPermission, startPhoneSensors, PermissionError } from "./sources.js";
 import { createRelaySession, RelayListener, STREAMS } from "./relay.js";
@@ -505,7 +505,10 @@ async function boot() {
     $("view-fallback").textContent += ` (${error.message})`;
   }
   requestAnimationFrame(animate);
-  doing = new Doing($("doing"), (feature) => run?.pipeline.describe(feature));
+  // The offline table is built on first use (it is inside the package; this only parses it).
+  let embedder = null;
+  const offline = (text) => (embedder ??= new TextEmbedder()).embed(text);
+  doing = new Doing($("doing"), (feature) => run?.pipeline.describe(feature), location.origin, offline);
   describer = new Describer($("description"), location.origin, (answer) => doing.described(answer));
   describer.check();
   $("start").addEventListener("click", onStart);

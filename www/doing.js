@@ -1,18 +1,21 @@
 // "What are you doing?": a typed description, or the server's descriptions fed back, reaches the
 // encoder's text token. The page never downloads a text model: the server's POST /api/embed-text
-// turns the text into its 384-number sentence feature, and a description from /api/describe
-// carries its own. Shown only when the model reads text; without the server, typing is refused
-// plainly and capture goes on with the sensors alone.
+// turns the text into its 384-number sentence feature (MiniLM's), and a description from
+// /api/describe carries its own. Without the server, the package's offline table (TextEmbedder,
+// distilled from MiniLM, cosine 0.8-0.9 to it) reads the text instead, and says so. Shown only
+// when the model reads text.
 
 export class Doing {
   /**
    * @param form the #doing form (text box, submit, "sensors only", feedback switch, state line)
    * @param apply called with a Float32Array feature, or null for the sensors alone
+   * @param offline text => Float32Array without the server (throws on a text it cannot read)
    */
-  constructor(form, apply, base = location.origin) {
+  constructor(form, apply, base = location.origin, offline = null) {
     this.form = form;
     this.apply = apply;
     this.base = base;
+    this.offline = offline;
     this.feature = null; // what capture reads now (kept for the next run)
     this.source = null; // "typed" or "described"
     form.addEventListener("submit", (event) => {
@@ -45,7 +48,19 @@ export class Doing {
       if (!response.ok) return this.state(`Not read: ${answer.error}`);
       this.set(Float32Array.from(answer.feature), "typed", `The model now reads "${trimmed}".`);
     } catch {
-      this.state("Reading a description needs the server, which is unreachable; capture goes on with the sensors.");
+      this.offlineRead(trimmed);
+    }
+  }
+
+  /** The package's own table, when the server is unreachable. */
+  offlineRead(text) {
+    if (!this.offline) {
+      return this.state("Reading a description needs the server, which is unreachable; capture goes on with the sensors.");
+    }
+    try {
+      this.set(this.offline(text), "typed", `The model now reads "${text}" (offline table: the server is unreachable).`);
+    } catch (error) {
+      this.state(`Not read offline: ${error.message}`);
     }
   }
 

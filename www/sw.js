@@ -2,7 +2,7 @@
 // .wasm) and the vendored three.js / fflate, so a reload with no network still runs. Same-origin
 // GETs go to the network first (so an update shows at once) and fall back to the cache; the
 // relay (/api/) is never cached.
-const CACHE = "ego4o-v2";
+const CACHE = "ego4o-v3";
 const SHELL = [
   "./",
   "index.html",

@@ -1,12 +1,14 @@
 //! The motion-description prompt (the paper's instruction `[A, R, X_q]`: motion features, then a
 //! question) and the teacher-forced loss that trains the motion embedding on it.
 
+use std::path::Path;
+
 use candle_core::{D, Tensor};
 
 use crate::chat::{Segment, user_turn};
-use crate::generate::embed_prompt;
-use crate::model::{Cache, LanguageModel};
-use crate::motion_embedding::MotionEmbedding;
+use crate::generate::{Generation, GenerationOptions, embed_prompt, generate};
+use crate::model::{Cache, LanguageModel, Precision};
+use crate::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig};
 use crate::tokenizer::ChatTokenizer;
 use crate::{Error, Result};
 
@@ -32,6 +34,36 @@ pub fn motion_prompt(embedding: &MotionEmbedding, windows: &[Vec<u32>]) -> Resul
         return Err(Error::Codes("no windows".into()));
     }
     Ok(describe_prompt(Tensor::cat(&features, 0)?, QUESTIONS[0]))
+}
+
+/// What descriptions are made with: SmolLM2 (quantised), its tokenizer and the motion embedding
+/// E_M trained for a prior's codebooks. The server's endpoint and the lab's evaluations and
+/// training describe through this one.
+pub struct DescriptionModel {
+    language: LanguageModel,
+    tokenizer: ChatTokenizer,
+    embedding: MotionEmbedding,
+}
+
+impl DescriptionModel {
+    /// The language model's GGUF and the motion embedding trained for a prior of `parts`
+    /// codebooks of `codebook_size` codes.
+    pub fn load(language_model: &Path, motion_embedding: &Path, parts: usize, codebook_size: usize) -> Result<Self> {
+        let language = LanguageModel::load(language_model, Precision::Quantized)?;
+        let tokenizer = ChatTokenizer::load(language_model)?;
+        let embedding = MotionEmbedding::load(motion_embedding, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width })?;
+        Ok(Self { language, tokenizer, embedding })
+    }
+
+    /// A description of consecutive windows of codes ([`motion_prompt`]), streamed to `on_text`.
+    pub fn describe(&self, windows: &[Vec<u32>], options: GenerationOptions, on_text: impl FnMut(&str)) -> Result<Generation> {
+        generate(&self.language, &self.tokenizer, &motion_prompt(&self.embedding, windows)?, options, on_text)
+    }
+
+    /// SmolLM2's answer to any prompt (a conversation, a question without motion).
+    pub fn answer(&self, segments: &[Segment], options: GenerationOptions, on_text: impl FnMut(&str)) -> Result<Generation> {
+        generate(&self.language, &self.tokenizer, segments, options, on_text)
+    }
 }
 
 /// Seconds of motion in one window of codes (64 frames at 20 fps).

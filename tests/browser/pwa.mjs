@@ -501,12 +501,15 @@ try {
     await page.selectOption("#watch-slot", "");
     await page.click("#start");
     await page.waitForFunction(() => window.ego4o.state === "live", null, { timeout: 30000 });
+    // Without the server the package's own table reads what the person types.
+    await page.fill("#doing-text", "a person walks forward slowly");
+    await page.click("#doing button[type=submit]");
     // The phone alone, the whole recording (no calibration): also the phone-only latency.
     await page.evaluate(preparePage, { phone: recording.phone, watch: { ...recording.watch, acc: recording.watch.acc.slice(0, 10), gyro: recording.watch.gyro.slice(0, 10) }, G });
     await page.evaluate(dispatchPage, { startEpoch: Date.now() + 200, stillMs: 0 });
     await page.waitForFunction(() => window.__test.done, null, { timeout: recording.seconds * 1000 + 30000 });
     await new Promise((r) => setTimeout(r, 1500));
-    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), stamps: window.__test.stamps, description: { text: document.getElementById("description").textContent, state: document.getElementById("description").dataset.state } }));
+    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), stamps: window.__test.stamps, doingState: document.getElementById("doing-state").textContent, description: { text: document.getElementById("description").textContent, state: document.getElementById("description").dataset.state } }));
     offline.sent = phoneStream(offline.stamps).rateHz;
     const values = [...offline.latencies].sort((a, b) => a - b);
     const at = (p) => values[Math.min(values.length - 1, Math.max(0, Math.ceil(p * values.length) - 1))];
@@ -516,6 +519,7 @@ try {
   }
   report.offline_reload = Boolean(offline.loaded && offline.wasm && offline.frames > 0 && offline.joints?.every(Number.isFinite));
   check("offline, the page says descriptions need the unreachable server", offline.description?.state === "off" && /unreachable/.test(offline.description?.text ?? ""), JSON.stringify(offline.description));
+  check("offline, a typed description is read by the package's own table", /now reads .*offline table/.test(offline.doingState ?? ""), JSON.stringify(offline.doingState));
   check("offline reload: the page, the wasm and the skeleton still run", report.offline_reload, JSON.stringify({ loaded: offline.loaded, wasm: offline.wasm, frames: offline.frames, error: offline.error }));
   check("offline, the phone alone: frames cover the recording", offline.frames >= 0.6 * recording.seconds * 20, `${offline.frames} frames drawn`);
   report.offline_console_errors = consoleErrors.slice(offlineErrorsBefore).map((e) => e.text);

@@ -12,7 +12,7 @@ import fs from "node:fs";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { parseArgs } from "node:util";
-import { MotionCapture, MotionDecoder, OrientationFilter } from "../../pkg/node.js";
+import { MotionCapture, MotionDecoder, OrientationFilter, TextEmbedder } from "../../pkg/node.js";
 
 const { values: args } = parseArgs({ options: { cases: { type: "string", default: "300" }, seed: { type: "string", default: "23" }, out: { type: "string" } } });
 const root = path.join(path.dirname(fileURLToPath(import.meta.url)), "..", "..");
@@ -66,6 +66,9 @@ function options() {
 const weights = { encoder: fs.readFileSync(path.join(root, "weights/encoder-cpu.bin")), prior: fs.readFileSync(path.join(root, "weights/vqvae-part_aware-cpu.bin")) };
 const capture = new MotionCapture(weights.encoder, weights.prior);
 const decoder = new MotionDecoder(weights.prior);
+const embedder = new TextEmbedder();
+const TEXTS = ["a person walks forward", "A person waves the left hand.", "sits on a chair", "Ça va? Éléphant!", "\u0000\u0001", "  ", "##", "[CLS] [SEP]", "💥🦵", "walk ".repeat(900)];
+const text = () => (random() < 0.5 ? pick(TEXTS) : Array.from({ length: Math.floor(random() * 60) }, () => String.fromCharCode(Math.floor(random() * 0x3000))).join(""));
 function mutated(bytes) {
   const copy = Uint8Array.from(bytes.subarray(0, random() < 0.2 ? Math.floor(random() * bytes.length) : bytes.length));
   for (let i = 0; i < 1 + Math.floor(random() * 8); i++) if (copy.length) copy[Math.floor(random() * Math.min(copy.length, random() < 0.5 ? 4096 : copy.length))] ^= 1 << Math.floor(random() * 8);
@@ -145,6 +148,14 @@ const OPERATIONS = {
     }
     filter.free();
     return out;
+  },
+  embedText: () => {
+    const feature = embedder.embed(maybe(text));
+    return [feature];
+  },
+  loadTextTable: () => {
+    new TextEmbedder(random() < 0.8 ? mutated(fs.readFileSync(path.join(root, "weights/text-static.bin"))) : anything()).free();
+    return [];
   },
   loadDecoder: () => {
     new MotionDecoder(random() < 0.8 ? mutated(weights.prior) : anything()).free();

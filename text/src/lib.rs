@@ -61,6 +61,17 @@ impl TextEncoder {
         rows(unit.reshape([batch, width]))
     }
 
+    /// The word-piece ids of `text`, without `[CLS]` and `[SEP]`.
+    pub fn word_pieces(&self, text: &str) -> Result<Vec<u32>> {
+        let ids = self.tokenizer.encode(text)?;
+        Ok(ids[1..ids.len().saturating_sub(1).max(1)].to_vec())
+    }
+
+    /// The tokenizer's pieces, in id order.
+    pub fn vocabulary(&self) -> Vec<String> {
+        self.tokenizer.vocabulary()
+    }
+
     /// The unit-length feature of each word piece of `text`, without `[CLS]` and `[SEP]`.
     pub fn token_features(&self, text: &str) -> Result<Vec<Vec<f32>>> {
         let (hidden, _) = self.hidden_states(&[text])?;

@@ -34,4 +34,11 @@ impl WordPieces {
         let encoding = self.inner.encode(text, true).map_err(|e| Error::Tokenizer(e.to_string()))?;
         Ok(encoding.get_ids().to_vec())
     }
+
+    /// Every piece, in id order.
+    pub fn vocabulary(&self) -> Vec<String> {
+        let mut pieces: Vec<(String, u32)> = self.inner.get_vocab(true).into_iter().collect();
+        pieces.sort_unstable_by_key(|(_, id)| *id);
+        pieces.into_iter().map(|(piece, _)| piece).collect()
+    }
 }

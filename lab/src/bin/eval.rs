@@ -6,12 +6,14 @@
 //! `cargo run --release -p ego4o-lab --bin eval -- real`
 //! `cargo run --release -p ego4o-lab --bin eval -- noise`
 //! `cargo run --release -p ego4o-lab --bin eval -- describe`
+//! `cargo run --release -p ego4o-lab --bin eval -- static-text`
 
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 use ego4o_lab::eval::augmentations::{self, AblationOptions};
-use ego4o_lab::eval::capture_report::{self, CaptureOptions};
+use ego4o_lab::eval::capture_report::{self, CaptureOptions, Feedback};
+use ego4o_lab::eval::feedback::GenerationFlags;
 use ego4o_lab::eval::fixtures::{self, CaptureReferenceOptions, DecodeReferenceOptions};
 use ego4o_lab::eval::describe::{self, DescribeEvalOptions};
 use ego4o_lab::eval::half_precision::{self, HalfPrecisionOptions};
@@ -19,6 +21,7 @@ use ego4o_lab::eval::inputs::{CaptureWeights, Source};
 use ego4o_lab::eval::optim_budget::{self, BudgetOptions};
 use ego4o_lab::eval::real::noise::{self, NoiseOptions};
 use ego4o_lab::eval::real::{self, RealOptions};
+use ego4o_lab::eval::static_text::{self, StaticTextOptions};
 use ego4o_lab::eval::vqvae::{self, VqvaeOptions};
 
 #[derive(Parser)]
@@ -65,6 +68,20 @@ enum Report {
         /// The sentence encoder of the reference descriptions, for an encoder that reads text.
         #[arg(long, default_value = ego4o_text::DEFAULT_MODEL_DIR)]
         text_model: PathBuf,
+        /// Adds the feedback loop's rows: each window and configuration's Ego4o-IMU codes
+        /// described by E_M through SmolLM2 and given back (about 0.8 s a description: use
+        /// --windows).
+        #[arg(long)]
+        generated: bool,
+        #[command(flatten)]
+        generation: GenerationFlags,
+        /// With --generated: the encoder fine-tuned on generated descriptions, for the `_tuned` rows.
+        #[arg(long, requires = "generated")]
+        tuned_encoder: Option<PathBuf>,
+        /// With --generated: keep the generated texts in this file, and read those already there
+        /// (from a run with the same encoder and language models).
+        #[arg(long, requires = "generated")]
+        descriptions_cache: Option<PathBuf>,
     },
     /// Test-time optimisation at several iteration budgets: error, residuals and time per window.
     OptimBudget {
@@ -119,20 +136,25 @@ enum Report {
     Describe(DescribeEvalOptions),
     /// The codes of the first test window and their decoded joints, for the wasm parity test.
     DecodeReference(DecodeReferenceOptions),
+    /// The offline text table against MiniLM: cosine on held-out descriptions and the capture
+    /// figures each gives; writes the wasm test's fixture.
+    StaticText(StaticTextOptions),
 }
 
 fn main() -> ego4o_lab::Result<()> {
     match Cli::parse().report {
         Report::Vqvae(options) => vqvae::run(&options).map(drop),
-        Report::Capture { weights, imuposer, source, seed, iterations, acceleration_weight, orientation_weight, windows, wasm_runs, reports, name, text_model } => {
+        Report::Capture { weights, imuposer, source, seed, iterations, acceleration_weight, orientation_weight, windows, wasm_runs, reports, name, text_model, generated, generation, tuned_encoder, descriptions_cache } => {
             let optimise = capture_report::optimise_options(iterations, acceleration_weight, orientation_weight);
-            capture_report::run(&CaptureOptions { weights, imuposer, source, seed, optimise, windows, wasm_runs, reports, name, text_model }).map(drop)
+            let generated = generated.then_some(Feedback { generation, tuned_encoder, cache: descriptions_cache });
+            capture_report::run(&CaptureOptions { weights, imuposer, source, seed, optimise, windows, wasm_runs, reports, name, text_model, generated }).map(drop)
         }
         Report::OptimBudget { weights, budgets, anchors, windows, source, seed, reports, name } => {
             optim_budget::run(&BudgetOptions { weights, budgets, windows, anchors, source, seed, reports, name }).map(drop)
         }
         Report::CaptureReference(options) => fixtures::capture_reference(&options).map(drop),
         Report::DecodeReference(options) => fixtures::decode_reference(&options).map(drop),
+        Report::StaticText(options) => static_text::run(&options).map(drop),
         Report::Augmentations(options) => augmentations::run(&options).map(drop),
         Report::Real(options) => real::run(&options).map(drop),
         Report::Noise(options) => noise::run(&options).map(drop),

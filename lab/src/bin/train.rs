@@ -12,6 +12,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use ego4o::capture::CodeSelection;
 use ego4o::motion::normalise::StdScope;
 use ego4o::prior::Variant;
+use ego4o_lab::train::text_table::{self, TextTableOptions};
 use ego4o_lab::train::runs::{self, DescribeOptions, EncoderLoss, RealSensorOptions, RunOptions, TextOptions};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -101,6 +102,9 @@ enum Model {
     },
     /// The motion embedding E_M (stage 1: SmolLM2 frozen), from true motion codes to descriptions.
     Describe(DescribeOptions),
+    /// The offline text table: word-piece vectors fitted so their mean matches MiniLM's feature
+    /// of the training descriptions (for the npm package, which ships no MiniLM).
+    TextTable(TextTableOptions),
     /// No training: f16 copies of a trained encoder and its VQ-VAE (`<name>.f16.bin`, with a
     /// `.json` naming the source), which the npm package embeds.
     HalfPrecision {
@@ -157,6 +161,7 @@ fn main() -> ego4o_lab::Result<()> {
         Model::Encoder { prior, loss, real, text, run } => runs::train_encoder(&prior, &loss.into(), &real, &text, &run, &command),
         Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),
         Model::Describe(options) => runs::train_describe(&options, &command),
+        Model::TextTable(options) => text_table::train_text_table(&options, &command),
         Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),
         Model::Repack { prior, encoder, imuposer } => runs::repack(&prior, encoder.as_deref(), imuposer.as_deref()),
     }

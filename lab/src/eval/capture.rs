@@ -46,24 +46,37 @@ impl Capturer for MeanPose {
     }
 }
 
-/// The capture model given a description of every evaluated window (its sentence feature).
-pub struct DescribedCapture<'a> {
-    pub model: &'a CaptureModel,
-    pub descriptions: &'a [Vec<f32>],
+/// Where a described capture's text comes from: a sentence feature for each window.
+pub trait DescriptionSource {
+    /// The features of `windows`; `first` is the index of `windows[0]` among those evaluated.
+    fn features(&self, windows: &[ImuWindow], first: usize) -> Result<Vec<Vec<f32>>>;
 }
 
-/// The description features of `count` windows from `first`, as capture takes them.
-pub fn descriptions_from(descriptions: &[Vec<f32>], first: usize, count: usize) -> Result<Vec<Option<&[f32]>>> {
-    let chosen = descriptions.get(first..first + count).ok_or_else(|| {
-        ego4o::Error::Shape(format!("descriptions for {} windows; windows {first}..{} were asked for", descriptions.len(), first + count))
-    })?;
-    Ok(chosen.iter().map(|d| Some(d.as_slice())).collect())
+/// A feature known for every evaluated window in advance (its reference description), by index.
+impl DescriptionSource for Vec<Vec<f32>> {
+    fn features(&self, windows: &[ImuWindow], first: usize) -> Result<Vec<Vec<f32>>> {
+        let chosen = self.get(first..first + windows.len()).ok_or_else(|| {
+            ego4o::Error::Shape(format!("descriptions for {} windows; windows {first}..{} were asked for", self.len(), first + windows.len()))
+        })?;
+        Ok(chosen.to_vec())
+    }
+}
+
+/// The features as capture takes them: every window described.
+pub fn given(features: &[Vec<f32>]) -> Vec<Option<&[f32]>> {
+    features.iter().map(|f| Some(f.as_slice())).collect()
+}
+
+/// The capture model given a description of every evaluated window.
+pub struct DescribedCapture<'a> {
+    pub model: &'a CaptureModel,
+    pub descriptions: &'a dyn DescriptionSource,
 }
 
 impl Capturer for DescribedCapture<'_> {
     fn capture_joints(&self, windows: &[ImuWindow], first: usize) -> Result<Vec<JointSequence>> {
-        let texts = descriptions_from(self.descriptions, first, windows.len())?;
-        Ok(self.model.capture_described(windows, &texts)?.into_iter().map(|c| c.joints).collect())
+        let features = self.descriptions.features(windows, first)?;
+        Ok(self.model.capture_described(windows, &given(&features))?.into_iter().map(|c| c.joints).collect())
     }
 }
 
@@ -156,6 +169,17 @@ pub enum MethodKey {
     Ego4oTextRefNoOptim,
     /// The same with test-time optimisation.
     Ego4oTextRef,
+    /// The reference description through the offline text table instead of MiniLM; no
+    /// optimisation.
+    Ego4oTextRefStaticNoOptim,
+    /// The paper's feedback loop: Ego4o-IMU's codes described by E_M through SmolLM2 (the
+    /// server's endpoint), that text's feature given back to the same encoder; no optimisation.
+    Ego4oTextGeneratedNoOptim,
+    /// The same with test-time optimisation.
+    Ego4oTextGenerated,
+    /// The generated descriptions given to the encoder fine-tuned on generated descriptions.
+    Ego4oTextGeneratedTunedNoOptim,
+    Ego4oTextGeneratedTuned,
 }
 
 impl MethodKey {
@@ -170,6 +194,11 @@ impl MethodKey {
             MethodKey::Ego4oImuExpected => "ego4o_imu_expected",
             MethodKey::Ego4oTextRefNoOptim => "ego4o_text_ref_no_optim",
             MethodKey::Ego4oTextRef => "ego4o_text_ref",
+            MethodKey::Ego4oTextRefStaticNoOptim => "ego4o_text_ref_static_no_optim",
+            MethodKey::Ego4oTextGeneratedNoOptim => "ego4o_text_generated_no_optim",
+            MethodKey::Ego4oTextGenerated => "ego4o_text_generated",
+            MethodKey::Ego4oTextGeneratedTunedNoOptim => "ego4o_text_generated_tuned_no_optim",
+            MethodKey::Ego4oTextGeneratedTuned => "ego4o_text_generated_tuned",
         }
     }
 

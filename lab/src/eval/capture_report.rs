@@ -12,6 +12,7 @@ use ego4o::sensors::noise::NoiseModel;
 
 use super::capture::{CaptureEvaluation, DescribedCapture, Method, MethodKey, MethodScores, ScoreKey, evaluate_capture, sensor_count};
 use super::ego4o_imu::{OptimisedCapture, OtherSelection, thread_pipelines};
+use super::feedback::{GeneratedDescriptions, GenerationFacts, GenerationFlags};
 use super::inputs::{CaptureWeights, ScoredSet, Source, sensed, spread};
 use crate::Result;
 use crate::baselines::imuposer::ImuPoserBundle;
@@ -43,6 +44,18 @@ pub struct CaptureOptions {
     pub name: String,
     /// The sentence encoder of the reference descriptions (for an encoder that reads text).
     pub text_model: PathBuf,
+    /// Adds the feedback loop's rows: descriptions generated from Ego4o-IMU's codes.
+    pub generated: Option<Feedback>,
+}
+
+/// The feedback loop's rows: how descriptions are generated, and the encoder fine-tuned on them.
+#[derive(Clone, Debug)]
+pub struct Feedback {
+    pub generation: GenerationFlags,
+    /// Adds the `_tuned` rows: these weights (with the same prior) given the same descriptions.
+    pub tuned_encoder: Option<PathBuf>,
+    /// Keeps the generated texts between runs.
+    pub cache: Option<PathBuf>,
 }
 
 /// The library's optimisation options with the budget and energy weights given in their place.
@@ -68,6 +81,9 @@ pub struct CaptureReport {
     pub optimisation: OptimiseOptions,
     pub timing: Timing,
     pub models: Models,
+    /// The generated descriptions of the feedback rows, when they ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub generated_descriptions: Option<GenerationFacts>,
 }
 
 /// Every method on one set of windows.
@@ -180,6 +196,12 @@ pub struct Comparison {
     /// With the reference descriptions (an encoder that reads text).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub text_ref: Option<TextComparison>,
+    /// With descriptions generated from Ego4o-IMU's codes (the feedback loop).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub text_generated: Option<TextComparison>,
+    /// The same, given to the encoder fine-tuned on generated descriptions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub text_generated_tuned: Option<TextComparison>,
 }
 
 /// Ego4o given descriptions against IMUPoser and against itself without them.
@@ -274,6 +296,13 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
     let optimised = OptimisedCapture::new(&pipelines, options.optimise);
     let (other_key, other_selection) = OtherSelection::of(&ego4o);
     let text_encoder = ego4o.config.text_width.map(|_| TextEncoder::load(&options.text_model)).transpose()?;
+    let generated = match (&options.generated, &text_encoder) {
+        (None, _) => None,
+        (Some(feedback), Some(encoder)) => Some(GeneratedDescriptions::new(&ego4o, encoder, &feedback.generation, feedback.cache.as_deref())?),
+        (Some(_), None) => return Err(format!("{} reads no text: the feedback rows need an encoder that does", options.weights.encoder.display()).into()),
+    };
+    let tuned_weights = options.generated.as_ref().and_then(|f| f.tuned_encoder.clone()).map(|encoder| CaptureWeights { encoder, prior: options.weights.prior.clone() });
+    let tuned = tuned_weights.as_ref().map(|w| Ok::<_, Box<dyn std::error::Error>>((w.model()?, thread_pipelines(w)?))).transpose()?;
     let noise = NoiseModel::consumer_devices();
     // The described rows read each set's own descriptions, so each set gets its methods.
     let score_set = |set: &WindowSet, source: String| -> Result<SetScores> {
@@ -281,7 +310,9 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
             Some(encoder) => Some(description_features(encoder, &window_descriptions(set, |_| Phrasing::Reference)?)?),
             None => None,
         };
-        let described = descriptions.as_deref().map(|d| (DescribedCapture { model: &ego4o, descriptions: d }, OptimisedCapture::described(&pipelines, options.optimise, d)));
+        let described = descriptions.as_ref().map(|d| (DescribedCapture { model: &ego4o, descriptions: d }, OptimisedCapture::described(&pipelines, options.optimise, d)));
+        let fed_back = generated.as_ref().map(|g| (DescribedCapture { model: &ego4o, descriptions: g }, OptimisedCapture::described(&pipelines, options.optimise, g)));
+        let fed_back_tuned = generated.as_ref().zip(tuned.as_ref()).map(|(g, (model, pipelines))| (DescribedCapture { model, descriptions: g }, OptimisedCapture::described(pipelines, options.optimise, g)));
         let mut methods = vec![
             Method { key: MethodKey::MeanPose, capturer: &mean_pose },
             Method { key: MethodKey::Imuposer, capturer: &imuposer },
@@ -290,9 +321,16 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
             Method { key: MethodKey::Ego4oImu, capturer: &optimised },
             Method { key: other_key, capturer: &other_selection },
         ];
-        if let Some((plain, refined)) = &described {
-            methods.push(Method { key: MethodKey::Ego4oTextRefNoOptim, capturer: plain });
-            methods.push(Method { key: MethodKey::Ego4oTextRef, capturer: refined });
+        let rows = [
+            (&described, MethodKey::Ego4oTextRefNoOptim, MethodKey::Ego4oTextRef),
+            (&fed_back, MethodKey::Ego4oTextGeneratedNoOptim, MethodKey::Ego4oTextGenerated),
+            (&fed_back_tuned, MethodKey::Ego4oTextGeneratedTunedNoOptim, MethodKey::Ego4oTextGeneratedTuned),
+        ];
+        for (capturers, plain_key, refined_key) in rows {
+            if let Some((plain, refined)) = capturers {
+                methods.push(Method { key: plain_key, capturer: plain });
+                methods.push(Method { key: refined_key, capturer: refined });
+            }
         }
         SetScores::of(&methods, set, source, &noise, options.seed)
     };
@@ -340,6 +378,7 @@ pub fn run(options: &CaptureOptions) -> Result<CaptureReport> {
         optimisation: options.optimise,
         timing,
         models,
+        generated_descriptions: generated.as_ref().zip(options.generated.as_ref()).map(|(g, f)| g.facts(&f.generation)),
     };
     write_plot(&options.reports, &options.name, &report.plot())?;
     write_report(&options.reports, &options.name, &report, &report.markdown(&options.name))?;
@@ -370,19 +409,28 @@ impl Comparison {
             configs_no_optim_below_imuposer_noisy: below(no_optim.noisy(), imuposer.noisy()),
             configs_optim_below_no_optim: below(ego4o.clean(), no_optim.clean()),
             configs_optim_below_no_optim_noisy: below(ego4o.noisy(), no_optim.noisy()),
-            text_ref: average.get(&MethodKey::Ego4oTextRef.clean()).map(|_| {
-                let text = MethodKey::Ego4oTextRef;
-                let one_wrist = evaluation.average_where(|c| c == "LW" || c == "RW");
-                TextComparison {
-                    mpjpe_ratio_to_imuposer: ratio(text.clean(), imuposer.clean()),
-                    mpjpe_ratio_to_imuposer_noisy: ratio(text.noisy(), imuposer.noisy()),
-                    mpjpe_ratio_to_ego4o_imu: ratio(text.clean(), ego4o.clean()),
-                    mpjpe_ratio_to_ego4o_imu_one_wrist: one_wrist.of(text.clean()).mpjpe_mm / one_wrist.of(ego4o.clean()).mpjpe_mm,
-                    configs_below_ego4o_imu: below(text.clean(), ego4o.clean()),
-                    configs_below_ego4o_imu_noisy: below(text.noisy(), ego4o.noisy()),
-                }
-            }),
+            text_ref: TextComparison::of(MethodKey::Ego4oTextRef, evaluation, average),
+            text_generated: TextComparison::of(MethodKey::Ego4oTextGenerated, evaluation, average),
+            text_generated_tuned: TextComparison::of(MethodKey::Ego4oTextGeneratedTuned, evaluation, average),
         }
+    }
+}
+
+impl TextComparison {
+    /// The described method `text` against IMUPoser and Ego4o-IMU, if it was scored.
+    fn of(text: MethodKey, evaluation: &CaptureEvaluation, average: &MethodScores) -> Option<Self> {
+        average.get(&text.clean())?;
+        let (ego4o, imuposer) = (MethodKey::Ego4oImu, MethodKey::Imuposer);
+        let ratio = |method: ScoreKey, baseline: ScoreKey| average.of(method).mpjpe_mm / average.of(baseline).mpjpe_mm;
+        let one_wrist = evaluation.average_where(|c| c == "LW" || c == "RW");
+        Some(Self {
+            mpjpe_ratio_to_imuposer: ratio(text.clean(), imuposer.clean()),
+            mpjpe_ratio_to_imuposer_noisy: ratio(text.noisy(), imuposer.noisy()),
+            mpjpe_ratio_to_ego4o_imu: ratio(text.clean(), ego4o.clean()),
+            mpjpe_ratio_to_ego4o_imu_one_wrist: one_wrist.of(text.clean()).mpjpe_mm / one_wrist.of(ego4o.clean()).mpjpe_mm,
+            configs_below_ego4o_imu: evaluation.configs_below(text.clean(), ego4o.clean()),
+            configs_below_ego4o_imu_noisy: evaluation.configs_below(text.noisy(), ego4o.noisy()),
+        })
     }
 }
 
@@ -415,6 +463,13 @@ impl CaptureReport {
             Some(ood) => format!("# Out of distribution: {}\n\n{}", ood.scored.source, ood.markdown(None)),
             None => String::new(),
         };
+        let generated = self.generated_descriptions.as_ref().map_or(String::new(), |g| {
+            let examples: Vec<Vec<String>> = g.examples.iter().map(|e| vec![e.replace('|', "\\|")]).collect();
+            format!(
+                "## Generated descriptions\n\n{} distinct descriptions generated from Ego4o-IMU's codes by {} with {} (at most {} tokens) in {:.0} s; some of them:\n\n{}\n",
+                g.descriptions, g.language_model, g.motion_embedding, g.max_tokens, g.seconds, table(&["description"], &examples)
+            )
+        });
         format!(
             "# Capture from virtual IMUs\n\nGenerated by `{}`.\n\
              Windows of {WINDOW_FRAMES} frames (hop {WINDOW_FRAMES}); a clip shorter than a window is scored on its real frames in one\n\
@@ -423,7 +478,7 @@ impl CaptureReport {
              noisy column.\n\n\
              `ego4o_imu` is the paper's Ego4o-IMU: encoder, decoder, then test-time optimisation ({} L-BFGS\n\
              iterations); `ego4o_imu_no_optim` is its \"w/o optim\" ablation, the encoder and decoder alone.\n\n\
-             # {}\n\n{}{ood}## Models\n\n{}",
+             # {}\n\n{}{ood}{generated}## Models\n\n{}",
             command("eval", "capture"),
             self.noise_seed,
             self.optimisation.iterations,
@@ -467,15 +522,23 @@ impl SetScores {
             .collect();
         let c = &self.comparison;
         let figure = plot.map_or(String::new(), |name| format!("![per-configuration MPJPE]({name}.svg)\n"));
-        let text = c.text_ref.as_ref().map_or(String::new(), |t| {
-            format!(
-                "With each window's reference description (its labels and measured facts, the held-out phrasing): \
-                 **{:.3}** of Ego4o-IMU's MPJPE ({:.3} on the one-wrist configurations), below it on {} of 24 ({} noisy); \
-                 {:.3} of IMUPoser's ({:.3} noisy).\n\n",
-                t.mpjpe_ratio_to_ego4o_imu, t.mpjpe_ratio_to_ego4o_imu_one_wrist, t.configs_below_ego4o_imu, t.configs_below_ego4o_imu_noisy,
-                t.mpjpe_ratio_to_imuposer, t.mpjpe_ratio_to_imuposer_noisy
-            )
-        });
+        let described = [
+            (&c.text_ref, "each window's reference description (its labels and measured facts, the held-out phrasing)"),
+            (&c.text_generated, "the description generated from Ego4o-IMU's codes (E_M through SmolLM2, as `/api/describe`)"),
+            (&c.text_generated_tuned, "the same generated description, to the encoder fine-tuned on generated descriptions"),
+        ];
+        let text: String = described
+            .iter()
+            .filter_map(|(comparison, given)| comparison.as_ref().map(|t| (t, given)))
+            .map(|(t, given)| {
+                format!(
+                    "With {given}: **{:.3}** of Ego4o-IMU's MPJPE ({:.3} on the one-wrist configurations), below it on {} of 24 ({} noisy); \
+                     {:.3} of IMUPoser's ({:.3} noisy).\n\n",
+                    t.mpjpe_ratio_to_ego4o_imu, t.mpjpe_ratio_to_ego4o_imu_one_wrist, t.configs_below_ego4o_imu, t.configs_below_ego4o_imu_noisy,
+                    t.mpjpe_ratio_to_imuposer, t.mpjpe_ratio_to_imuposer_noisy
+                )
+            })
+            .collect();
         let content = match self.by_content.values().next() {
             None => String::new(),
             Some(first) => {

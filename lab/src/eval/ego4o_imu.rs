@@ -9,7 +9,7 @@ use ego4o::motion::JointSequence;
 use ego4o::optimise::OptimiseOptions;
 use ego4o::sensors::ImuWindow;
 
-use super::capture::{Capturer, MethodKey, descriptions_from};
+use super::capture::{Capturer, DescriptionSource, MethodKey, given};
 use super::inputs::CaptureWeights;
 use crate::timing::{Latency, latency};
 
@@ -27,8 +27,8 @@ pub fn thread_pipelines(weights: &CaptureWeights) -> crate::Result<Vec<Mutex<Pip
 pub struct OptimisedCapture<'a> {
     pipelines: &'a [Mutex<Pipeline>],
     options: OptimiseOptions,
-    /// A description feature of every evaluated window, given to the encoder.
-    descriptions: Option<&'a [Vec<f32>]>,
+    /// Where each window's description feature, given to the encoder, comes from.
+    descriptions: Option<&'a dyn DescriptionSource>,
     milliseconds: Mutex<Vec<f64>>,
 }
 
@@ -39,8 +39,8 @@ impl<'a> OptimisedCapture<'a> {
         Self { pipelines, options, descriptions: None, milliseconds: Default::default() }
     }
 
-    /// The same, its encoder given each evaluated window's description feature.
-    pub fn described(pipelines: &'a [Mutex<Pipeline>], options: OptimiseOptions, descriptions: &'a [Vec<f32>]) -> Self {
+    /// The same, its encoder given each window's description feature.
+    pub fn described(pipelines: &'a [Mutex<Pipeline>], options: OptimiseOptions, descriptions: &'a dyn DescriptionSource) -> Self {
         Self { descriptions: Some(descriptions), ..Self::new(pipelines, options) }
     }
 
@@ -56,14 +56,17 @@ impl<'a> OptimisedCapture<'a> {
 
 impl Capturer for OptimisedCapture<'_> {
     fn capture_joints(&self, windows: &[ImuWindow], first: usize) -> ego4o::Result<Vec<JointSequence>> {
+        // Described before the lock: a generated description captures through a model of its own.
+        let features = self.descriptions.map(|d| d.features(windows, first)).transpose()?;
         let pipeline = self.pipelines[0].lock().expect("pipeline lock");
-        let encoded = match self.descriptions {
-            Some(descriptions) => pipeline.capture_described(windows, &descriptions_from(descriptions, first, windows.len())?, None)?,
+        let encoded = match &features {
+            Some(features) => pipeline.capture_described(windows, &given(features), None)?,
             None => pipeline.capture(windows, None)?,
         };
         drop(pipeline);
         let part = windows.len().div_ceil(self.threads()).max(1);
         let mut encoded = encoded.into_iter();
+        let options = &self.options;
         let parts = std::thread::scope(|scope| {
             let handles: Vec<_> = windows
                 .chunks(part)
@@ -76,7 +79,7 @@ impl Capturer for OptimisedCapture<'_> {
                             .into_iter()
                             .zip(windows)
                             .map(|(window_encoded, window)| {
-                                pipeline.refine(window_encoded.capture, window, window_encoded.encode_ms, Some(&self.options))
+                                pipeline.refine(window_encoded.capture, window, window_encoded.encode_ms, Some(options))
                             })
                             .collect::<ego4o::Result<Vec<_>>>()
                     })

@@ -4,17 +4,19 @@
 //! configurations ([`ego4o_imu`] holds the optimised and ablated Ego4o-IMU methods); each report
 //! is a struct that serialises to its `reports/<name>.json` and renders its `.md`:
 //! [`vqvae`], [`capture_report`], [`optim_budget`], [`half_precision`], [`real`] (real IMU
-//! streams against real ground truth); [`fixtures`] writes the wasm parity tests' references.
+//! streams against real ground truth); [`feedback`] generates the descriptions of the feedback loop; [`static_text`] measures the offline text table; [`fixtures`] writes the wasm parity tests' references.
 
 pub mod augmentations;
 pub mod capture;
 pub mod capture_report;
 pub mod describe;
 pub mod ego4o_imu;
+pub mod feedback;
 pub mod fixtures;
 pub mod half_precision;
 pub mod inputs;
 pub mod metrics;
 pub mod optim_budget;
 pub mod real;
+pub mod static_text;
 pub mod vqvae;

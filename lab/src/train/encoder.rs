@@ -23,6 +23,7 @@ use crate::data::described::window_codes;
 use super::record::{DataFacts, TrainRecord};
 use super::validation::{ValidationSets, validate};
 use crate::eval::capture::{DescribedCapture, rotating_configuration_mpjpe};
+use crate::eval::feedback::GeneratedPool;
 use crate::eval::real::SensorPairs;
 use ego4o::capture::model::{CaptureModel, CodeSelection, EncoderWithDecoder};
 use ego4o::encoder::gumbel::{gumbel_softmax, mix_codes};
@@ -88,6 +89,13 @@ pub struct EncoderTrainConfig {
     /// The sentence encoder of those descriptions (all-MiniLM-L6-v2's folder).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub text_model: Option<String>,
+    /// Training windows described from the `init_from` encoder's codes (the paper's fine-tune on
+    /// generated descriptions), one configuration each.
+    #[serde(default)]
+    pub generated_windows: usize,
+    /// Share of each batch drawn from them, in their configuration, with their description.
+    #[serde(default)]
+    pub generated_fraction: f32,
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
@@ -141,13 +149,15 @@ struct Batch {
 }
 
 /// Sentence features of the windows' descriptions: the train set's, drawn for `text_fraction` of
-/// the virtual samples, and each validation set's, for its described figure.
+/// the virtual samples, each validation set's, for its described figure, and the training
+/// windows described from their first capture, drawn for `generated_fraction` of each batch.
 pub struct Descriptions {
     pub train: Vec<Vec<f32>>,
     pub validation: Vec<Vec<Vec<f32>>>,
+    pub generated: Option<GeneratedPool>,
 }
 
-fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, real: Option<&RealData>, descriptions: Option<&[Vec<f32>]>, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
+fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, real: Option<&RealData>, descriptions: Option<&Descriptions>, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
     let (tokens, per_token) = (config.model.tokens, config.model.token_inputs());
     let mut values = Vec::new();
     let mut present = Vec::new();
@@ -158,18 +168,30 @@ fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, 
     for _ in 0..config.batch {
         // Drawn only with real windows to draw, so a virtual-only run keeps its old sequence.
         let real_pick = real.filter(|r| !r.codes.is_empty() && rng.random::<f32>() < config.real_fraction).map(|r| (r, rng.random_range(0..r.codes.len())));
-        let (window, codes, truth) = match real_pick {
-            Some((real, k)) => {
+        // Drawn only with a pool of generated descriptions, likewise.
+        let generated_pick = match real_pick {
+            None => descriptions.and_then(|d| d.generated.as_ref()).filter(|g| !g.windows.is_empty() && rng.random::<f32>() < config.generated_fraction),
+            Some(_) => None,
+        }
+        .map(|g| (g, rng.random_range(0..g.windows.len())));
+        let (window, codes, truth) = match (real_pick, generated_pick) {
+            (Some((real, k)), _) => {
                 texts.push(None);
                 (real.pairs.inputs[k].clone(), &real.codes[k], &real.pairs.features[k])
             }
-            None => {
+            // The configuration and clean sensors its description was generated from.
+            (None, Some((pool, k))) => {
+                let pick = pool.windows[k];
+                texts.push(Some(pool.features[k].as_slice()));
+                (data.signals[pick].keep(&parse_configuration(pool.configurations[k])?, None, rng)?, &data.codes[pick], &data.features[pick])
+            }
+            (None, None) => {
                 let pick = set.draw(rng);
                 let slots = parse_configuration(CONFIGURATIONS[rng.random_range(0..CONFIGURATIONS.len())])?;
                 let noisy = rng.random::<f32>() < config.noisy_fraction;
                 // Drawn only when descriptions train, so a run without keeps its old sequence.
                 let described = text_width.is_some() && rng.random::<f32>() < config.text_fraction;
-                texts.push(descriptions.filter(|_| described).map(|d| d[pick].as_slice()));
+                texts.push(descriptions.filter(|_| described).map(|d| d.train[pick].as_slice()));
                 (data.signals[pick].keep(&slots, noisy.then_some(&config.noise), rng)?, &data.codes[pick], &data.features[pick])
             }
         };
@@ -284,7 +306,7 @@ pub fn train(
     while state.step < config.steps {
         let step = state.step;
         let mut rng = SmallRng::seed_from_u64(config.seed.wrapping_mul(1_000_003).wrapping_add(step as u64));
-        let batch = make_batch(config, train_set, &train_data, real_data.as_ref(), descriptions.map(|d| d.train.as_slice()), &prior, &mut rng, &device)?;
+        let batch = make_batch(config, train_set, &train_data, real_data.as_ref(), descriptions, &prior, &mut rng, &device)?;
         let logits = network.encoder.forward(batch.imu, batch.present, batch.text);
         let mut classification = Vec::new();
         let mut selected = Vec::new();
@@ -323,7 +345,7 @@ pub fn train(
             if let Some(descriptions) = descriptions {
                 let described: Vec<_> = validation_data.iter().zip(&descriptions.validation).map(|((name, data), features)| (name.clone(), (data, features))).collect();
                 let point = validate(state.step, &described, |(data, features)| {
-                    rotating_configuration_mpjpe(&DescribedCapture { model: &model, descriptions: features }, &data.joints, &data.signals)
+                    rotating_configuration_mpjpe(&DescribedCapture { model: &model, descriptions: *features }, &data.joints, &data.signals)
                 })?;
                 println!("step {} val MPJPE with reference descriptions {}", state.step, point.describe());
                 state.validation_described.push(point);

@@ -10,5 +10,6 @@ pub mod imuposer;
 pub mod loss;
 pub mod record;
 pub mod runs;
+pub mod text_table;
 pub mod validation;
 pub mod vqvae;

@@ -27,6 +27,7 @@ use crate::data::described::{description_features, window_descriptions};
 use ego4o::understanding::Phrasing;
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, Part, parse_parts};
 use crate::data::read_file;
+use crate::eval::feedback::{GenerationFlags, generated_pool};
 
 /// What every training run takes.
 ///
@@ -189,6 +190,16 @@ pub struct TextOptions {
     /// The sentence encoder of those descriptions.
     #[arg(long, default_value = ego4o_text::DEFAULT_MODEL_DIR)]
     pub text_model: PathBuf,
+    /// Training windows described by E_M through SmolLM2 from --init's codes of one random
+    /// configuration each (about 0.8 s a window, kept in the run folder): the paper's fine-tune
+    /// on generated descriptions. 0: none.
+    #[arg(long, default_value_t = 0)]
+    pub generated_windows: usize,
+    /// Share of each batch drawn from those windows, with their generated description.
+    #[arg(long, default_value_t = 0.5)]
+    pub generated_fraction: f32,
+    #[command(flatten)]
+    pub generation: GenerationFlags,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -303,6 +314,8 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
         real_fraction: if real.real_subjects.is_empty() { 0.0 } else { real.real_fraction },
         text_fraction: text.text_fraction,
         text_model: reads_text.then(|| text.text_model.display().to_string()),
+        generated_windows: text.generated_windows,
+        generated_fraction: if text.generated_windows == 0 { 0.0 } else { text.generated_fraction },
         seed: run.seed.unwrap_or(11),
         validate_every: 500,
         checkpoint_every: 250,
@@ -327,6 +340,7 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
             Some(pairs)
         }
     };
+    let (run_dir, out) = run.paths(&format!("encoder-{}", run.size));
     let descriptions = match reads_text {
         false => None,
         true => {
@@ -340,10 +354,27 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
             let validation = validation_sets.iter().map(|(_, set)| features(set, &|_| Phrasing::Reference)).collect::<Result<Vec<_>>>()?;
             println!("described {} train windows with all-MiniLM-L6-v2 in {:.0} s", train.len(), started.elapsed().as_secs_f64());
             data.data.push_str(&format!("; label + fact descriptions of the windows for {:.0}% of the virtual samples", 100.0 * text.text_fraction));
-            Some(encoder::Descriptions { train, validation })
+            let generated = match text.generated_windows {
+                0 => None,
+                count => {
+                    let init = run.init.as_ref().ok_or("--generated-windows describes the codes of --init's encoder: give --init")?;
+                    let first_pass = CaptureModel::from_bytes(&read_file(init)?, &prior_bytes)?;
+                    std::fs::create_dir_all(&run_dir)?;
+                    let pool = generated_pool(&first_pass, &train_set, count, config.seed, &text_encoder, &text.generation, &run_dir.join("generated-descriptions.json"))?;
+                    data.data.push_str(&format!(
+                        "; {} training windows described by {} with {} from {}'s codes of one random configuration each, {:.0}% of each batch",
+                        pool.windows.len(),
+                        text.generation.language_model.display(),
+                        text.generation.motion_embedding.display(),
+                        init.display(),
+                        100.0 * config.generated_fraction
+                    ));
+                    Some(pool)
+                }
+            };
+            Some(encoder::Descriptions { train, validation, generated })
         }
     };
-    let (run_dir, out) = run.paths(&format!("encoder-{}", run.size));
     let inputs = encoder::TrainInputs {
         prior: bundle,
         prior_path: prior,

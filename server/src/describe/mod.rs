@@ -13,7 +13,6 @@
 //! Retry-After past that; each within `--describe-max-tokens` tokens and `--describe-timeout-s`
 //! seconds. A stream whose reader leaves runs to those limits.
 
-mod local;
 mod openai;
 mod routes;
 
@@ -23,15 +22,14 @@ use std::time::{Duration, Instant};
 use ego4o::motion::window::WINDOW_FRAMES;
 use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::understanding::MotionFacts;
-use ego4o_language::chat::ChatRole;
-use ego4o_language::describe::facts_question;
+use ego4o_language::chat::{ChatRole, conversation};
+use ego4o_language::describe::{DescriptionModel, facts_question};
 use ego4o_language::generate::{Generation, GenerationOptions, Stop};
 use serde::Serialize;
 use tokio::sync::mpsc::UnboundedSender;
 
 use crate::config::{DescribeBackend, ServerConfig};
 use crate::gate::{Gate, NoWorker, Ticket, Turn};
-use local::LocalModel;
 use openai::OpenAiClient;
 
 pub use routes::{chat_completions, describe};
@@ -70,7 +68,7 @@ impl Descriptions {
 }
 
 enum Backend {
-    Local(LocalModel),
+    Local(DescriptionModel),
     OpenAi(OpenAiClient),
 }
 
@@ -156,7 +154,7 @@ impl Describer {
                 (Backend::OpenAi(client), model)
             }
             DescribeBackend::Local | DescribeBackend::Off => {
-                let local = LocalModel::load(&config.language_model, &config.motion_embedding, parts, codebook_size).map_err(|e| format!("{e} (scripts/setup fetches the language model; train describe makes the motion embedding)"))?;
+                let local = DescriptionModel::load(&config.language_model, &config.motion_embedding, parts, codebook_size).map_err(|e| format!("{e} (scripts/setup fetches the language model; train describe makes the motion embedding)"))?;
                 let name = config.motion_embedding.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
                 (Backend::Local(local), format!("SmolLM2-135M-Instruct with motion tokens ({name})"))
             }
@@ -256,7 +254,7 @@ impl Describer {
         self.gate.turn_by(ticket, deadline).await.map_err(|no_worker| DescribeError::Waited(no_worker, self.timeout))
     }
 
-    fn local(&self) -> Result<&LocalModel, DescribeError> {
+    fn local(&self) -> Result<&DescriptionModel, DescribeError> {
         match &self.backend {
             Backend::Local(local) => Ok(local),
             Backend::OpenAi(_) => Err(DescribeError::Unsupported("this server describes through another one (--describe-backend openai); ask that one".into())),
@@ -271,7 +269,7 @@ impl Describer {
         let options = GenerationOptions { max_tokens, deadline: Some(deadline) };
         tokio::task::spawn_blocking(move || {
             let _turn = turn;
-            Ok(self.local()?.chat(&turns, options, forward(&pieces))?)
+            Ok(self.local()?.answer(&conversation(&turns), options, forward(&pieces))?)
         })
         .await
         .map_err(|e| DescribeError::Internal(e.to_string()))?

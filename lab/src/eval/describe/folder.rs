@@ -10,11 +10,11 @@ use ego4o::motion::representation::recover_joints;
 use ego4o::motion::window::{MOTION_FPS, WINDOW_FRAMES};
 use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::understanding::MotionFacts;
-use ego4o_language::describe::{MOST_WINDOWS, motion_prompt};
-use ego4o_language::generate::{GenerationOptions, generate};
+use ego4o_language::describe::MOST_WINDOWS;
+use ego4o_language::generate::GenerationOptions;
 use serde::Serialize;
 
-use super::{DescribeEvalOptions, language_models, table_cell};
+use super::{DescribeEvalOptions, description_model, table_cell};
 use crate::Result;
 use crate::data::dataset::{folder_files, load_windows};
 use crate::data::described::window_codes;
@@ -47,7 +47,7 @@ pub fn run(folder: &Path, options: &DescribeEvalOptions) -> Result<FolderDescrip
     }
     let prior = VqVaeBundle::from_bytes(&read_file(&options.weights.prior)?)?;
     let codes = window_codes(&set.windows, &prior)?;
-    let (language, tokenizer, embedding) = language_models(options, &prior)?;
+    let describer = description_model(&options.language_model, &options.embedding, &prior)?;
     let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
     let mut clips = Vec::new();
     let mut first = 0;
@@ -59,7 +59,7 @@ pub fn run(folder: &Path, options: &DescribeEvalOptions) -> Result<FolderDescrip
             .clone()
             .map(|i| MotionFacts::measure(&recover_joints(&set.windows[i], MOTION_FPS)?.slice(0, set.valid[i])))
             .collect::<ego4o::Result<Vec<_>>>()?;
-        let text = generate(&language, &tokenizer, &motion_prompt(&embedding, &codes[read.clone()])?, generation, |_| {})?.text.trim().to_string();
+        let text = describer.describe(&codes[read.clone()], generation, |_| {})?.text.trim().to_string();
         println!("{clip}: {text:?}");
         clips.push(ClipDescription { clip: clip.clone(), windows: read.len(), text, facts });
         first = end;

@@ -12,18 +12,15 @@ pub mod bertscore;
 pub mod folder;
 pub mod text_metrics;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use ego4o::understanding::{MotionFacts, Phrasing, read_back, same_words};
 use ego4o_language::chat::{Segment, user_turn};
-use ego4o_language::describe::{QUESTIONS, facts_question, motion_prompt};
-use ego4o_language::generate::{GenerationOptions, generate};
-use ego4o_language::model::{LanguageModel, Precision};
-use ego4o_language::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig};
-use ego4o_language::tokenizer::ChatTokenizer;
+use ego4o_language::describe::{DescriptionModel, QUESTIONS, facts_question};
+use ego4o_language::generate::GenerationOptions;
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use serde::Serialize;
@@ -239,13 +236,10 @@ fn score(texts: &[String], windows: &[DescribedWindow], references: &References,
     })
 }
 
-/// SmolLM2, its tokenizer and the motion embedding trained for `prior`'s codebooks.
-fn language_models(options: &DescribeEvalOptions, prior: &VqVaeBundle) -> Result<(LanguageModel, ChatTokenizer, MotionEmbedding)> {
-    let language = LanguageModel::load(&options.language_model, Precision::Quantized)?;
-    let tokenizer = ChatTokenizer::load(&options.language_model)?;
+/// SmolLM2 and the motion embedding at these paths, for `prior`'s codebooks.
+pub fn description_model(language_model: &Path, embedding: &Path, prior: &VqVaeBundle) -> Result<DescriptionModel> {
     let (parts, codebook_size, _) = prior.config.codebooks();
-    let embedding = MotionEmbedding::load(&options.embedding, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width })?;
-    Ok((language, tokenizer, embedding))
+    Ok(DescriptionModel::load(language_model, embedding, parts, codebook_size)?)
 }
 
 /// The nearest training window by the number of codes that differ.
@@ -278,11 +272,11 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         };
         inputs.push(input);
     }
-    let (language, tokenizer, embedding) = language_models(options, &model.prior)?;
+    let describer = description_model(&options.language_model, &options.embedding, &model.prior)?;
     let text_encoder = TextEncoder::load(&options.text_model)?;
     let references = References::of(&windows, &text_encoder)?;
     let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
-    let say = |segments: &[Segment]| -> Result<String> { Ok(generate(&language, &tokenizer, segments, generation, |_| {})?.text.trim().to_string()) };
+    let say = |segments: &[Segment]| -> Result<String> { Ok(describer.answer(segments, generation, |_| {})?.text.trim().to_string()) };
     let ask = |text: String| user_turn(vec![Segment::Text(text)]);
     // The floor reads no motion: one answer serves every window and input.
     let no_motion = say(&ask(QUESTIONS[0].to_string()))?;
@@ -292,7 +286,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         for (i, codes) in input.codes.iter().enumerate() {
             for (route, texts) in Route::ALL.iter().zip(&mut texts) {
                 texts.push(match route {
-                    Route::MotionTokens => say(&motion_prompt(&embedding, std::slice::from_ref(codes))?)?,
+                    Route::MotionTokens => describer.describe(std::slice::from_ref(codes), generation, |_| {})?.text.trim().to_string(),
                     Route::Retrieval => nearest(codes, &memory).description(Phrasing::Training(0)),
                     Route::NoMotion => no_motion.clone(),
                     Route::FactsPrompt => say(&ask(facts_question(&[input.facts[i].as_prompt()])))?,
