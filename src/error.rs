@@ -34,6 +34,9 @@ pub enum Error {
     /// Codes outside a codebook, or of the wrong count.
     #[error("codes: {0}")]
     Codes(String),
+    /// A description the offline text table cannot read: empty, too long, or no word it knows.
+    #[error("description: {0}")]
+    Description(String),
     /// Operating-system I/O.
     #[error("i/o: {0}")]
     Io(#[from] std::io::Error),

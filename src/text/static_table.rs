@@ -97,12 +97,12 @@ impl StaticTextEncoder {
     /// no piece the table knows.
     pub fn feature(&self, text: &str) -> Result<StaticFeature> {
         if text.len() > MOST_TEXT_BYTES {
-            return Err(Error::Stream(format!("a description of {} bytes; at most {MOST_TEXT_BYTES} are read", text.len())));
+            return Err(Error::Description(format!("{} bytes; at most {MOST_TEXT_BYTES} are read", text.len())));
         }
         let mut pieces = self.vocab.pieces(text);
         pieces.truncate(MOST_PIECES);
         if pieces.is_empty() {
-            return Err(Error::Stream("an empty description".into()));
+            return Err(Error::Description("empty".into()));
         }
         let mut sum: Vec<f32> = self.ends.iter().map(|v| 2.0 * v).collect();
         let mut known = 0;
@@ -117,7 +117,7 @@ impl StaticTextEncoder {
             }
         }
         if known == 0 {
-            return Err(Error::Stream(format!("no word of {text:?} is in the offline text table: describe the motion in other words, or ask the server")));
+            return Err(Error::Description(format!("no word of {text:?} is in the offline text table: describe the motion in other words, or ask the server")));
         }
         // The mean's count cancels in the unit length.
         let norm = sum.iter().map(|v| v * v).sum::<f32>().sqrt().max(1e-12);
