@@ -380,4 +380,26 @@ mod tests {
         assert_eq!(json["ego4o_imu_noisy"]["mpjpe_mm"], 0.0);
         assert!(!MethodKey::MeanPose.reads_sensors());
     }
+
+    #[test]
+    fn known_descriptions_are_read_by_window_index_and_never_past_the_end() {
+        let window = ImuWindow::from_flat(20.0, "LW", &[0.0; 64 * 3], &[0.0, 0.0, 0.0, 1.0].repeat(64)).unwrap();
+        let known: Vec<Vec<f32>> = (0..5).map(|i| vec![i as f32; 3]).collect();
+        let chosen = known.features(&[window.clone(), window.clone()], 2).unwrap();
+        assert_eq!(chosen, [vec![2.0; 3], vec![3.0; 3]]);
+        assert!(known.features(&[window.clone(), window], 4).is_err());
+    }
+
+    #[test]
+    fn every_method_has_its_own_key() {
+        use MethodKey::*;
+        let all = [
+            MeanPose, Imuposer, Ego4oImuNoOptim, Ego4oImu, Ego4oImuArgmax, Ego4oImuExpected, Ego4oTextRefNoOptim, Ego4oTextRef,
+            Ego4oTextRefStaticNoOptim, Ego4oTextGeneratedNoOptim, Ego4oTextGenerated, Ego4oTextGeneratedTunedNoOptim, Ego4oTextGeneratedTuned,
+        ];
+        let mut keys: Vec<&str> = all.iter().map(|m| m.key()).collect();
+        keys.sort_unstable();
+        keys.dedup();
+        assert_eq!(keys.len(), all.len());
+    }
 }
