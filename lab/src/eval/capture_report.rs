@@ -12,6 +12,7 @@ use ego4o::sensors::noise::NoiseModel;
 
 use super::capture::{CaptureEvaluation, DescribedCapture, Method, MethodKey, MethodScores, ScoreKey, evaluate_capture, sensor_count};
 use super::ego4o_imu::{OptimisedCapture, OtherSelection, thread_pipelines};
+use super::describe::table_cell;
 use super::feedback::{GeneratedDescriptions, GenerationFacts, GenerationFlags};
 use super::inputs::{CaptureWeights, ScoredSet, Source, sensed, spread};
 use crate::Result;
@@ -464,10 +465,10 @@ impl CaptureReport {
             None => String::new(),
         };
         let generated = self.generated_descriptions.as_ref().map_or(String::new(), |g| {
-            let examples: Vec<Vec<String>> = g.examples.iter().map(|e| vec![e.replace('|', "\\|")]).collect();
+            let examples: Vec<Vec<String>> = g.examples.iter().map(|e| vec![table_cell(e)]).collect();
             format!(
-                "## Generated descriptions\n\n{} distinct descriptions generated from Ego4o-IMU's codes by {} with {} (at most {} tokens) in {:.0} s; some of them:\n\n{}\n",
-                g.descriptions, g.language_model, g.motion_embedding, g.max_tokens, g.seconds, table(&["description"], &examples)
+                "## Generated descriptions\n\n{} descriptions of distinct first captures, by {} with {} (at most {} tokens): {} read from the cache, the others generated in {:.0} s. Some of them:\n\n{}\n",
+                g.descriptions, g.language_model, g.motion_embedding, g.max_tokens, g.from_cache, g.seconds, table(&["description"], &examples)
             )
         });
         format!(

@@ -48,6 +48,7 @@ pub struct GeneratedDescriptions<'a> {
     /// text, and every method given generated descriptions reads the same ones.
     memo: Mutex<HashMap<Vec<u32>, (String, Vec<f32>)>>,
     seconds: Mutex<f64>,
+    from_cache: usize,
     /// Where the texts are kept between runs, if anywhere.
     cache: Option<PathBuf>,
 }
@@ -65,7 +66,11 @@ pub struct GenerationFacts {
     pub language_model: String,
     pub motion_embedding: String,
     pub max_tokens: usize,
+    /// Distinct first captures described (equal codes share one description).
     pub descriptions: usize,
+    /// Of those, the ones read from `--descriptions-cache` rather than generated in this run.
+    pub from_cache: usize,
+    /// Generating and encoding the others.
     pub seconds: f64,
     pub examples: Vec<String>,
 }
@@ -89,6 +94,7 @@ impl<'a> GeneratedDescriptions<'a> {
             describer: description_model(&flags.language_model, &flags.motion_embedding, &first_pass.prior)?,
             text_encoder,
             generation: GenerationOptions { max_tokens: flags.max_tokens, deadline: None },
+            from_cache: memo.len(),
             memo: Mutex::new(memo),
             seconds: Mutex::default(),
             cache: cache.map(Path::to_path_buf),
@@ -142,6 +148,7 @@ impl<'a> GeneratedDescriptions<'a> {
             motion_embedding: flags.motion_embedding.display().to_string(),
             max_tokens: flags.max_tokens,
             descriptions: memo.len(),
+            from_cache: self.from_cache,
             seconds: *self.seconds.lock().expect("timing lock"),
             examples: examples.into_iter().step_by(step).collect(),
         }

@@ -316,7 +316,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
 }
 
 /// A generated text as one markdown table cell: its line breaks and bars would end the cell.
-fn table_cell(text: &str) -> String {
+pub fn table_cell(text: &str) -> String {
     text.replace('\n', " ").replace('|', "\\|")
 }
 
