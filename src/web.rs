@@ -8,7 +8,8 @@ use js_sys::{Array, Float32Array, Float64Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
 use crate::capture::session::{CaptureSession, Pose, SessionConfig, SessionOutput};
-use crate::capture::{CaptureModel, Pipeline};
+use crate::capture::{CaptureModel, Pipeline, WindowContext};
+use crate::image::{Frame, ImageEncoder, PixelLayout};
 use crate::motion::skeleton::{JOINT_COUNT, JOINT_NAMES};
 use crate::motion::window::MOTION_FPS;
 use crate::optimise::refine::MAX_ITERATIONS;
@@ -75,9 +76,9 @@ fn whole_number(value: f64, name: &str, max: usize) -> Result<usize, JsError> {
     }
 }
 
-/// An optional description feature: `null` or `undefined` for none.
-fn description_of(value: &JsValue) -> Result<Option<Vec<f32>>, JsError> {
-    (!value.is_null_or_undefined()).then(|| floats_of(value, "description")).transpose()
+/// An optional feature (a description's, a frame's): `null` or `undefined` for none.
+fn optional_feature(value: &JsValue, name: &str) -> Result<Option<Vec<f32>>, JsError> {
+    (!value.is_null_or_undefined()).then(|| floats_of(value, name)).transpose()
 }
 
 /// A string argument, refusing anything else before the glue sees it.
@@ -235,6 +236,13 @@ impl MotionCapture {
         self.pipeline.model.config.text_width
     }
 
+    /// The length of the image feature the encoder reads (1280, `ImageEncoder.featureWidth`), or
+    /// `undefined` for an encoder that reads no images.
+    #[wasm_bindgen(getter, js_name = imageWidth)]
+    pub fn image_width(&self) -> Option<usize> {
+        self.pipeline.model.config.image_width
+    }
+
     /// A streaming session over live samples (see `SessionOptions` in the type definitions).
     #[wasm_bindgen(js_name = startSession)]
     pub fn start_session(&self, options: SessionOptionsJs) -> Result<LiveSession, JsError> {
@@ -256,7 +264,8 @@ impl MotionCapture {
     /// LP, RP, H); per frame and slot, `acceleration` holds `[x, y, z]` m/s^2 without gravity and
     /// `orientation` a unit quaternion `[x, y, z, w]`, both in the window's world frame (Y up).
     /// `iterations` of test-time optimisation; 0 turns it off. `description`, optional: the
-    /// sentence feature of what the person is doing (see `LiveSession.describe`).
+    /// sentence feature of what the person is doing (see `LiveSession.describe`). `image`,
+    /// optional: the feature of a camera frame taken during the window (`ImageEncoder.features`).
     #[wasm_bindgen(js_name = captureWindow)]
     pub fn capture_window(
         &self,
@@ -265,14 +274,16 @@ impl MotionCapture {
         #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] orientation: JsValue,
         iterations: f64,
         #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null | undefined")] description: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null | undefined")] image: JsValue,
     ) -> Result<CapturedWindow, JsError> {
         let slots = text_of(&slots, "slots")?;
         let (acceleration, orientation) = (floats_of(&acceleration, "acceleration")?, floats_of(&orientation, "orientation")?);
         let iterations = whole_number(iterations, "iterations", MAX_ITERATIONS)?;
-        let description = description_of(&description)?;
+        let (description, image) = (optional_feature(&description, "description")?, optional_feature(&image, "image")?);
         let window = ImuWindow::from_flat(MOTION_FPS, &slots, &acceleration, &orientation).map_err(js_error)?;
         let options = (iterations > 0).then(|| OptimiseOptions { iterations, ..OptimiseOptions::default() });
-        let window = self.pipeline.capture_window_described(&window, description.as_deref(), options.as_ref()).map_err(js_error)?;
+        let context = WindowContext { text: description.as_deref(), image: image.as_deref() };
+        let window = self.pipeline.capture_window_in_context(&window, context, options.as_ref()).map_err(js_error)?;
         Ok(CapturedWindow { window })
     }
 }
@@ -337,6 +348,68 @@ fn embedded_text_table() -> crate::Result<StaticTextEncoder> {
 #[cfg(not(feature = "embedded-weights"))]
 fn embedded_text_table() -> crate::Result<StaticTextEncoder> {
     Err(crate::Error::Model("this build embeds no text table (feature `embedded-weights`): pass a table file's bytes".into()))
+}
+
+/// The image add-on: a camera frame's feature for the capture's image token (EfficientNet-Lite0,
+/// frozen). Its weights are not in the package: a page fetches the add-on file
+/// (`image-efficientnet-lite0.bin`, 6.9 MB) when it first needs it and hands its bytes over.
+#[wasm_bindgen(js_name = ImageEncoder)]
+pub struct WebImageEncoder {
+    encoder: ImageEncoder,
+}
+
+/// The most bytes a frame may hold: four times a square frame 512 pixels wide, well above the
+/// 224 x 224 the encoder reads, so a wrong size is named without copying a huge array.
+const MAX_FRAME_BYTES: u32 = 4 * 512 * 512;
+
+/// A frame's RGBA or RGB bytes (a `Uint8ClampedArray`, as `ImageData.data`, or a `Uint8Array`).
+fn frame_bytes(value: &JsValue) -> Result<Vec<u8>, JsError> {
+    let length = js_sys::Reflect::get(value, &JsValue::from_str("length")).ok().and_then(|l| l.as_f64()).unwrap_or(0.0);
+    let bytes = match (value.dyn_ref::<js_sys::Uint8ClampedArray>(), value.dyn_ref::<js_sys::Uint8Array>()) {
+        (Some(clamped), _) => (length <= f64::from(MAX_FRAME_BYTES)).then(|| clamped.to_vec()),
+        (None, Some(plain)) => (length <= f64::from(MAX_FRAME_BYTES)).then(|| plain.to_vec()),
+        (None, None) => return Err(JsError::new("a frame must be an ImageData, or its RGBA (or RGB) bytes as a Uint8ClampedArray or Uint8Array")),
+    };
+    bytes.ok_or_else(|| JsError::new(&format!("the frame holds {length} bytes, more than {MAX_FRAME_BYTES}: draw it into a 224x224 canvas first")))
+}
+
+#[wasm_bindgen(js_class = ImageEncoder)]
+impl WebImageEncoder {
+    /// Loads the add-on file's bytes; refuses another file or one cut short.
+    #[wasm_bindgen(constructor)]
+    pub fn new(#[wasm_bindgen(unchecked_param_type = "Uint8Array")] add_on: JsValue) -> Result<WebImageEncoder, JsError> {
+        Ok(Self { encoder: ImageEncoder::from_bytes(&bytes_of(&add_on, "add-on")?).map_err(js_error)? })
+    }
+
+    /// The width and height of the frames it reads (224).
+    #[wasm_bindgen(getter, js_name = frameSize)]
+    pub fn frame_size(&self) -> usize {
+        self.encoder.config().image_size
+    }
+
+    /// The length of a frame's feature (1280).
+    #[wasm_bindgen(getter, js_name = featureWidth)]
+    pub fn feature_width(&self) -> usize {
+        self.encoder.feature_width()
+    }
+
+    /// The feature of one `frameSize` x `frameSize` frame: an `ImageData` (or any `{ data, width,
+    /// height }`), or the frame's bytes alone, RGBA or RGB row by row.
+    pub fn features(&self, #[wasm_bindgen(unchecked_param_type = "ImageData | Uint8ClampedArray | Uint8Array")] frame: JsValue) -> Result<Float32Array, JsError> {
+        let size = self.frame_size();
+        let is_bytes = frame.is_instance_of::<js_sys::Uint8ClampedArray>() || frame.is_instance_of::<js_sys::Uint8Array>();
+        let (bytes, width, height) = match is_bytes || !frame.is_object() {
+            true => (frame_bytes(&frame)?, size, size),
+            false => {
+                let field = |name: &str| js_sys::Reflect::get(&frame, &JsValue::from_str(name)).unwrap_or(JsValue::UNDEFINED);
+                let side = |name: &str| whole_number(field(name).as_f64().unwrap_or(f64::NAN), &format!("the frame's {name}"), 1 << 14);
+                (frame_bytes(&field("data"))?, side("width")?, side("height")?)
+            }
+        };
+        let layout = if bytes.len() == width * height * 3 { PixelLayout::Rgb } else { PixelLayout::Rgba };
+        let feature = self.encoder.features(Frame { bytes: &bytes, width, height, layout }).map_err(js_error)?;
+        Ok(Float32Array::from(feature.as_slice()))
+    }
 }
 
 /// The 22 SMPL joint names in output order.
@@ -495,8 +568,16 @@ impl LiveSession {
     /// `/api/embed-text` and `/api/describe` answer as `feature`), or `null` for the IMUs alone.
     /// Needs an encoder that reads text.
     pub fn describe(&mut self, #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null")] feature: JsValue) -> Result<(), JsError> {
-        let feature = description_of(&feature)?;
+        let feature = optional_feature(&feature, "description")?;
         self.session.describe(feature, &self.pipeline).map_err(js_error)
+    }
+
+    /// What the camera sees, for the windows captured from now on: a frame's image feature
+    /// (`ImageEncoder.features`, 1280 numbers), or `null` for none. Needs an encoder that reads
+    /// images; a page takes one frame per window (every `hopFrames` / 20 s).
+    pub fn see(&mut self, #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null")] feature: JsValue) -> Result<(), JsError> {
+        let feature = optional_feature(&feature, "image")?;
+        self.session.see(feature, &self.pipeline).map_err(js_error)
     }
 
     /// Captures every complete window and returns the frames that are final.

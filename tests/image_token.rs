@@ -7,7 +7,7 @@
 
 use burn::prelude::*;
 use ego4o::capture::{CaptureModel, WindowContext};
-use ego4o::encoder::{ModalityFeatures, PART_ROWS};
+use ego4o::encoder::{Modality, ModalityFeatures, PART_ROWS};
 use ego4o::weights::Precision;
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -90,9 +90,9 @@ fn an_encoder_extended_to_read_images_starts_exactly_where_it_was() {
     let windows = [window];
     let text = stand_in_of_width(TEXT_WIDTH, 4);
     let before = trained_without_images.capture_described(&windows, &[Some(&text)]).unwrap();
-    let extended = trained_without_images.reading_images(IMAGE_WIDTH).unwrap();
+    let extended = trained_without_images.reading(Modality::Image, IMAGE_WIDTH).unwrap();
     let frame = stand_in_of_width(IMAGE_WIDTH, 3);
     let after = extended.capture_in_context(&windows, &[WindowContext { image: Some(&frame), text: Some(&text) }]).unwrap();
     assert!(largest_difference(&after[0].latent, &before[0].latent) < 1e-5, "a fresh image projection gives the missing token");
-    assert!(extended.reading_images(IMAGE_WIDTH).is_err(), "extended once");
+    assert!(extended.reading(Modality::Image, IMAGE_WIDTH).is_err(), "extended once");
 }

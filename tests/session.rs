@@ -13,7 +13,7 @@ use wasm_bindgen_test::wasm_bindgen_test;
 
 mod common;
 
-use common::{ENCODER, PRIOR, fresh_model, reference, stand_in_feature};
+use common::{ENCODER, PRIOR, fresh_model, reference, stand_in_feature, stand_in_of_width};
 
 /// The fixture's window played forwards, backwards and forwards again (a valid motion: positions,
 /// accelerations and orientations all read the same backwards), 190 frames at 20 fps.
@@ -481,4 +481,34 @@ fn a_description_reaches_the_windows_captured_after_it() {
     session.describe(None, &reading).unwrap();
     let taken_back = joints_of(&stream(&mut session, &reading, &window, PLAIN, 0.0));
     assert!(pose_difference(&plain, &taken_back) < 1e-5);
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_camera_frame_reaches_the_windows_captured_after_it() {
+    let window = long_window();
+    let slots = window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+    let mut session = phone_session(&slots);
+    let frame = stand_in_of_width(1280, 3);
+    let refused = session.see(Some(frame.clone()), &Pipeline::new(fresh_model(Some(384), None))).unwrap_err().to_string();
+    assert!(refused.contains("reads no images"), "{refused}");
+
+    // A freshly initialised image projection: the plumbing, not what a frame teaches.
+    let reading = Pipeline::new(fresh_model(Some(384), Some(1280)));
+    assert!(session.see(Some(vec![0.5; 1279]), &reading).unwrap_err().to_string().contains("1280"));
+    let plain = joints_of(&stream(&mut phone_session(&slots), &reading, &window, PLAIN, 0.0));
+    session.see(Some(frame.clone()), &reading).unwrap();
+    let seen = joints_of(&stream(&mut session, &reading, &window, PLAIN, 0.0));
+    let moved = pose_difference(&plain, &seen);
+    assert!(moved > 1e-4, "the frame moved the motion by {moved} m only");
+    // A frame and a description together differ from the frame alone; taking both back restores
+    // the motion without them.
+    let mut both = phone_session(&slots);
+    both.see(Some(frame.clone()), &reading).unwrap();
+    both.describe(Some(stand_in_feature(1)), &reading).unwrap();
+    let seen_and_described = joints_of(&stream(&mut both, &reading, &window, PLAIN, 0.0));
+    assert!(pose_difference(&seen, &seen_and_described) > 1e-4);
+    let mut taken_back = phone_session(&slots);
+    taken_back.see(Some(frame), &reading).unwrap();
+    taken_back.see(None, &reading).unwrap();
+    assert!(pose_difference(&plain, &joints_of(&stream(&mut taken_back, &reading, &window, PLAIN, 0.0))) < 1e-5);
 }

@@ -6,7 +6,7 @@
 
 use burn::prelude::*;
 use ego4o::capture::CaptureModel;
-use ego4o::encoder::{PART_ROWS, ModalityFeatures};
+use ego4o::encoder::{Modality, ModalityFeatures, PART_ROWS};
 use ego4o::weights::Precision;
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -79,7 +79,7 @@ fn an_encoder_extended_to_read_text_starts_exactly_where_it_was() {
     let (_, window) = reference();
     let windows = [window];
     let before = trained_without_text.capture(&windows).unwrap();
-    let extended = trained_without_text.reading_text(WIDTH).unwrap();
+    let extended = trained_without_text.reading(Modality::Text, WIDTH).unwrap();
     let described = extended.capture_described(&windows, &[Some(&feature(3))]).unwrap();
     assert!(largest_difference(&described[0].latent, &before[0].latent) < 1e-5, "a fresh text projection gives the missing token");
 }

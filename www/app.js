@@ -1,13 +1,14 @@
 // The page: sets up the devices the user wears, runs one capture session over them (live or a
 // replayed recording), plays the frames it gives out at 20 fps on the 3D view, and exposes
 // window.ego4o for tests (see the end of the file).
-import init, { MotionCapture, OrientationFilter, TextEmbedder, jointNames } from "/pkg/ego4o.js";
+import init, { ImageEncoder, MotionCapture, OrientationFilter, TextEmbedder, jointNames } from "/pkg/ego4o.js";
 import { Pipeline, MOTION_FPS, percentiles } from "./capture.js";
 import { requestMotionPermission, startPhoneSensors, PermissionError } from "./sources.js";
 import { createRelaySession, RelayListener, STREAMS } from "./relay.js";
 import { readSensorLoggerFiles, demoStreams, playStreams } from "./recording.js";
 import { Describer } from "./describe.js";
 import { Doing } from "./doing.js";
+import { Camera } from "./camera.js";
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -43,6 +44,7 @@ let capture = null;
 let view = null;
 let describer = null; // descriptions of the latest window from the server (describe.js)
 let doing = null; // what the person says they are doing, or fed-back descriptions (doing.js)
+let camera = null; // frames from a head camera or a video for the image token (camera.js)
 let run = null; // the current live or replay run: { pipeline, clock(), stop() }
 
 // ---------------------------------------------------------------------------------------------
@@ -161,6 +163,7 @@ function startRun(pipeline, { clock, stop, speed = 1, label }) {
   };
   const statusTimer = setInterval(renderStatus, 500);
   if (doing?.feature) pipeline.describe(doing.feature);
+  if (camera?.feature) pipeline.see(camera.feature);
   run = {
     pipeline, clock, label,
     stop() {
@@ -509,6 +512,7 @@ async function boot() {
   let embedder = null;
   const offline = (text) => (embedder ??= new TextEmbedder()).embed(text);
   doing = new Doing($("doing"), (feature) => run?.pipeline.describe(feature), location.origin, offline);
+  camera = new Camera($("camera"), (feature) => run?.pipeline.see(feature), (bytes) => new ImageEncoder(bytes));
   describer = new Describer($("description"), location.origin, (answer) => doing.described(answer));
   describer.check();
   $("start").addEventListener("click", onStart);
@@ -524,6 +528,7 @@ async function boot() {
     await init();
     capture = new MotionCapture();
     doing.enable(capture.textWidth);
+    camera.enable(capture.imageWidth);
     warmUp(capture);
     hooks.jointNames = jointNames();
     hooks.wasmReady = true;
@@ -567,6 +572,8 @@ window.ego4o = {
   get jointNames() { return hooks.jointNames; },
   get description() { return describer?.latest ?? null; },
   get descriptions() { return describer?.count ?? 0; },
+  get cameraFrames() { return camera?.frames ?? 0; },
+  get imageWidth() { return capture?.imageWidth; },
   latencies: hooks.latencies,
   stepMs: hooks.stepMs,
   errors: hooks.errors,

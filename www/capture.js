@@ -76,6 +76,11 @@ export class Pipeline {
     if (!this.closed) this.session.describe(feature);
   }
 
+  /** A camera frame's image feature (Float32Array of 1280) for the windows from now on; null: none. */
+  see(feature) {
+    if (!this.closed) this.session.see(feature);
+  }
+
   /** Captures what is complete; returns { joints, frames, firstFrame, neededAt, stepMs } or null. */
   step() {
     if (this.closed) return null;

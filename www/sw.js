@@ -1,8 +1,9 @@
 // Service worker: precaches the app shell, the wasm package (the model weights are inside the
-// .wasm) and the vendored three.js / fflate, so a reload with no network still runs. Same-origin
+// .wasm) and the vendored three.js / fflate, so a reload with no network still runs (the image
+// add-on, fetched only when a camera is used, is kept once fetched). Same-origin
 // GETs go to the network first (so an update shows at once) and fall back to the cache; the
 // relay (/api/) is never cached.
-const CACHE = "ego4o-v3";
+const CACHE = "ego4o-v4";
 const SHELL = [
   "./",
   "index.html",
@@ -15,6 +16,7 @@ const SHELL = [
   "view.js",
   "describe.js",
   "doing.js",
+  "camera.js",
   "manifest.webmanifest",
   "icons/icon.svg",
   "icons/icon-192.png",

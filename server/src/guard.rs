@@ -68,7 +68,8 @@ pub struct Headers {
 }
 
 impl Headers {
-    /// The page's policy: its own scripts, styles, wasm and connections only, plus the inline
+    /// The page's policy: its own scripts, styles, wasm and connections only (and the video file
+    /// or camera stream the user picks for the image token), plus the inline
     /// import map of `index.html`, allowed by its hash, read when the server starts.
     pub fn for_site(config: &ServerConfig) -> Self {
         let index = std::fs::read_to_string(config.www.join("index.html")).unwrap_or_default();
@@ -76,7 +77,7 @@ impl Headers {
             .map(|map| format!(" 'sha256-{}'", base64::engine::general_purpose::STANDARD.encode(Sha256::digest(map.as_bytes()))))
             .unwrap_or_default();
         let policy = format!(
-            "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'{import_map}; style-src 'self'; img-src 'self' data: blob:; \
+            "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'{import_map}; style-src 'self'; img-src 'self' data: blob:; media-src 'self' blob: mediastream:; \
              connect-src 'self'; worker-src 'self'; object-src 'none'; base-uri 'none'; frame-ancestors 'none'; form-action 'self'"
         );
         // Ours and ASCII; the fallback is only for the impossible case.

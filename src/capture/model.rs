@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::encoder::gumbel::mix_codes;
 use crate::encoder::input::token_inputs;
 pub use crate::encoder::config::CodeSelection;
-use crate::encoder::{EncoderConfig, ModalityFeatures, PART_ROWS, SensorEncoder};
+use crate::encoder::{EncoderConfig, Modality, ModalityFeatures, PART_ROWS, SensorEncoder};
 use crate::prior::{MotionDecoder, VqVaeBundle};
 use crate::weights::{self, CheckedConfig, Precision};
 use crate::motion::JointSequence;
@@ -83,31 +83,23 @@ impl CaptureModel {
         Self { config, encoder: encoder.valid().to_device(&device), prior, tuned_decoder: tuned, device }
     }
 
+    /// This model, its encoder trained without `modality`, made to read its `width`-number
+    /// features (see [`SensorEncoder::reading`]): it captures as before until trained on.
+    pub fn reading(mut self, modality: Modality, width: usize) -> Result<Self> {
+        let read = match modality {
+            Modality::Text => &mut self.config.text_width,
+            Modality::Image => &mut self.config.image_width,
+        };
+        if read.is_some() {
+            return Err(Error::Model(format!("this encoder already reads {}", modality.read())));
+        }
+        *read = Some(width);
+        self.config.check()?;
+        self.encoder = self.encoder.reading(modality, width, &self.device);
+        Ok(self)
+    }
+
     /// Whether decoding uses a decoder fine-tuned with the encoder rather than the prior's.
-    /// This model, its encoder trained without text, made to read `width`-number description
-    /// features (see [`SensorEncoder::reading_text`]): it captures as before until trained on.
-    pub fn reading_text(mut self, width: usize) -> Result<Self> {
-        if self.config.text_width.is_some() {
-            return Err(Error::Model("this encoder already reads text".into()));
-        }
-        self.config.text_width = Some(width);
-        self.config.check()?;
-        self.encoder = self.encoder.reading_text(width, &self.device);
-        Ok(self)
-    }
-
-    /// This model, its encoder trained without images, made to read `width`-number image features
-    /// (see [`SensorEncoder::reading_images`]): it captures as before until trained on.
-    pub fn reading_images(mut self, width: usize) -> Result<Self> {
-        if self.config.image_width.is_some() {
-            return Err(Error::Model("this encoder already reads images".into()));
-        }
-        self.config.image_width = Some(width);
-        self.config.check()?;
-        self.encoder = self.encoder.reading_images(width, &self.device);
-        Ok(self)
-    }
-
     pub fn has_tuned_decoder(&self) -> bool {
         self.tuned_decoder
     }

@@ -94,12 +94,13 @@ impl Pipeline {
         Ok(self.capture(std::slice::from_ref(window), optimise)?.remove(0))
     }
 
-    /// [`Self::capture_window`] with the window's description feature when one is given (an
-    /// encoder that reads no text captures a window without one as ever).
-    pub fn capture_window_described(&self, window: &ImuWindow, text: Option<&[f32]>, optimise: Option<&OptimiseOptions>) -> Result<CapturedWindow> {
-        match text {
-            Some(text) => Ok(self.capture_described(std::slice::from_ref(window), &[Some(text)], optimise)?.remove(0)),
-            None => self.capture_window(window, optimise),
+    /// [`Self::capture_window`] with what the window carries beside its IMUs (a description's
+    /// feature, a camera frame's), when anything: an encoder that reads neither captures a window
+    /// with nothing beside it as ever.
+    pub fn capture_window_in_context(&self, window: &ImuWindow, context: WindowContext, optimise: Option<&OptimiseOptions>) -> Result<CapturedWindow> {
+        match context {
+            WindowContext { text: None, image: None } => self.capture_window(window, optimise),
+            context => Ok(self.capture_in_context(std::slice::from_ref(window), &[context], optimise)?.remove(0)),
         }
     }
 

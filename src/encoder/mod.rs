@@ -69,6 +69,32 @@ pub const MODALITY_TOKENS: usize = 2;
 const IMAGE_TOKEN: usize = 0;
 const TEXT_TOKEN: usize = 1;
 
+/// What the encoder can read beside the IMUs, each through its own token.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Modality {
+    /// A description's sentence feature.
+    Text,
+    /// A camera frame's image feature.
+    Image,
+}
+
+impl Modality {
+    fn token(self) -> usize {
+        match self {
+            Modality::Text => TEXT_TOKEN,
+            Modality::Image => IMAGE_TOKEN,
+        }
+    }
+
+    /// What an encoder reads of it, for messages: "text", "images".
+    pub fn read(self) -> &'static str {
+        match self {
+            Modality::Text => "text",
+            Modality::Image => "images",
+        }
+    }
+}
+
 #[derive(Module, Debug)]
 pub struct SensorEncoder {
     imu_projection: Linear,
@@ -111,18 +137,15 @@ impl SensorEncoder {
         }
     }
 
-    /// This encoder, trained without text, made to read `width`-number sentence features: the new
-    /// projection starts at the "missing" text token whatever it reads, so the extended encoder
-    /// begins exactly where this one is and learns what descriptions add.
-    pub fn reading_text(mut self, width: usize, device: &Device) -> Self {
-        self.text_projection = Some(self.projection_from_missing(TEXT_TOKEN, width, device));
-        self
-    }
-
-    /// This encoder, trained without images, made to read `width`-number image features, starting
-    /// exactly where it is (as [`Self::reading_text`]).
-    pub fn reading_images(mut self, width: usize, device: &Device) -> Self {
-        self.image_projection = Some(self.projection_from_missing(IMAGE_TOKEN, width, device));
+    /// This encoder, trained without `modality`, made to read its `width`-number features: the
+    /// new projection starts at the "missing" token whatever it reads, so the extended encoder
+    /// begins exactly where this one is and learns what the modality adds.
+    pub fn reading(mut self, modality: Modality, width: usize, device: &Device) -> Self {
+        let projection = Some(self.projection_from_missing(modality.token(), width, device));
+        match modality {
+            Modality::Text => self.text_projection = projection,
+            Modality::Image => self.image_projection = projection,
+        }
         self
     }
 

@@ -17,7 +17,7 @@
 import { chromium } from "playwright-core";
 import { zipSync, strToU8 } from "fflate";
 import { spawn, execFileSync } from "node:child_process";
-import { existsSync, readFileSync, mkdirSync } from "node:fs";
+import { existsSync, readFileSync, mkdirSync, statSync } from "node:fs";
 import net from "node:net";
 import os from "node:os";
 import path from "node:path";
@@ -322,6 +322,14 @@ try {
   await page.waitForFunction(() => window.ego4o?.wasmReady || window.ego4o?.state === "error", null, { timeout: 120000 });
   check("the wasm package loads (embedded weights)", await page.evaluate(() => window.ego4o.wasmReady), await page.evaluate(() => window.ego4o.errors.join("; ")));
   check("WebGL view created", await page.evaluate(() => window.ego4o.webgl));
+  // The image add-on is served beside the page (not in the package); the camera form shows only
+  // for a model that reads images.
+  const camera = await page.evaluate(async () => {
+    const response = await fetch("addons/image-efficientnet-lite0.bin");
+    return { status: response.status, bytes: (await response.arrayBuffer()).byteLength, shown: !document.getElementById("camera").hidden, imageWidth: window.ego4o.imageWidth ?? null };
+  });
+  const addOnBytes = statSync(path.join(root, "weights/image-efficientnet-lite0.bin")).size;
+  check("the image add-on is served; the camera form shows only for a model that reads images", camera.status === 200 && camera.bytes === addOnBytes && camera.shown === (camera.imageWidth !== null), JSON.stringify(camera));
   await page.selectOption("#phone-slot", "RP");
   await page.selectOption("#phone-source", "browser");
   await page.selectOption("#watch-slot", "LW");

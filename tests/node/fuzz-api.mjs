@@ -12,7 +12,7 @@ import fs from "node:fs";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { parseArgs } from "node:util";
-import { MotionCapture, MotionDecoder, OrientationFilter, TextEmbedder } from "../../pkg/node.js";
+import { ImageEncoder, MotionCapture, MotionDecoder, OrientationFilter, TextEmbedder } from "../../pkg/node.js";
 
 const { values: args } = parseArgs({ options: { cases: { type: "string", default: "300" }, seed: { type: "string", default: "23" }, out: { type: "string" } } });
 const root = path.join(path.dirname(fileURLToPath(import.meta.url)), "..", "..");
@@ -67,6 +67,23 @@ const weights = { encoder: fs.readFileSync(path.join(root, "weights/encoder-cpu.
 const capture = new MotionCapture(weights.encoder, weights.prior);
 const decoder = new MotionDecoder(weights.prior);
 const embedder = new TextEmbedder();
+const addOn = fs.readFileSync(path.join(root, "weights/image-efficientnet-lite0.bin"));
+const imageEncoder = new ImageEncoder(addOn);
+// Frames: mostly 224 x 224 RGBA or RGB, as bytes or an ImageData-like object, some of other sizes.
+function frame() {
+  const side = () => (random() < 0.7 ? 224 : pick([0, 1, 223, 225, 512, -1, NaN, 1e9, 2.5]));
+  const [width, height] = [side(), side()];
+  const channels = random() < 0.8 ? 4 : 3;
+  const length = Number.isFinite(width * height) && width * height > 0 && width * height < 600 * 600 ? width * height * channels : pick([0, 7, 224 * 224 * 4 + 1]);
+  const bytes = random() < 0.5 ? new Uint8ClampedArray(length) : new Uint8Array(length);
+  for (let i = 0; i < bytes.length; i += 97) bytes[i] = Math.floor(random() * 256);
+  switch (Math.floor(random() * 4)) {
+    case 0: return bytes;
+    case 1: return { data: bytes, width, height };
+    case 2: return { data: maybe(() => bytes), width: maybe(() => width), height: maybe(() => height) };
+    default: return anything();
+  }
+}
 const TEXTS = ["a person walks forward", "A person waves the left hand.", "sits on a chair", "Ça va? Éléphant!", "\u0000\u0001", "  ", "##", "[CLS] [SEP]", "💥🦵", "walk ".repeat(900)];
 const text = () => (random() < 0.5 ? pick(TEXTS) : Array.from({ length: Math.floor(random() * 60) }, () => String.fromCharCode(Math.floor(random() * 0x3000))).join(""));
 function mutated(bytes) {
@@ -96,7 +113,9 @@ const OPERATIONS = {
     };
     // A description feature (384 numbers) is optional, and refused by an encoder without text.
     const description = random() < 0.5 ? undefined : maybe(() => values(384));
-    const window = capture.captureWindow(maybe(() => "LW+RP"), maybe(() => values(64 * 2 * 3)), maybe(quaternions), maybe(() => pick([0, 0, 1, 5])), description);
+    // Likewise a frame's image feature (1280), refused by an encoder that reads no images.
+    const image = random() < 0.7 ? undefined : maybe(() => values(1280));
+    const window = capture.captureWindow(maybe(() => "LW+RP"), maybe(() => values(64 * 2 * 3)), maybe(quaternions), maybe(() => pick([0, 0, 1, 5])), description, image);
     const out = [window.joints, window.codes];
     window.free();
     return out;
@@ -122,6 +141,11 @@ const OPERATIONS = {
         if (random() < 0.01) {
           try {
             session.describe(maybe(() => Float32Array.from({ length: 384 }, () => random() - 0.5)));
+          } catch (error) {
+            if (error instanceof WebAssembly.RuntimeError) throw error;
+          }
+          try {
+            session.see(maybe(() => Float32Array.from({ length: 1280 }, () => random() - 0.5)));
           } catch (error) {
             if (error instanceof WebAssembly.RuntimeError) throw error;
           }
@@ -152,6 +176,11 @@ const OPERATIONS = {
   embedText: () => {
     const feature = embedder.embed(maybe(text));
     return [feature];
+  },
+  imageFeatures: () => [imageEncoder.features(frame())],
+  loadImageEncoder: () => {
+    new ImageEncoder(random() < 0.8 ? mutated(addOn) : anything()).free();
+    return [];
   },
   loadTextTable: () => {
     new TextEmbedder(random() < 0.8 ? mutated(fs.readFileSync(path.join(root, "weights/text-static.bin"))) : anything()).free();

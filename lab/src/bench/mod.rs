@@ -1,11 +1,12 @@
 //! Benchmarks behind the README's speed claims, natively and in Node in one run: capture speed
-//! ([`capture`]), burn's CPU backends ([`backends`]), the window's matrix products and peak
+//! ([`capture`]), the image token's rendering and features ([`image`]), burn's CPU backends ([`backends`]), the window's matrix products and peak
 //! arithmetic ([`roofline`]); [`node`] builds the npm package and times it in Node. Descriptions
 //! ([`describe`]) run on the server only, so natively only.
 
 pub mod backends;
 pub mod capture;
 pub mod describe;
+pub mod image;
 pub mod node;
 pub mod roofline;
 

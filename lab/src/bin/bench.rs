@@ -4,6 +4,8 @@
 //! backends on the shipped VQ-VAE (decode latency, a training step).
 //! `cargo run --release -p ego4o-lab --bin bench -- capture`: capture of one window with and
 //! without test-time optimisation, native and wasm (Node) in one run, package size, peak memory.
+//! `cargo run --release -p ego4o-lab --bin bench -- image`: rendering a view (natively) and a
+//! frame's image features native and wasm (Node) in one run, the add-on's size.
 //! `cargo run --release -p ego4o-lab --bin bench -- roofline`: the matrix products of one
 //! window and the vector arithmetic's peak rate, native and wasm (Node) in one run: what bounds
 //! the wasm / native ratio.
@@ -18,6 +20,7 @@ use ego4o::optimise::OptimiseOptions;
 use ego4o_lab::bench::backends::{self, BackendsOptions};
 use ego4o_lab::bench::capture::{self, CaptureBenchOptions};
 use ego4o_lab::bench::describe::{self, DescribeBenchOptions};
+use ego4o_lab::bench::image::{self, ImageBenchOptions};
 use ego4o_lab::bench::roofline::{self, RooflineOptions};
 
 #[derive(Parser)]
@@ -37,6 +40,15 @@ enum Bench {
         /// L-BFGS iterations of the optimised runs (the library's default unless given).
         #[arg(long)]
         iterations: Option<usize>,
+        #[arg(long, default_value = "reports")]
+        reports: PathBuf,
+    },
+    /// Rendering a view natively, and a frame's image features native and in wasm (builds `pkg/`).
+    Image {
+        #[arg(long, default_value_t = 30)]
+        renders: usize,
+        #[arg(long, default_value_t = 20)]
+        runs: usize,
         #[arg(long, default_value = "reports")]
         reports: PathBuf,
     },
@@ -69,6 +81,7 @@ fn main() -> ego4o_lab::Result<()> {
             let iterations = iterations.unwrap_or(OptimiseOptions::default().iterations);
             capture::run(&CaptureBenchOptions { runs, optimised_runs, iterations, reports }).map(drop)
         }
+        Bench::Image { renders, runs, reports } => image::run(&ImageBenchOptions { renders, runs, reports }).map(drop),
         Bench::Describe(options) => describe::run(&options).map(drop),
         Bench::Roofline { samples, reports } => roofline::run(&RooflineOptions { samples, reports }).map(drop),
     }

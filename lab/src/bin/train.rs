@@ -6,6 +6,7 @@
 //! `cargo run --release -p ego4o-lab --bin train -- describe` (the motion embedding E_M, against SmolLM2)
 //! `cargo run --release -p ego4o-lab --bin train -- half-precision` (f16 copies for the npm package)
 //! `cargo run --release -p ego4o-lab --bin train -- image-addon` (the image encoder's add-on, from its .pth)
+//! `cargo run --release -p ego4o-lab --bin train -- views --sheet runs/views` (the image token's rendered views, cached)
 
 use std::path::PathBuf;
 
@@ -120,6 +121,20 @@ enum Model {
     /// No training: EfficientNet-Lite0's ImageNet weights from their PyTorch `.pth` as the image
     /// encoder's add-on file (without the classifier), with a `.json` record beside it.
     ImageAddon(ImageAddonOptions),
+    /// No training: renders and encodes the egocentric view of every train and validation window
+    /// into the views cache, as `train encoder --image-fraction` reads them (resumable).
+    Views {
+        #[command(flatten)]
+        run: RunOptions,
+        #[command(flatten)]
+        image: ImageOptions,
+        /// Also write a PNG of views spread over each set into this folder.
+        #[arg(long)]
+        sheet: Option<PathBuf>,
+        /// Views on each sheet.
+        #[arg(long, default_value_t = 16)]
+        sheet_views: usize,
+    },
     /// No training: rewrites f32 weight files in the current layout (with the record's checksum),
     /// refusing if a value would change.
     Repack {
@@ -171,6 +186,7 @@ fn main() -> ego4o_lab::Result<()> {
         Model::TextTable(options) => text_table::train_text_table(&options, &command),
         Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),
         Model::ImageAddon(options) => image_addon::image_addon(&options, &command),
+        Model::Views { run, image, sheet, sheet_views } => runs::render_views(&run, &image, sheet.as_deref(), sheet_views),
         Model::Repack { prior, encoder, imuposer } => runs::repack(&prior, encoder.as_deref(), imuposer.as_deref()),
     }
 }

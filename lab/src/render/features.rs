@@ -4,7 +4,7 @@
 //! rows, appended in chunks, so a stopped run goes on where it was; its name is a hash of what
 //! made it (the windows, the view seed, the renderer's version, the add-on's bytes).
 
-use std::io::Write;
+use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -14,7 +14,7 @@ use ego4o::motion::representation::recover_joints;
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::weights::fnv1a64;
 
-use super::VIEW_SIZE;
+use super::{EgoView, VIEW_SIZE};
 use super::window::window_view;
 use crate::Result;
 use crate::data::dataset::WindowSet;
@@ -38,12 +38,24 @@ pub fn cache_path(folder: &Path, name: &str, data_hash: &str, windows: usize, se
 
 /// Each window's real frames as joints: what its view is rendered from.
 pub fn window_joints(set: &WindowSet) -> Result<Vec<JointSequence>> {
-    set.windows
-        .iter()
-        .zip(&set.valid)
-        .map(|(window, &valid)| {
-            let joints = recover_joints(window, MOTION_FPS)?;
-            Ok(joints.slice(0, valid.clamp(1, joints.frames())))
+    (0..set.windows.len()).map(|index| real_frames(set, index)).collect()
+}
+
+/// Window `index` of `set`'s real frames as joints.
+fn real_frames(set: &WindowSet, index: usize) -> Result<JointSequence> {
+    let joints = recover_joints(&set.windows[index], MOTION_FPS)?;
+    Ok(joints.slice(0, set.valid[index].clamp(1, joints.frames())))
+}
+
+/// The views of `count` windows spread evenly over `set`, each as [`set_view_features`] renders
+/// it (a contact sheet of what a set's cache holds).
+pub fn spread_views(set: &WindowSet, name: &str, count: usize) -> Result<Vec<EgoView>> {
+    let seed = fnv1a64(name.as_bytes());
+    let total = set.windows.len();
+    (0..count.min(total))
+        .map(|k| {
+            let index = k * total / count.min(total);
+            Ok(window_view(&real_frames(set, index)?, view_seed(seed, index)))
         })
         .collect()
 }
@@ -76,9 +88,11 @@ pub fn window_image_features(windows: &[JointSequence], seed: u64, encoder: &Ima
             std::fs::create_dir_all(folder)?;
         }
         // Whole rows only: a run stopped mid-write leaves a partial row, cut here.
-        let file = std::fs::OpenOptions::new().create(true).write(true).truncate(false).open(cache)?;
-        file.set_len((features.len() * row_bytes) as u64)?;
-        let mut file = std::io::BufWriter::new(std::fs::OpenOptions::new().append(true).open(cache)?);
+        let mut file = std::fs::OpenOptions::new().create(true).write(true).truncate(false).open(cache)?;
+        let kept = (features.len() * row_bytes) as u64;
+        file.set_len(kept)?;
+        file.seek(std::io::SeekFrom::Start(kept))?;
+        let mut file = std::io::BufWriter::new(file);
         let (started, done) = (Instant::now(), features.len());
         for start in (done..windows.len()).step_by(CHUNK) {
             for (index, window) in windows.iter().enumerate().skip(start).take(CHUNK) {

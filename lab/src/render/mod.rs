@@ -8,6 +8,7 @@
 pub mod camera;
 pub mod features;
 pub mod shapes;
+pub mod sheet;
 pub mod style;
 pub mod window;
 

@@ -28,7 +28,7 @@ use crate::eval::real::SensorPairs;
 use ego4o::capture::model::{CaptureModel, CodeSelection, EncoderWithDecoder};
 use ego4o::encoder::gumbel::{gumbel_softmax, mix_codes};
 use ego4o::encoder::input::token_inputs;
-use ego4o::encoder::{EncoderConfig, PART_ROWS, SensorEncoder, ModalityFeatures};
+use ego4o::encoder::{EncoderConfig, Modality, ModalityFeatures, PART_ROWS, SensorEncoder};
 use ego4o::prior::VqVaeBundle;
 use ego4o::weights::Precision;
 use ego4o::motion::JointSequence;
@@ -312,10 +312,10 @@ pub fn train(
             }
             // An encoder trained without text learns to read it from where it is.
             if let (Some(width), None) = (config.model.text_width, start.config.text_width) {
-                start = start.reading_text(width)?;
+                start = start.reading(Modality::Text, width)?;
             }
             if let (Some(width), None) = (config.model.image_width, start.config.image_width) {
-                start = start.reading_images(width)?;
+                start = start.reading(Modality::Image, width)?;
             }
             if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
                 return Err(Error::Model(format!("{path} has another encoder size than this run")));

@@ -1,7 +1,8 @@
 //! The training commands: each model's training configuration from the command's options, the
 //! Bandai windows it trains on, and its weights and record written side by side.
 
-use crate::render::features::{RENDER_VERSION, set_view_features};
+use crate::render::features::{RENDER_VERSION, set_view_features, spread_views};
+use crate::render::sheet::write_sheet;
 use ego4o::image::ImageEncoder;
 use std::path::{Path, PathBuf};
 
@@ -293,6 +294,36 @@ pub fn train_vqvae(variant: Variant, std_scope: StdScope, run: &RunOptions, comm
     write_weights(&out, &bundle.to_bytes()?, &record)
 }
 
+/// The image features of every window's view in the train and validation sets, as `train
+/// encoder` names them (so their cache files are shared), made where the cache lacks them.
+fn view_features(run: &RunOptions, image: &ImageOptions, encoder: &ImageEncoder, add_on: &[u8], train_set: &WindowSet, validation_sets: &ValidationSets) -> Result<encoder::Views> {
+    let started = std::time::Instant::now();
+    let train = set_view_features(train_set, &format!("train {}", run.train), encoder, add_on, &image.views_cache)?;
+    let validation = validation_sets.iter().map(|(name, set)| set_view_features(set, name, encoder, add_on, &image.views_cache)).collect::<Result<Vec<_>>>()?;
+    println!("views of {} train windows ready in {:.0} s", train.len(), started.elapsed().as_secs_f64());
+    Ok(encoder::Views { train, validation })
+}
+
+/// `train views`: the views cache of `run`'s train and validation sets made ahead of `train
+/// encoder --image-fraction` (resumable), and, with `sheet`, a PNG of `sheet_views` views spread
+/// over each set, to see what the image token is shown.
+pub fn render_views(run: &RunOptions, image: &ImageOptions, sheet: Option<&Path>, sheet_views: usize) -> Result<()> {
+    let (train_set, validation_sets, _) = run.windows(8)?;
+    if let Some(folder) = sheet {
+        let train_name = format!("train {}", run.train);
+        let sets = std::iter::once((&train_name, &train_set)).chain(validation_sets.iter().map(|(name, set)| (name, set)));
+        for (name, set) in sets {
+            let path = folder.join(format!("{}.png", name.replace([' ', ':', ',', '*', '+', '/'], "_")));
+            write_sheet(&path, &spread_views(set, name, sheet_views)?, 4)?;
+            println!("{name}: {sheet_views} views in {}", path.display());
+        }
+    }
+    let add_on = read_file(&image.image_model)?;
+    let encoder = ImageEncoder::from_bytes(&add_on)?;
+    view_features(run, image, &encoder, &add_on, &train_set, &validation_sets)?;
+    Ok(())
+}
+
 /// Trains the sensor encoder against the frozen VQ-VAE in `prior` (defaults: 4,000 steps, seed 11).
 pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions, text: &TextOptions, image: &ImageOptions, run: &RunOptions, command: &str) -> Result<()> {
     let prior_bytes = read_file(prior)?;
@@ -407,16 +438,13 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
     let views = match &image_encoder {
         None => None,
         Some((encoder, add_on)) => {
-            let started = std::time::Instant::now();
-            let train = set_view_features(&train_set, &format!("train {}", run.train), encoder, add_on, &image.views_cache)?;
-            let validation = validation_sets.iter().map(|(name, set)| set_view_features(set, name, encoder, add_on, &image.views_cache)).collect::<Result<Vec<_>>>()?;
-            println!("views of {} train windows ready in {:.0} s", train.len(), started.elapsed().as_secs_f64());
+            let views = view_features(run, image, encoder, add_on, &train_set, &validation_sets)?;
             data.data.push_str(&format!(
                 "; rendered egocentric views of the windows (lab/src/render, version {RENDER_VERSION}) through {} for {:.0}% of the virtual samples",
                 image.image_model.display(),
                 100.0 * image.image_fraction
             ));
-            Some(encoder::Views { train, validation })
+            Some(views)
         }
     };
     let inputs = encoder::TrainInputs {

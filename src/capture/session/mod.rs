@@ -23,7 +23,7 @@ use serde::Serialize;
 pub use calibrate::Pose;
 pub use config::{OptimiseConfig, SessionConfig, SessionOptions};
 
-use super::Pipeline;
+use super::{Pipeline, WindowContext};
 use crate::motion::skeleton::JOINT_COUNT;
 use crate::motion::window::{MIN_PADDED_FRAMES, WINDOW_FRAMES};
 use crate::optimise::Stop;
@@ -121,6 +121,8 @@ pub struct CaptureSession {
     gaps: usize,
     /// The sentence feature of what the person is doing, for the windows captured from now on.
     description: Option<Vec<f32>>,
+    /// The image feature of the newest camera frame, for the windows captured from now on.
+    view: Option<Vec<f32>>,
 }
 
 impl CaptureSession {
@@ -147,6 +149,7 @@ impl CaptureSession {
             windows: 0,
             gaps: 0,
             description: None,
+            view: None,
         })
     }
 
@@ -183,6 +186,18 @@ impl CaptureSession {
             pipeline.model.check_description(feature)?;
         }
         self.description = feature;
+        Ok(())
+    }
+
+    /// What the head (or chest) camera sees, as a frame's image feature (the image encoder's, see
+    /// [`crate::image::ImageEncoder::features`]), for the windows captured from now on; `None`
+    /// goes back to none. Refused, keeping the one before, when the pipeline's encoder cannot
+    /// read it.
+    pub fn see(&mut self, feature: Option<Vec<f32>>, pipeline: &Pipeline) -> Result<()> {
+        if let Some(feature) = &feature {
+            pipeline.model.check_image(feature)?;
+        }
+        self.view = feature;
         Ok(())
     }
 
@@ -238,7 +253,8 @@ impl CaptureSession {
     /// (all but at the end of a recording shorter than a window).
     fn capture_window(&mut self, start: usize, frames: usize, pipeline: &Pipeline, output: &mut SessionOutput) -> Result<()> {
         let (window, heading) = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, start)?;
-        let captured = pipeline.capture_window_described(&window, self.description.as_deref(), self.options.optimise.as_ref())?;
+        let context = WindowContext { text: self.description.as_deref(), image: self.view.as_deref() };
+        let captured = pipeline.capture_window_in_context(&window, context, self.options.optimise.as_ref())?;
         output.encode_ms += captured.encode_ms;
         output.optimise_ms += captured.optimise_ms();
         output.stop = captured.stop();
