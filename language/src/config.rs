@@ -45,7 +45,7 @@ impl LlamaConfig {
             norm_epsilon: real("llama.attention.layer_norm_rms_epsilon")? as f64,
             context: number("llama.context_length")?,
         };
-        if config.heads == 0 || config.kv_heads == 0 || config.width % config.heads != 0 || config.heads % config.kv_heads != 0 || config.head_width() % 2 != 0 {
+        if config.heads == 0 || config.kv_heads == 0 || !config.width.is_multiple_of(config.heads) || !config.heads.is_multiple_of(config.kv_heads) || !config.head_width().is_multiple_of(2) {
             return Err(format(format!("{} heads over {} key-value heads do not divide width {}", config.heads, config.kv_heads, config.width)));
         }
         Ok(config)

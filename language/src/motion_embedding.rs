@@ -56,7 +56,7 @@ impl MotionEmbedding {
     /// (`codes[part * token_times + token]`), `token_times x width`.
     pub fn forward(&self, codes: &[u32]) -> Result<Tensor> {
         let MotionEmbeddingConfig { parts, codebook_size, width } = self.config;
-        if codes.is_empty() || codes.len() % parts != 0 {
+        if codes.is_empty() || !codes.len().is_multiple_of(parts) {
             return Err(Error::Codes(format!("{} codes are not whole token times of {parts} parts", codes.len())));
         }
         let times = codes.len() / parts;

@@ -55,7 +55,7 @@ impl CheckedConfig for EncoderConfig {
     fn check(&self) -> crate::Result<()> {
         check_within("d_model", self.d_model, 1..=1024)?;
         check_within("heads", self.heads, 1..=16)?;
-        if self.d_model % self.heads != 0 {
+        if !self.d_model.is_multiple_of(self.heads) {
             return Err(crate::Error::Model(format!("the header's d_model {} is not a multiple of its {} heads", self.d_model, self.heads)));
         }
         check_within("trunk_layers", self.trunk_layers, 1..=12)?;

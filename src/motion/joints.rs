@@ -22,7 +22,7 @@ impl JointSequence {
         if !(fps.is_finite() && fps > 0.0) {
             return Err(Error::Shape(format!("frame rate {fps} is not a positive number")));
         }
-        if positions.len() % JOINT_COUNT != 0 {
+        if !positions.len().is_multiple_of(JOINT_COUNT) {
             return Err(Error::Shape(format!(
                 "{} positions are not whole frames of {JOINT_COUNT} joints",
                 positions.len()
@@ -42,7 +42,7 @@ impl JointSequence {
 
     /// From a flat `(T, 22, 3)` array.
     pub fn from_flat(fps: f32, values: &[f32]) -> Result<Self> {
-        if values.len() % (JOINT_COUNT * 3) != 0 {
+        if !values.len().is_multiple_of(JOINT_COUNT * 3) {
             return Err(Error::Shape(format!(
                 "{} values are not whole frames of {JOINT_COUNT}x3",
                 values.len()

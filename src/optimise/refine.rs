@@ -130,7 +130,7 @@ impl Refiner {
         let started = now_ms();
         let targets = SensorTargets::new(window, calibration, &self.device)?;
         let books = self.decoder.codebooks.len();
-        if capture.codes.is_empty() || capture.codes.len() % books != 0 {
+        if capture.codes.is_empty() || !capture.codes.len().is_multiple_of(books) {
             return Err(Error::Codes(format!("{} codes do not fill {books} codebooks", capture.codes.len())));
         }
         let tokens = capture.codes.len() / books;

@@ -23,7 +23,7 @@ impl BundledModel for VqVae {
 impl VqVaeBundle {
     fn to_tensor(&self, windows: &[Features]) -> Result<Tensor<3>> {
         let frames = windows.first().map_or(0, |w| w.frames);
-        if frames == 0 || frames % self.config.downsampling() != 0 {
+        if frames == 0 || !frames.is_multiple_of(self.config.downsampling()) {
             return Err(Error::Shape(format!(
                 "windows of {frames} frames; the VQ-VAE needs a positive multiple of {}",
                 self.config.downsampling()

@@ -45,7 +45,7 @@ pub fn mean_rotation(samples: &[Mat3]) -> Result<Mat3> {
         return Err(Error::Shape(format!("orientation sample {bad} is not finite")));
     }
     let reference = Quat::from_mat3(first);
-    let sum = samples.iter().map(|r| Quat::from_mat3(r)).fold(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), |sum, q| {
+    let sum = samples.iter().map(Quat::from_mat3).fold(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), |sum, q| {
         sum + if q.dot(reference) < 0.0 { -q } else { q }
     });
     Ok(Mat3::from_quat(sum.normalize()))

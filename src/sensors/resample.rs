@@ -49,7 +49,7 @@ impl SampleBuffer {
     /// Appends a sample, refusing one earlier than the last. One with the same timestamp (devices
     /// deliver batches stamped alike) is averaged into the last.
     pub fn push(&mut self, sample: WorldSample) -> Result<()> {
-        if !(sample.time_ms.abs() <= MAX_TIMESTAMP_MS) {
+        if !sample.time_ms.is_finite() || sample.time_ms.abs() > MAX_TIMESTAMP_MS {
             return Err(Error::Stream(format!(
                 "timestamp {} is not a time in milliseconds (since an epoch or a page load, within 1e13)",
                 sample.time_ms

@@ -27,7 +27,7 @@ impl MiniLmConfig {
         if config.hidden_act != "gelu" {
             return Err(Error::Format { path: path.to_path_buf(), message: format!("activation {:?}; this model knows \"gelu\"", config.hidden_act) });
         }
-        if config.num_attention_heads == 0 || config.hidden_size % config.num_attention_heads != 0 {
+        if config.num_attention_heads == 0 || !config.hidden_size.is_multiple_of(config.num_attention_heads) {
             return Err(Error::Format { path: path.to_path_buf(), message: format!("{} heads do not split a width of {}", config.num_attention_heads, config.hidden_size) });
         }
         Ok(config)

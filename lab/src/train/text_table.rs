@@ -234,14 +234,13 @@ pub fn train_text_table(options: &TextTableOptions, command: &str) -> Result<()>
     let mut table: Vec<f32> = x[..fitted.len() * width].iter().map(|&v| v as f32).collect();
     let mut everyday = 0;
     for word in EVERYDAY_WORDS {
-        if let [Piece::Known(id)] = provisional.vocab().pieces(word)[..] {
-            if !row_of.contains_key(&id) && !row_ids.contains(&id) {
+        if let [Piece::Known(id)] = provisional.vocab().pieces(word)[..]
+            && !row_of.contains_key(&id) && !row_ids.contains(&id) {
                 let feature = encoder.sentence_features(&[word])?.remove(0);
                 row_ids.push(id);
                 table.extend(feature.iter().map(|v| (*v as f64 * mean_norm) as f32));
                 everyday += 1;
             }
-        }
     }
     let ends_vector: Vec<f32> = x[ends * width..].iter().map(|&v| v as f32).collect();
     let facts = serde_json::json!({ "distilled_from": options.text_model.display().to_string(), "ridge": ridge, "fitted_pieces": fitted.len(), "everyday_pieces": everyday });

@@ -155,7 +155,7 @@ pub fn train(config: &TrainConfig, inputs: TrainInputs, run_dir: &Path, command:
         progress.inc(1);
         progress.set_message(format!("loss {loss_value:.4} reseeded {reseeded}"));
         let done = state.step == config.steps;
-        if state.step % config.validate_every == 0 || done {
+        if state.step.is_multiple_of(config.validate_every) || done {
             let bundle = VqVaeBundle::new(config.model.clone(), normaliser.clone(), model.clone());
             let point = validate(state.step, validation_sets, |set| validation_mpjpe(&bundle, set, 512))?;
             // Plain println: logs of runs under nohup keep it, where a hidden bar would not.
@@ -168,7 +168,7 @@ pub fn train(config: &TrainConfig, inputs: TrainInputs, run_dir: &Path, command:
             state.validation.push((point.step, point.mean()));
             state.validation_by_set.push(point);
         }
-        if state.step % config.checkpoint_every == 0 || done {
+        if state.step.is_multiple_of(config.checkpoint_every) || done {
             state.seconds = started.elapsed().as_secs_f64();
             let bundle = VqVaeBundle::new(config.model.clone(), normaliser.clone(), model.clone());
             checkpoint.save(&bundle.to_bytes()?, &optimizer, &state)?;

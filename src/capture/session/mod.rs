@@ -239,7 +239,7 @@ impl CaptureSession {
         let (end, run) = (self.frames.end(), self.frames.len());
         if run >= WINDOW_FRAMES && end > covered.max(self.blender.next_emit()) {
             self.capture_window(end - WINDOW_FRAMES, WINDOW_FRAMES, pipeline, &mut output)?;
-        } else if run < WINDOW_FRAMES && run >= MIN_PADDED_FRAMES && end > self.blender.next_emit() {
+        } else if (MIN_PADDED_FRAMES..WINDOW_FRAMES).contains(&run) && end > self.blender.next_emit() {
             // A recording (or the run after a gap) shorter than one window: one window held
             // still after its last frame, of which only the recorded frames are given out.
             self.capture_window(end - run, run, pipeline, &mut output)?;

@@ -88,7 +88,7 @@ impl Amc {
     }
 
     pub fn frames(&self) -> usize {
-        if self.values_per_frame == 0 { 0 } else { self.values.len() / self.values_per_frame }
+        self.values.len().checked_div(self.values_per_frame).unwrap_or(0)
     }
 
     /// World positions of every bone's end (the root's translation for the root) at `frame`, in

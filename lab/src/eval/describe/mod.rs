@@ -224,10 +224,10 @@ fn score(texts: &[String], windows: &[DescribedWindow], references: &References,
     let share = |hit: &dyn Fn(usize) -> bool| (0..texts.len()).filter(|&i| hit(i)).count() as f64 / texts.len().max(1) as f64;
     let read: Vec<_> = texts.iter().map(|t| read_back(t)).collect();
     Ok(RowScores {
-        bleu1: corpus_bleu(&candidates, &references, 1),
-        bleu4: corpus_bleu(&candidates, &references, 4),
-        rouge_l: rouge_l(&candidates, &references),
-        cider: cider(&candidates, &references),
+        bleu1: corpus_bleu(&candidates, references, 1),
+        bleu4: corpus_bleu(&candidates, references, 4),
+        rouge_l: rouge_l(&candidates, references),
+        cider: cider(&candidates, references),
         bertscore_minilm: bertscore_f1(text_encoder, texts, pieces)?,
         content_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].content.is_some_and(|c| same_words(c, l.content)))),
         style_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].style.is_some_and(|s| same_words(s, l.style)))),
