@@ -149,6 +149,11 @@ impl SensorEncoder {
         self
     }
 
+    /// The image token's projection, in an encoder that reads images.
+    pub fn image_projection(&self) -> Option<&Linear> {
+        self.image_projection.as_ref()
+    }
+
     /// A projection of `width` numbers that gives the "missing" token at `token` whatever it reads:
     /// zero weights, that token as its bias.
     fn projection_from_missing(&self, token: usize, width: usize, device: &Device) -> Linear {

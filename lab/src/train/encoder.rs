@@ -104,6 +104,11 @@ pub struct EncoderTrainConfig {
     /// The image encoder's add-on file the views went through.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub image_model: Option<String>,
+    /// The image token's projection learns at this multiple of the learning rate: it starts at
+    /// zero beside a trained encoder, and a frame's feature says less per number than a
+    /// description's.
+    #[serde(default = "one")]
+    pub image_rate_factor: f64,
     pub seed: u64,
     pub validate_every: usize,
     pub checkpoint_every: usize,
@@ -171,6 +176,10 @@ pub struct Descriptions {
 pub struct Views {
     pub train: Vec<Vec<f32>>,
     pub validation: Vec<Vec<Vec<f32>>>,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 fn make_batch(config: &EncoderTrainConfig, set: &WindowSet, data: &EncoderData, real: Option<&RealData>, modalities: Modalities, prior: &VqVaeBundle, rng: &mut SmallRng, device: &Device) -> Result<Batch> {
@@ -369,9 +378,16 @@ pub fn train(
         let loss = classification.clone().mul_scalar(config.classification_weight)
             + reconstruction.clone().mul_scalar(config.reconstruction_weight);
         let loss_value = finite_value(&loss, step)?;
-        let grads = GradientsParams::from_grads(loss.backward(), &network);
+        let mut gradients = loss.backward();
+        // The image projection's gradients first, stepped at their own rate (one optimizer: its
+        // state is per parameter).
+        let image_grads = network.encoder.image_projection().map(|projection| GradientsParams::from_module(&mut gradients, projection));
+        let grads = GradientsParams::from_grads(gradients, &network);
         let rate = learning_rate(config.learning_rate, config.warmup_steps, config.steps, step);
         network = optimizer.step(rate, network, grads);
+        if let Some(image_grads) = image_grads {
+            network = optimizer.step(rate * config.image_rate_factor, network, image_grads);
+        }
         state.step += 1;
         let done = state.step == config.steps;
         if state.step % config.validate_every == 0 || done {

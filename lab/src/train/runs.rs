@@ -215,6 +215,9 @@ pub struct ImageOptions {
     /// The image encoder's add-on file (`train image-addon`).
     #[arg(long, default_value = "weights/image-efficientnet-lite0.bin")]
     pub image_model: PathBuf,
+    /// The image token's projection learns at this multiple of `--learning-rate`.
+    #[arg(long, default_value_t = 1.0)]
+    pub image_rate_factor: f64,
     /// Where the views' image features are kept (an ignored folder; made on first use, about
     /// 40 ms a window).
     #[arg(long, default_value = "data/ego-views")]
@@ -376,6 +379,7 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
         generated_fraction: if text.generated_windows == 0 { 0.0 } else { text.generated_fraction },
         image_fraction: image.image_fraction,
         image_model: image_encoder.as_ref().map(|_| image.image_model.display().to_string()),
+        image_rate_factor: image.image_rate_factor,
         seed: run.seed.unwrap_or(11),
         validate_every: 500,
         checkpoint_every: 250,
