@@ -362,15 +362,18 @@ pub struct WebImageEncoder {
 /// 224 x 224 the encoder reads, so a wrong size is named without copying a huge array.
 const MAX_FRAME_BYTES: u32 = 4 * 512 * 512;
 
-/// A frame's RGBA or RGB bytes (a `Uint8ClampedArray`, as `ImageData.data`, or a `Uint8Array`).
-fn frame_bytes(value: &JsValue) -> Result<Vec<u8>, JsError> {
-    let length = js_sys::Reflect::get(value, &JsValue::from_str("length")).ok().and_then(|l| l.as_f64()).unwrap_or(0.0);
-    let bytes = match (value.dyn_ref::<js_sys::Uint8ClampedArray>(), value.dyn_ref::<js_sys::Uint8Array>()) {
-        (Some(clamped), _) => (length <= f64::from(MAX_FRAME_BYTES)).then(|| clamped.to_vec()),
-        (None, Some(plain)) => (length <= f64::from(MAX_FRAME_BYTES)).then(|| plain.to_vec()),
-        (None, None) => return Err(JsError::new("a frame must be an ImageData, or its RGBA (or RGB) bytes as a Uint8ClampedArray or Uint8Array")),
-    };
-    bytes.ok_or_else(|| JsError::new(&format!("the frame holds {length} bytes, more than {MAX_FRAME_BYTES}: draw it into a 224x224 canvas first")))
+/// A frame's RGBA or RGB bytes when `value` is a byte array (a `Uint8ClampedArray`, as
+/// `ImageData.data`, or a `Uint8Array`), `None` when it is something else; an error past
+/// [`MAX_FRAME_BYTES`], before anything is copied.
+fn frame_bytes(value: &JsValue) -> Result<Option<Vec<u8>>, JsError> {
+    let too_long = |length: u32| JsError::new(&format!("the frame holds {length} bytes, more than {MAX_FRAME_BYTES}: draw it into a 224x224 canvas first"));
+    if let Some(clamped) = value.dyn_ref::<js_sys::Uint8ClampedArray>() {
+        return if clamped.length() > MAX_FRAME_BYTES { Err(too_long(clamped.length())) } else { Ok(Some(clamped.to_vec())) };
+    }
+    if let Some(plain) = value.dyn_ref::<js_sys::Uint8Array>() {
+        return if plain.length() > MAX_FRAME_BYTES { Err(too_long(plain.length())) } else { Ok(Some(plain.to_vec())) };
+    }
+    Ok(None)
 }
 
 #[wasm_bindgen(js_class = ImageEncoder)]
@@ -397,13 +400,14 @@ impl WebImageEncoder {
     /// height }`), or the frame's bytes alone, RGBA or RGB row by row.
     pub fn features(&self, #[wasm_bindgen(unchecked_param_type = "ImageData | Uint8ClampedArray | Uint8Array")] frame: JsValue) -> Result<Float32Array, JsError> {
         let size = self.frame_size();
-        let is_bytes = frame.is_instance_of::<js_sys::Uint8ClampedArray>() || frame.is_instance_of::<js_sys::Uint8Array>();
-        let (bytes, width, height) = match is_bytes || !frame.is_object() {
-            true => (frame_bytes(&frame)?, size, size),
-            false => {
+        let not_a_frame = || JsError::new("a frame must be an ImageData, or its RGBA (or RGB) bytes as a Uint8ClampedArray or Uint8Array");
+        let (bytes, width, height) = match frame_bytes(&frame)? {
+            Some(bytes) => (bytes, size, size),
+            // An ImageData-like object (reading a field of anything else gives undefined).
+            None => {
                 let field = |name: &str| js_sys::Reflect::get(&frame, &JsValue::from_str(name)).unwrap_or(JsValue::UNDEFINED);
                 let side = |name: &str| whole_number(field(name).as_f64().unwrap_or(f64::NAN), &format!("the frame's {name}"), 1 << 14);
-                (frame_bytes(&field("data"))?, side("width")?, side("height")?)
+                (frame_bytes(&field("data"))?.ok_or_else(not_a_frame)?, side("width")?, side("height")?)
             }
         };
         let layout = if bytes.len() == width * height * 3 { PixelLayout::Rgb } else { PixelLayout::Rgba };

@@ -28,12 +28,21 @@ pub fn view_seed(seed: u64, index: usize) -> u64 {
     seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ index as u64
 }
 
+/// The seed of the looks of a set named `name`: its windows' views differ from set to set.
+fn set_seed(name: &str) -> u64 {
+    fnv1a64(name.as_bytes())
+}
+
+/// `name` as a file name: ASCII letters and digits kept, anything else a `-`.
+pub fn file_stem(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect()
+}
+
 /// Where the features of `windows` (each window's real frames, identified by `data_hash`) seen in
 /// looks seeded `seed` through the add-on `add_on` are kept under `folder`.
 pub fn cache_path(folder: &Path, name: &str, data_hash: &str, windows: usize, seed: u64, add_on: &[u8]) -> PathBuf {
     let key = format!("{data_hash}/{windows}/{seed}/{RENDER_VERSION}/{:016x}", fnv1a64(add_on));
-    let safe: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect();
-    folder.join(format!("{safe}-{:016x}.f32", fnv1a64(key.as_bytes())))
+    folder.join(format!("{}-{:016x}.f32", file_stem(name), fnv1a64(key.as_bytes())))
 }
 
 /// Each window's real frames as joints: what its view is rendered from.
@@ -50,7 +59,7 @@ fn real_frames(set: &WindowSet, index: usize) -> Result<JointSequence> {
 /// The views of `count` windows spread evenly over `set`, each as [`set_view_features`] renders
 /// it (a contact sheet of what a set's cache holds).
 pub fn spread_views(set: &WindowSet, name: &str, count: usize) -> Result<Vec<EgoView>> {
-    let seed = fnv1a64(name.as_bytes());
+    let seed = set_seed(name);
     let total = set.windows.len();
     (0..count.min(total))
         .map(|k| {
@@ -63,7 +72,7 @@ pub fn spread_views(set: &WindowSet, name: &str, count: usize) -> Result<Vec<Ego
 /// The image features of the view of each window of `set`, in looks seeded by the set's `name`,
 /// through the add-on `add_on` (`encoder`); kept under `folder`.
 pub fn set_view_features(set: &WindowSet, name: &str, encoder: &ImageEncoder, add_on: &[u8], folder: &Path) -> Result<Vec<Vec<f32>>> {
-    let seed = fnv1a64(name.as_bytes());
+    let seed = set_seed(name);
     let cache = cache_path(folder, name, &set.data_hash, set.windows.len(), seed, add_on);
     println!("views of {name}: {}", cache.display());
     window_image_features(&window_joints(set)?, seed, encoder, &cache)

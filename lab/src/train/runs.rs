@@ -1,7 +1,7 @@
 //! The training commands: each model's training configuration from the command's options, the
 //! Bandai windows it trains on, and its weights and record written side by side.
 
-use crate::render::features::{RENDER_VERSION, set_view_features, spread_views};
+use crate::render::features::{RENDER_VERSION, file_stem, set_view_features, spread_views};
 use crate::render::sheet::write_sheet;
 use ego4o::image::ImageEncoder;
 use std::path::{Path, PathBuf};
@@ -316,7 +316,7 @@ pub fn render_views(run: &RunOptions, image: &ImageOptions, sheet: Option<&Path>
         let train_name = format!("train {}", run.train);
         let sets = std::iter::once((&train_name, &train_set)).chain(validation_sets.iter().map(|(name, set)| (name, set)));
         for (name, set) in sets {
-            let path = folder.join(format!("{}.png", name.replace([' ', ':', ',', '*', '+', '/'], "_")));
+            let path = folder.join(format!("{}.png", file_stem(name)));
             write_sheet(&path, &spread_views(set, name, sheet_views)?, 4)?;
             println!("{name}: {sheet_views} views in {}", path.display());
         }
