@@ -80,6 +80,31 @@ fn features_match_the_independent_reference() {
     }
 }
 
+/// The map before the pool, averaged over one cell, is the pooled feature; a 2 x 2 grid's cells
+/// (7 positions a side: rows and columns 0-3 and 3-6) average to it with the middle row and
+/// column counted twice, so they are checked against sums of the map instead.
+#[test]
+fn the_feature_map_pools_to_the_features() {
+    let encoder = ImageEncoder::from_bytes(ADDON).unwrap();
+    let rgba = synthetic_rgba();
+    let map = encoder.feature_map(frame(&rgba, PixelLayout::Rgba)).unwrap();
+    assert_eq!((map.channels, map.side), (1280, 7));
+    let features = encoder.features(frame(&rgba, PixelLayout::Rgba)).unwrap();
+    assert!(largest_difference(&map.grid(1), &features) < 1e-5);
+    let grid = map.grid(2);
+    assert_eq!(grid.len(), 4 * 1280);
+    for channel in [0, 17, 1279] {
+        let plane = &map.values[channel * 49..(channel + 1) * 49];
+        let region = |rows: std::ops::Range<usize>, columns: std::ops::Range<usize>| {
+            rows.flat_map(|y| columns.clone().map(move |x| plane[y * 7 + x])).sum::<f32>() / 16.0
+        };
+        let expected = [region(0..4, 0..4), region(0..4, 3..7), region(3..7, 0..4), region(3..7, 3..7)];
+        for (cell, value) in expected.iter().enumerate() {
+            assert!((grid[cell * 1280 + channel] - value).abs() < 1e-5, "cell {cell}, channel {channel}");
+        }
+    }
+}
+
 #[wasm_bindgen_test(unsupported = test)]
 fn wrong_frames_are_image_errors() {
     let encoder = ImageEncoder::from_bytes(ADDON).unwrap();

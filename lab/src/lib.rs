@@ -3,7 +3,8 @@
 //! Ego4o is compared with, [`train`] the training loops and their records, [`eval`] the metrics
 //! and the reports of the evaluation protocol, [`bench`] the speed figures natively and in Node.
 //! Every report is a struct that serialises to its JSON and renders its markdown ([`report`]).
-//! [`render`] draws egocentric views of motion for the image token. [`fuzz`] mutates real files
+//! [`render`] draws egocentric views of motion for the image token; [`linear`] solves the lab's
+//! least-squares fits. [`fuzz`] mutates real files
 //! through every parser. The binaries `train`, `eval`, `bench` and
 //! `fuzz` parse arguments and call into here.
 
@@ -12,6 +13,7 @@ pub mod bench;
 pub mod data;
 pub mod eval;
 pub mod fuzz;
+pub mod linear;
 pub mod plot;
 pub mod render;
 pub mod report;

@@ -85,6 +85,15 @@ impl ImageEncoder {
         to_vec(self.model.features(self.input(frame)?))
     }
 
+    /// The head's map of one frame before the pool: what [`features`](Self::features) averages,
+    /// for measuring what the pool keeps of where things are in the view.
+    pub fn feature_map(&self, frame: Frame) -> Result<FeatureMap> {
+        let map = self.model.feature_map(self.input(frame)?);
+        let [_, channels, side, _] = map.dims();
+        let values = map.into_data().convert::<f32>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))?;
+        Ok(FeatureMap { channels, side, values })
+    }
+
     /// ImageNet's 1000 class scores (logits) of one frame; only an encoder that kept the
     /// classifier has them (the shipped add-on does not).
     pub fn class_scores(&self, frame: Frame) -> Result<Vec<f32>> {
@@ -97,6 +106,37 @@ impl ImageEncoder {
         let size = self.config.image_size;
         let planes = frame.normalised(&self.config)?;
         Ok(Tensor::from_data(TensorData::new(planes, [1, 3, size, size]), &self.device))
+    }
+}
+
+/// One frame's map of features: `channels` planes of `side` x `side` positions, row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeatureMap {
+    pub channels: usize,
+    pub side: usize,
+    pub values: Vec<f32>,
+}
+
+impl FeatureMap {
+    /// The map averaged over each of `cells` x `cells` regions (as an adaptive average pool: the
+    /// regions of an odd side share their middle row or column), cell by cell, each cell's
+    /// `channels` values together; one cell is the pooled feature.
+    pub fn grid(&self, cells: usize) -> Vec<f32> {
+        let bounds = |cell: usize| (cell * self.side / cells, ((cell + 1) * self.side).div_ceil(cells));
+        let positions = self.side * self.side;
+        let mut out = Vec::with_capacity(cells * cells * self.channels);
+        for row in 0..cells {
+            let (top, bottom) = bounds(row);
+            for column in 0..cells {
+                let (left, right) = bounds(column);
+                let count = ((bottom - top) * (right - left)) as f32;
+                for plane in self.values.chunks_exact(positions) {
+                    let sum: f32 = (top..bottom).flat_map(|y| &plane[y * self.side + left..y * self.side + right]).sum();
+                    out.push(sum / count);
+                }
+            }
+        }
+        out
     }
 }
 

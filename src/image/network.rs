@@ -1,5 +1,5 @@
 //! EfficientNet-Lite: a strided 3x3 stem, the inverted-residual blocks, a 1x1 head to the
-//! feature width, the global average pool, and (when kept) ImageNet's linear classifier.
+//! feature width (its map: [`EfficientNetLite::feature_map`]), the global average pool, and (when kept) ImageNet's linear classifier.
 
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
@@ -28,10 +28,16 @@ impl EfficientNetLite {
         }
     }
 
+    /// `images`: [batch, 3, size, size], normalised. Gives the head's output before the pool,
+    /// [batch, width, size / 32, size / 32].
+    pub fn feature_map(&self, images: Tensor<4>) -> Tensor<4> {
+        let x = self.blocks.iter().fold(self.stem.forward_relu6(images), |x, block| block.forward(x));
+        self.head.forward_relu6(x)
+    }
+
     /// `images`: [batch, 3, size, size], normalised. Gives the pooled features, [batch, width].
     pub fn features(&self, images: Tensor<4>) -> Tensor<2> {
-        let x = self.blocks.iter().fold(self.stem.forward_relu6(images), |x, block| block.forward(x));
-        let x = self.head.forward_relu6(x);
+        let x = self.feature_map(images);
         let [batch, width, height, across] = x.dims();
         x.reshape([batch, width, height * across]).mean_dim(2).reshape([batch, width])
     }

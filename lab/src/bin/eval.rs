@@ -7,6 +7,7 @@
 //! `cargo run --release -p ego4o-lab --bin eval -- noise`
 //! `cargo run --release -p ego4o-lab --bin eval -- describe`
 //! `cargo run --release -p ego4o-lab --bin eval -- static-text`
+//! `cargo run --release -p ego4o-lab --bin eval -- image-probe`
 
 use std::path::PathBuf;
 
@@ -17,6 +18,7 @@ use ego4o_lab::eval::feedback::GenerationFlags;
 use ego4o_lab::eval::fixtures::{self, CaptureReferenceOptions, DecodeReferenceOptions};
 use ego4o_lab::eval::describe::{self, DescribeEvalOptions};
 use ego4o_lab::eval::half_precision::{self, HalfPrecisionOptions};
+use ego4o_lab::eval::image_probe::{self, ImageProbeOptions};
 use ego4o_lab::eval::inputs::{CaptureWeights, Source};
 use ego4o_lab::eval::optim_budget::{self, BudgetOptions};
 use ego4o_lab::eval::real::noise::{self, NoiseOptions};
@@ -142,6 +144,9 @@ enum Report {
     /// The offline text table against MiniLM: cosine on held-out descriptions and the capture
     /// figures each gives; writes the wasm test's fixture.
     StaticText(StaticTextOptions),
+    /// What the rendered head-camera views tell the image features of the body: a linear probe
+    /// to the limbs from the pooled feature and from a grid of the map before the pool.
+    ImageProbe(ImageProbeOptions),
 }
 
 fn main() -> ego4o_lab::Result<()> {
@@ -158,6 +163,7 @@ fn main() -> ego4o_lab::Result<()> {
         Report::CaptureReference(options) => fixtures::capture_reference(&options).map(drop),
         Report::DecodeReference(options) => fixtures::decode_reference(&options).map(drop),
         Report::StaticText(options) => static_text::run(&options).map(drop),
+        Report::ImageProbe(options) => image_probe::run(&options).map(drop),
         Report::Augmentations(options) => augmentations::run(&options).map(drop),
         Report::Real(options) => real::run(&options).map(drop),
         Report::Noise(options) => noise::run(&options).map(drop),

@@ -29,7 +29,7 @@ pub fn view_seed(seed: u64, index: usize) -> u64 {
 }
 
 /// The seed of the looks of a set named `name`: its windows' views differ from set to set.
-fn set_seed(name: &str) -> u64 {
+pub fn set_seed(name: &str) -> u64 {
     fnv1a64(name.as_bytes())
 }
 
@@ -51,7 +51,7 @@ pub fn window_joints(set: &WindowSet) -> Result<Vec<JointSequence>> {
 }
 
 /// Window `index` of `set`'s real frames as joints.
-fn real_frames(set: &WindowSet, index: usize) -> Result<JointSequence> {
+pub fn real_frames(set: &WindowSet, index: usize) -> Result<JointSequence> {
     let joints = recover_joints(&set.windows[index], MOTION_FPS)?;
     Ok(joints.slice(0, set.valid[index].clamp(1, joints.frames())))
 }

@@ -16,6 +16,7 @@ use ego4o_text::TextEncoder;
 use serde::Serialize;
 
 use crate::Result;
+use crate::linear::cholesky_solve;
 use crate::data::dataset::load_windows;
 use crate::data::described::{description_features, window_descriptions};
 use crate::data::manifest::{DEFAULT_MANIFEST, Manifest, parse_parts};
@@ -99,51 +100,16 @@ pub fn cosine(a: &[f32], b: &[f32]) -> f64 {
     dot / (norm(a) * norm(b))
 }
 
-/// Solves `(G + ridge * I_rows) X = R` by Cholesky; the last unknown (the ends' vector) is not
-/// regularised. `g` is `n x n` row-major, `r` is `n x width`.
+/// Solves `(G + ridge * I_rows) X = R`; the last unknown (the ends' vector) is not regularised.
+/// `g` is `n x n` row-major, `r` is `n x width`.
 fn ridge_solve(g: &[f64], r: &[f64], n: usize, width: usize, ridge: f64) -> Result<Vec<f64>> {
-    let mut l = g.to_vec();
+    let mut a = g.to_vec();
     for i in 0..n - 1 {
-        l[i * n + i] += ridge;
+        a[i * n + i] += ridge;
     }
     // A tiny jitter keeps the ends' row positive if no sample had it (none lacks it).
-    l[(n - 1) * n + n - 1] += 1e-9;
-    for j in 0..n {
-        let mut diagonal = l[j * n + j];
-        for k in 0..j {
-            diagonal -= l[j * n + k] * l[j * n + k];
-        }
-        if diagonal <= 0.0 {
-            return Err("the text table's normal equations are not positive definite".into());
-        }
-        let diagonal = diagonal.sqrt();
-        l[j * n + j] = diagonal;
-        for i in j + 1..n {
-            let mut value = l[i * n + j];
-            for k in 0..j {
-                value -= l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = value / diagonal;
-        }
-    }
-    let mut x = r.to_vec();
-    for c in 0..width {
-        for i in 0..n {
-            let mut value = x[i * width + c];
-            for k in 0..i {
-                value -= l[i * n + k] * x[k * width + c];
-            }
-            x[i * width + c] = value / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let mut value = x[i * width + c];
-            for k in i + 1..n {
-                value -= l[k * n + i] * x[k * width + c];
-            }
-            x[i * width + c] = value / l[i * n + i];
-        }
-    }
-    Ok(x)
+    a[(n - 1) * n + n - 1] += 1e-9;
+    cholesky_solve(&a, r, n, width).ok_or_else(|| "the text table's normal equations are not positive definite".into())
 }
 
 pub fn train_text_table(options: &TextTableOptions, command: &str) -> Result<()> {
