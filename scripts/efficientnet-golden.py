@@ -8,9 +8,10 @@ the photos' PNGs with zlib. Dev only; needs numpy (any recent version):
     python3 scripts/efficientnet-golden.py models/efficientnet-lite0 tests/fixtures
 
 It writes the two photos' 224x224 crops (tests/fixtures/{chelsea,coffee}-224.rgb: raw RGB bytes,
-CC0 like the photos) and tests/fixtures/image-reference.json: the pooled 1280 features of each
-image, with the weights as in the .pth (f32) and as rounded to f16 (what an f16 add-on holds),
-and the photos' top-5 ImageNet classes.
+CC0 like the photos) and tests/fixtures/image-reference.json: each image's feature (the head's map
+averaged over a 2 x 2 grid of regions, 5120 numbers, as src/image's FEATURE_GRID), with the
+weights as in the .pth (f32) and as rounded to f16 (what an f16 add-on holds), and the photos'
+top-5 ImageNet classes (from the pooled map).
 """
 import collections
 import json
@@ -198,8 +199,20 @@ def relu6(x):
     return np.clip(x, 0.0, 6.0)
 
 
+GRID = 2
+
+
+def grid_average(x, cells):
+    """The map [channels, side, side] averaged over cells x cells regions as an adaptive average
+    pool (regions of an odd side share their middle row and column), cell by cell, each cell's
+    channels together."""
+    side = x.shape[1]
+    bounds = [(c * side // cells, -(-(c + 1) * side // cells)) for c in range(cells)]
+    return np.concatenate([x[:, t:b, l:r].mean(axis=(1, 2)) for t, b in bounds for l, r in bounds])
+
+
 def forward(w, frame):
-    """Pooled features (1280) and ImageNet logits (1000) of one RGB frame."""
+    """The feature (the map over a 2 x 2 grid, 5120) and ImageNet logits (1000) of one RGB frame."""
     x = (frame.astype(np.float64).transpose(2, 0, 1) - MEAN) / STD
     x = relu6(norm(conv(x, w["_conv_stem.weight"], 2), w, "_bn0"))
     block = 0
@@ -218,7 +231,7 @@ def forward(w, frame):
             block += 1
     x = relu6(norm(conv(x, w["_conv_head.weight"], 1), w, "_bn1"))
     pooled = x.mean(axis=(1, 2))
-    return pooled, w["_fc.weight"] @ pooled + w["_fc.bias"]
+    return grid_average(x, GRID), w["_fc.weight"] @ pooled + w["_fc.bias"]
 
 
 def class_names(folder):

@@ -236,7 +236,7 @@ impl MotionCapture {
         self.pipeline.model.config.text_width
     }
 
-    /// The length of the image feature the encoder reads (1280, `ImageEncoder.featureWidth`), or
+    /// The length of the image feature the encoder reads (5120, `ImageEncoder.featureWidth`), or
     /// `undefined` for an encoder that reads no images.
     #[wasm_bindgen(getter, js_name = imageWidth)]
     pub fn image_width(&self) -> Option<usize> {
@@ -390,7 +390,7 @@ impl WebImageEncoder {
         self.encoder.config().image_size
     }
 
-    /// The length of a frame's feature (1280).
+    /// The length of a frame's feature (5120: 1280 channels averaged over each quarter of the view).
     #[wasm_bindgen(getter, js_name = featureWidth)]
     pub fn feature_width(&self) -> usize {
         self.encoder.feature_width()
@@ -577,7 +577,7 @@ impl LiveSession {
     }
 
     /// What the camera sees, for the windows captured from now on: a frame's image feature
-    /// (`ImageEncoder.features`, 1280 numbers), or `null` for none. Needs an encoder that reads
+    /// (`ImageEncoder.features`, 5120 numbers), or `null` for none. Needs an encoder that reads
     /// images; a page takes one frame per window (every `hopFrames` / 20 s).
     pub fn see(&mut self, #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null")] feature: JsValue) -> Result<(), JsError> {
         let feature = optional_feature(&feature, "image")?;

@@ -13,10 +13,10 @@ use wasm_bindgen_test::wasm_bindgen_test;
 
 mod common;
 
-use common::{PRIOR, fresh_model, reference, stand_in_of_width};
+use common::{PRIOR, fresh_model, reference, stand_in_frame, stand_in_of_width};
 
 const TEXT_WIDTH: usize = 384;
-const IMAGE_WIDTH: usize = 1280;
+const IMAGE_WIDTH: usize = 5120;
 
 fn largest_difference(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
@@ -31,7 +31,7 @@ fn a_frame_reaches_the_image_token_apart_from_the_description() {
     let model = reading_both();
     let (_, window) = reference();
     let windows = [window.clone(), window.clone(), window.clone(), window];
-    let (frame, text) = (stand_in_of_width(IMAGE_WIDTH, 1), stand_in_of_width(TEXT_WIDTH, 2));
+    let (frame, text) = (stand_in_frame(IMAGE_WIDTH, 1), stand_in_of_width(TEXT_WIDTH, 2));
     let contexts = [
         WindowContext::default(),
         WindowContext { image: Some(&frame), text: None },
@@ -67,7 +67,7 @@ fn a_frame_reaches_the_image_token_apart_from_the_description() {
 fn frames_an_encoder_cannot_read_are_refused() {
     let (_, window) = reference();
     let windows = [window];
-    let frame = stand_in_of_width(IMAGE_WIDTH, 1);
+    let frame = stand_in_frame(IMAGE_WIDTH, 1);
     let not_reading = fresh_model(Some(TEXT_WIDTH), None);
     let message = not_reading.capture_in_context(&windows, &[WindowContext { image: Some(&frame), text: None }]).unwrap_err().to_string();
     assert!(message.contains("reads no images"), "{message}");
@@ -75,12 +75,43 @@ fn frames_an_encoder_cannot_read_are_refused() {
     let model = reading_both();
     let short = vec![0.1; IMAGE_WIDTH - 1];
     let message = model.capture_in_context(&windows, &[WindowContext { image: Some(&short), text: None }]).unwrap_err().to_string();
-    assert!(message.contains("1280"), "{message}");
+    assert!(message.contains("5120"), "{message}");
     let mut broken = frame.clone();
     broken[7] = f32::INFINITY;
     let message = model.capture_in_context(&windows, &[WindowContext { image: Some(&broken), text: None }]).unwrap_err().to_string();
     assert!(message.contains("not finite"), "{message}");
     assert!(model.capture_in_context(&windows, &[]).is_err(), "one context per window");
+}
+
+/// The image features are standardised by the statistics the encoder keeps: a frame equal to the
+/// kept mean reads as a frame of zeros read without statistics; the weight file keeps them; and
+/// statistics of another width, non-finite ones, or for an encoder that reads no images are
+/// refused.
+#[wasm_bindgen_test(unsupported = test)]
+fn image_features_are_standardised_by_the_kept_statistics() {
+    let (_, window) = reference();
+    let windows = [window];
+    let frame = stand_in_frame(IMAGE_WIDTH, 5);
+    let zeros = vec![0.0; IMAGE_WIDTH];
+    let spread: Vec<f32> = (0..IMAGE_WIDTH).map(|i| 0.5 + (i % 5) as f32).collect();
+    let raw = reading_both();
+    let seeing = |model: &CaptureModel, image: &[f32]| model.capture_in_context(&windows, &[WindowContext { image: Some(image), text: None }]).unwrap().remove(0).latent;
+    let zeros_raw = seeing(&raw, &zeros);
+    let frame_raw = seeing(&raw, &frame);
+    let standardised = reading_both().standardising_images(&frame, &spread).unwrap();
+    assert!(largest_difference(&seeing(&standardised, &frame), &zeros_raw) < 1e-5, "the mean reads as zero");
+    assert!(largest_difference(&frame_raw, &zeros_raw) > 1e-4);
+    let unit_spread = reading_both().standardising_images(&frame, &vec![1.0; IMAGE_WIDTH]).unwrap();
+    assert!(largest_difference(&seeing(&standardised, &zeros), &seeing(&unit_spread, &zeros)) > 1e-4, "the spread scales what a frame says");
+    let reloaded = CaptureModel::from_bytes(&standardised.encoder_bytes(Precision::Full).unwrap(), PRIOR).unwrap();
+    assert!(largest_difference(&seeing(&reloaded, &frame), &zeros_raw) < 1e-5, "the weight file keeps the statistics");
+
+    let refused = |model: CaptureModel, mean: &[f32], std: &[f32]| model.standardising_images(mean, std).unwrap_err().to_string();
+    assert!(refused(reading_both(), &frame[1..], &spread).contains("5119"));
+    let mut broken = spread.clone();
+    broken[3] = f32::NAN;
+    assert!(refused(reading_both(), &frame, &broken).contains("non-finite"));
+    assert!(refused(fresh_model(Some(TEXT_WIDTH), None), &frame, &spread).contains("reads no images"));
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -91,7 +122,7 @@ fn an_encoder_extended_to_read_images_starts_exactly_where_it_was() {
     let text = stand_in_of_width(TEXT_WIDTH, 4);
     let before = trained_without_images.capture_described(&windows, &[Some(&text)]).unwrap();
     let extended = trained_without_images.reading(Modality::Image, IMAGE_WIDTH).unwrap();
-    let frame = stand_in_of_width(IMAGE_WIDTH, 3);
+    let frame = stand_in_frame(IMAGE_WIDTH, 3);
     let after = extended.capture_in_context(&windows, &[WindowContext { image: Some(&frame), text: Some(&text) }]).unwrap();
     assert!(largest_difference(&after[0].latent, &before[0].latent) < 1e-5, "a fresh image projection gives the missing token");
     assert!(extended.reading(Modality::Image, IMAGE_WIDTH).is_err(), "extended once");

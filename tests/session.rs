@@ -13,7 +13,7 @@ use wasm_bindgen_test::wasm_bindgen_test;
 
 mod common;
 
-use common::{ENCODER, PRIOR, fresh_model, reference, stand_in_feature, stand_in_of_width};
+use common::{ENCODER, PRIOR, fresh_model, reference, stand_in_feature, stand_in_frame};
 
 /// The fixture's window played forwards, backwards and forwards again (a valid motion: positions,
 /// accelerations and orientations all read the same backwards), 190 frames at 20 fps.
@@ -488,13 +488,13 @@ fn a_camera_frame_reaches_the_windows_captured_after_it() {
     let window = long_window();
     let slots = window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
     let mut session = phone_session(&slots);
-    let frame = stand_in_of_width(1280, 3);
+    let frame = stand_in_frame(5120, 3);
     let refused = session.see(Some(frame.clone()), &Pipeline::new(fresh_model(Some(384), None))).unwrap_err().to_string();
     assert!(refused.contains("reads no images"), "{refused}");
 
     // A freshly initialised image projection: the plumbing, not what a frame teaches.
-    let reading = Pipeline::new(fresh_model(Some(384), Some(1280)));
-    assert!(session.see(Some(vec![0.5; 1279]), &reading).unwrap_err().to_string().contains("1280"));
+    let reading = Pipeline::new(fresh_model(Some(384), Some(5120)));
+    assert!(session.see(Some(vec![0.5; 5119]), &reading).unwrap_err().to_string().contains("5120"));
     let plain = joints_of(&stream(&mut phone_session(&slots), &reading, &window, PLAIN, 0.0));
     session.see(Some(frame.clone()), &reading).unwrap();
     let seen = joints_of(&stream(&mut session, &reading, &window, PLAIN, 0.0));

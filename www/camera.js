@@ -2,7 +2,7 @@
 // chest, its back camera) or a video file reach the encoder's image token, one per window. The
 // image add-on (EfficientNet-Lite0, 6.9 MB, not inside the package) is fetched the first time a
 // frame is wanted; each frame is cropped to its centre square, drawn at 224 x 224 and turned
-// into its 1280-number feature in wasm. Shown only when the model reads images.
+// into its 5120-number feature in wasm. Shown only when the model reads images.
 
 export const ADD_ON_URL = "addons/image-efficientnet-lite0.bin";
 

@@ -76,7 +76,7 @@ export class Pipeline {
     if (!this.closed) this.session.describe(feature);
   }
 
-  /** A camera frame's image feature (Float32Array of 1280) for the windows from now on; null: none. */
+  /** A camera frame's image feature (Float32Array of 5120) for the windows from now on; null: none. */
   see(feature) {
     if (!this.closed) this.session.see(feature);
   }

@@ -99,6 +99,21 @@ impl CaptureModel {
         Ok(self)
     }
 
+    /// This model, its encoder reading images, standardising their features by `mean` and `std`
+    /// (the training views' statistics, `image_width` numbers each).
+    pub fn standardising_images(mut self, mean: &[f32], std: &[f32]) -> Result<Self> {
+        let Some(width) = self.config.image_width else {
+            return Err(Error::Model("this encoder reads no images, so it has no image statistics to keep".into()));
+        };
+        if mean.iter().chain(std).any(|v| !v.is_finite()) {
+            return Err(Error::Model("the image statistics have a non-finite number".into()));
+        }
+        self.encoder = self.encoder.standardising_images(mean, std, &self.device).ok_or_else(|| {
+            Error::Model(format!("image statistics of {} and {} numbers for an encoder that reads {width}", mean.len(), std.len()))
+        })?;
+        Ok(self)
+    }
+
     /// Whether decoding uses a decoder fine-tuned with the encoder rather than the prior's.
     pub fn has_tuned_decoder(&self) -> bool {
         self.tuned_decoder

@@ -32,7 +32,7 @@ pub struct EncoderConfig {
     /// encoder reads no text and its text token is always the "missing" one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub text_width: Option<usize>,
-    /// Width of the camera frame's feature the image token reads (EfficientNet-Lite0's 1280);
+    /// Width of the camera frame's feature the image token reads (EfficientNet-Lite0's map over a 2 x 2 grid, 5120);
     /// `None`: the encoder reads no images.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub image_width: Option<usize>,
@@ -70,7 +70,7 @@ impl CheckedConfig for EncoderConfig {
             check_within("text_width", width, 1..=4096)?;
         }
         if let Some(width) = self.image_width {
-            check_within("image_width", width, 1..=4096)?;
+            check_within("image_width", width, 1..=16384)?;
         }
         if self.tokens * self.frames_per_token != WINDOW_FRAMES {
             return Err(crate::Error::Model(format!(
@@ -191,14 +191,16 @@ mod tests {
     fn encoder_products_match_the_built_encoder() {
         let device = Device::flex();
         let reading_text = EncoderConfig { text_width: Some(384), ..EncoderConfig::cpu(512) };
-        let reading_both = EncoderConfig { image_width: Some(1280), ..reading_text.clone() };
+        let reading_both = EncoderConfig { image_width: Some(5120), ..reading_text.clone() };
         for config in [EncoderConfig::cpu(512), EncoderConfig::paper(4096), reading_text, reading_both] {
             let encoder = SensorEncoder::new(&config, &device);
             // What no product multiplies by: the missing-device, row, time and missing-modality
-            // embeddings, and two layer norms (scale and shift) per transformer layer.
+            // embeddings, two layer norms (scale and shift) per transformer layer, and the image
+            // standardiser's statistics (a mean and a scale per number).
             let embeddings = (2 * PART_ROWS + config.tokens + MODALITY_TOKENS) * config.d_model;
             let norms = (config.trunk_layers + config.head_layers) * 2 * 2 * config.d_model;
-            assert_eq!(product_parameters(&config.products()) + embeddings + norms, encoder.num_params(), "{config:?}");
+            let statistics = config.image_width.map_or(0, |width| 2 * width);
+            assert_eq!(product_parameters(&config.products()) + embeddings + norms + statistics, encoder.num_params(), "{config:?}");
             // The code logits' product gives each part's `[tokens x codebook size]` logits.
             let imu = Tensor::zeros([1, PART_ROWS, config.tokens, config.token_inputs()], &device);
             let logits = encoder.forward(imu, Tensor::ones([1, PART_ROWS], &device), None, None);

@@ -8,7 +8,7 @@
 //! part p's code at time t. Absent devices and modalities are learned "missing" embeddings; an
 //! encoder whose config has a `text_width` projects a description's sentence feature into the
 //! text token where one is given, one with an `image_width` a camera frame's feature into the
-//! image token.
+//! image token, standardised by the training views' statistics it keeps ([`FeatureStandardiser`]).
 
 pub mod config;
 pub mod gumbel;
@@ -108,6 +108,8 @@ pub struct SensorEncoder {
     text_projection: Option<Linear>,
     /// A camera frame's image feature to the image token (encoders that read images).
     image_projection: Option<Linear>,
+    /// What the image feature is standardised by before its projection (with the projection).
+    image_standardiser: Option<FeatureStandardiser>,
     trunk: TransformerEncoder,
     head: TransformerEncoder,
     logits: Vec<Linear>,
@@ -129,6 +131,7 @@ impl SensorEncoder {
             missing_modality: EmbeddingConfig::new(MODALITY_TOKENS, config.d_model).init(device),
             text_projection: config.text_width.map(|width| LinearConfig::new(width, config.d_model).init(device)),
             image_projection: config.image_width.map(|width| LinearConfig::new(width, config.d_model).init(device)),
+            image_standardiser: config.image_width.map(|width| FeatureStandardiser::identity(width, device)),
             trunk: transformer(config.trunk_layers, config.trunk_ff),
             head: transformer(config.head_layers, config.head_ff),
             logits: (0..PART_ROWS)
@@ -144,9 +147,24 @@ impl SensorEncoder {
         let projection = Some(self.projection_from_missing(modality.token(), width, device));
         match modality {
             Modality::Text => self.text_projection = projection,
-            Modality::Image => self.image_projection = projection,
+            Modality::Image => {
+                self.image_projection = projection;
+                self.image_standardiser = Some(FeatureStandardiser::identity(width, device));
+            }
         }
         self
+    }
+
+    /// This encoder (one that reads images) standardising image features by `mean` and `std`
+    /// (each `image_width` numbers: the training views' statistics); `None` for an encoder that
+    /// reads none or statistics of another width.
+    pub fn standardising_images(mut self, mean: &[f32], std: &[f32], device: &Device) -> Option<Self> {
+        let width = self.image_projection.as_ref()?.weight.dims()[0];
+        if mean.len() != width || std.len() != width {
+            return None;
+        }
+        self.image_standardiser = Some(FeatureStandardiser::new(mean, std, device));
+        Some(self)
     }
 
     /// The image token's projection, in an encoder that reads images.
@@ -181,7 +199,9 @@ impl SensorEncoder {
         let grid = (devices + row + time).reshape([batch, rows * tokens, d]);
         let missing = self.missing_modality.weight.val().reshape([1, MODALITY_TOKENS, d]).repeat_dim(0, batch);
         let missing_at = |token: usize| missing.clone().slice([0..batch, token..token + 1, 0..d]);
+        let image = image.map(|given| ModalityFeatures { features: standardised(given.features, self.image_standardiser.as_ref()), given: given.given });
         let image = modality_token(missing_at(IMAGE_TOKEN), image, self.image_projection.as_ref());
+        let text = text.map(|given| ModalityFeatures { features: unit_scaled(given.features), given: given.given });
         let text = modality_token(missing_at(TEXT_TOKEN), text, self.text_projection.as_ref());
         let modalities = Tensor::cat(vec![image, text], 1);
         let sequence = Tensor::cat(vec![grid, modalities], 1);
@@ -202,11 +222,52 @@ fn modality_token(missing: Tensor<3>, given: Option<ModalityFeatures>, projectio
     let (Some(given), Some(projection)) = (given, projection) else { return missing };
     let [batch, _, d] = missing.dims();
     let mask = given.given.reshape([batch, 1, 1]);
-    // Features are made unit length (sentence features already are) and scaled so their entries
-    // are about unit size, as the IMU inputs are, so the projection learns at the same pace.
-    let width = given.features.dims()[1];
-    let length = given.features.clone().powi_scalar(2).sum_dim(1).sqrt().clamp_min(1e-12);
-    let scaled = given.features.div(length).mul_scalar((width as f64).sqrt());
-    let projected = projection.forward(scaled).reshape([batch, 1, d]);
+    let projected = projection.forward(given.features).reshape([batch, 1, d]);
     projected * mask.clone() + missing * mask.neg().add_scalar(1.0)
+}
+
+/// Sentence features made unit length (they already are) and scaled so their entries are about
+/// unit size, as the IMU inputs are, so the projection learns at the same pace.
+fn unit_scaled(features: Tensor<2>) -> Tensor<2> {
+    let width = features.dims()[1];
+    let length = features.clone().powi_scalar(2).sum_dim(1).sqrt().clamp_min(1e-12);
+    features.div(length).mul_scalar((width as f64).sqrt())
+}
+
+fn standardised(features: Tensor<2>, standardiser: Option<&FeatureStandardiser>) -> Tensor<2> {
+    match standardiser {
+        Some(standardiser) => standardiser.forward(features),
+        None => features,
+    }
+}
+
+/// Per-number standardisation of a modality's features: `(x - mean) / std`, fixed when the
+/// encoder learns to read them and kept in its weights, so a page standardises as training did.
+/// Image features are ReLU6 averages whose spread is a small part of their size and is mostly
+/// the look (ground, colours, light); centring them lets the projection see what varies.
+#[derive(Module, Debug)]
+pub struct FeatureStandardiser {
+    mean: Param<Tensor<1>>,
+    /// `1 / std`; 0 for a number that never varied.
+    scale: Param<Tensor<1>>,
+}
+
+impl FeatureStandardiser {
+    fn identity(width: usize, device: &Device) -> Self {
+        Self::new(&vec![0.0; width], &vec![1.0; width], device)
+    }
+
+    fn new(mean: &[f32], std: &[f32], device: &Device) -> Self {
+        let scale: Vec<f32> = std.iter().map(|s| if *s > 1e-6 { 1.0 / s } else { 0.0 }).collect();
+        let tensor = |values: Vec<f32>| Param::from_tensor(Tensor::from_data(TensorData::new(values.clone(), [values.len()]), device));
+        Self { mean: tensor(mean.to_vec()), scale: tensor(scale) }
+    }
+
+    /// Detached: the statistics are fixed, never trained.
+    fn forward(&self, features: Tensor<2>) -> Tensor<2> {
+        let width = features.dims()[1];
+        let mean = self.mean.val().detach().reshape([1, width]);
+        let scale = self.scale.val().detach().reshape([1, width]);
+        (features - mean) * scale
+    }
 }

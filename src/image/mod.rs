@@ -1,7 +1,8 @@
 //! Egocentric images: a camera frame's feature for the capture's image token, from
 //! EfficientNet-Lite0 (Apache-2.0, Google's ImageNet weights), frozen. One 224x224 RGB or RGBA
-//! frame ([`frame`]) gives its pooled 1280-number feature: the head's ReLU6 output averaged over
-//! the 7x7 positions, before ImageNet's classifier.
+//! frame ([`frame`]) gives its feature: the head's ReLU6 output (1280 channels at 7x7 positions,
+//! before the global pool and ImageNet's classifier) averaged over each quarter of the view
+//! ([`FEATURE_GRID`]), 5120 numbers.
 //!
 //! The weights ship as an add-on file apart from the default package, in the framing of
 //! [`weights`](crate::weights): the magic [`MAGIC`], a header holding the config ([`config`]) and
@@ -23,6 +24,12 @@ use crate::{Error, Result};
 pub use config::EfficientNetLiteConfig;
 pub use frame::{Frame, PixelLayout};
 pub use network::EfficientNetLite;
+
+/// Regions a side a frame's feature averages the map over. The global pool (one region) loses
+/// where in the view things are, most of what a head camera says of the body: a linear probe
+/// from the pooled feature to the limbs explains 15% of their variance on Bandai's validation
+/// views, from this 2 x 2 grid 44% (`eval image-probe`).
+pub const FEATURE_GRID: usize = 2;
 
 /// The image add-on's magic.
 pub const MAGIC: &[u8; 8] = b"E4OIMG01";
@@ -75,22 +82,21 @@ impl ImageEncoder {
         &self.source
     }
 
-    /// The width of [`features`](Self::features): 1280 for Lite0.
+    /// The width of [`features`](Self::features): 5120 for Lite0 (1280 channels, 4 regions).
     pub fn feature_width(&self) -> usize {
-        self.config.head_channels
+        self.config.head_channels * FEATURE_GRID * FEATURE_GRID
     }
 
-    /// The pooled feature of one frame.
+    /// The feature of one frame: its map averaged over a [`FEATURE_GRID`] grid.
     pub fn features(&self, frame: Frame) -> Result<Vec<f32>> {
-        to_vec(self.model.features(self.input(frame)?))
+        Ok(self.feature_map(frame)?.grid(FEATURE_GRID))
     }
 
-    /// The head's map of one frame before the pool: what [`features`](Self::features) averages,
-    /// for measuring what the pool keeps of where things are in the view.
+    /// The head's map of one frame before the pool: what [`features`](Self::features) averages.
     pub fn feature_map(&self, frame: Frame) -> Result<FeatureMap> {
         let map = self.model.feature_map(self.input(frame)?);
         let [_, channels, side, _] = map.dims();
-        let values = map.into_data().convert::<f32>().try_into_vec().map_err(|e| Error::Model(format!("{e:?}")))?;
+        let values = to_vec(map.reshape([1, channels * side * side]))?;
         Ok(FeatureMap { channels, side, values })
     }
 

@@ -82,6 +82,12 @@ pub fn stand_in_feature(seed: usize) -> Vec<f32> {
 }
 
 /// A unit-length stand-in feature of `width` numbers, different for each `seed`.
+/// A stand-in for a camera frame's `width`-number image feature: entries 0 to 5.5, as the
+/// image encoder's ReLU6 averages are, different for each `seed`.
+pub fn stand_in_frame(width: usize, seed: usize) -> Vec<f32> {
+    (0..width).map(|i| ((i * 7 + seed * 13) % 23) as f32 / 4.0).collect()
+}
+
 pub fn stand_in_of_width(width: usize, seed: usize) -> Vec<f32> {
     let raw: Vec<f32> = (0..width).map(|i| ((i * 7 + seed * 13) % 23) as f32 - 11.0).collect();
     let norm = raw.iter().map(|x| x * x).sum::<f32>().sqrt();

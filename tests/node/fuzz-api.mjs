@@ -113,8 +113,8 @@ const OPERATIONS = {
     };
     // A description feature (384 numbers) is optional, and refused by an encoder without text.
     const description = random() < 0.5 ? undefined : maybe(() => values(384));
-    // Likewise a frame's image feature (1280), refused by an encoder that reads no images.
-    const image = random() < 0.7 ? undefined : maybe(() => values(1280));
+    // Likewise a frame's image feature (5120), refused by an encoder that reads no images.
+    const image = random() < 0.7 ? undefined : maybe(() => values(5120));
     const window = capture.captureWindow(maybe(() => "LW+RP"), maybe(() => values(64 * 2 * 3)), maybe(quaternions), maybe(() => pick([0, 0, 1, 5])), description, image);
     const out = [window.joints, window.codes];
     window.free();
@@ -145,7 +145,7 @@ const OPERATIONS = {
             if (error instanceof WebAssembly.RuntimeError) throw error;
           }
           try {
-            session.see(maybe(() => Float32Array.from({ length: 1280 }, () => random() - 0.5)));
+            session.see(maybe(() => Float32Array.from({ length: 5120 }, () => random() - 0.5)));
           } catch (error) {
             if (error instanceof WebAssembly.RuntimeError) throw error;
           }

@@ -22,7 +22,7 @@ const largestDifference = (a, b) => a.reduce((most, value, i) => Math.max(most, 
 
 const encoder = new ImageEncoder(addOn);
 assert.equal(encoder.frameSize, 224);
-assert.equal(encoder.featureWidth, 1280);
+assert.equal(encoder.featureWidth, 5120);
 
 const expected = reference.cases.find((c) => c.image === "chelsea").features_f16_weights;
 const fromRgb = encoder.features(rgb);

@@ -2,7 +2,8 @@
 //! frozen image encoder, kept in a cache file under an ignored folder so rendering and encoding
 //! (tens of milliseconds a window) happen once per window set. The file is raw little-endian f32
 //! rows, appended in chunks, so a stopped run goes on where it was; its name is a hash of what
-//! made it (the windows, the view seed, the renderer's version, the add-on's bytes).
+//! made it (the windows, the view seed, the renderer's version, the add-on's bytes, the
+//! feature's width).
 
 use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
@@ -38,10 +39,10 @@ pub fn file_stem(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect()
 }
 
-/// Where the features of `windows` (each window's real frames, identified by `data_hash`) seen in
-/// looks seeded `seed` through the add-on `add_on` are kept under `folder`.
-pub fn cache_path(folder: &Path, name: &str, data_hash: &str, windows: usize, seed: u64, add_on: &[u8]) -> PathBuf {
-    let key = format!("{data_hash}/{windows}/{seed}/{RENDER_VERSION}/{:016x}", fnv1a64(add_on));
+/// Where the `width`-number features of `windows` (each window's real frames, identified by
+/// `data_hash`) seen in looks seeded `seed` through the add-on `add_on` are kept under `folder`.
+pub fn cache_path(folder: &Path, name: &str, data_hash: &str, windows: usize, seed: u64, add_on: &[u8], width: usize) -> PathBuf {
+    let key = format!("{data_hash}/{windows}/{seed}/{RENDER_VERSION}/{:016x}/{width}", fnv1a64(add_on));
     folder.join(format!("{}-{:016x}.f32", file_stem(name), fnv1a64(key.as_bytes())))
 }
 
@@ -73,7 +74,7 @@ pub fn spread_views(set: &WindowSet, name: &str, count: usize) -> Result<Vec<Ego
 /// through the add-on `add_on` (`encoder`); kept under `folder`.
 pub fn set_view_features(set: &WindowSet, name: &str, encoder: &ImageEncoder, add_on: &[u8], folder: &Path) -> Result<Vec<Vec<f32>>> {
     let seed = set_seed(name);
-    let cache = cache_path(folder, name, &set.data_hash, set.windows.len(), seed, add_on);
+    let cache = cache_path(folder, name, &set.data_hash, set.windows.len(), seed, add_on, encoder.feature_width());
     println!("views of {name}: {}", cache.display());
     window_image_features(&window_joints(set)?, seed, encoder, &cache)
 }
@@ -137,7 +138,7 @@ mod tests {
         let encoder = ImageEncoder::from_bytes(&add_on).unwrap();
         let windows = [still_window(Vec3::Z), still_window(Vec3::NEG_Y), still_window(Vec3::Y)];
         let folder = std::env::temp_dir().join(format!("ego4o-views-{}", std::process::id()));
-        let cache = cache_path(&folder, "test windows", "hash", windows.len(), 9, &add_on);
+        let cache = cache_path(&folder, "test windows", "hash", windows.len(), 9, &add_on, encoder.feature_width());
         let first = window_image_features(&windows[..2], 9, &encoder, &cache).unwrap();
         assert_eq!(first.len(), 2);
         assert!(first.iter().all(|f| f.len() == encoder.feature_width() && f.iter().all(|x| x.is_finite())));

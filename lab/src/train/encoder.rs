@@ -178,6 +178,26 @@ pub struct Views {
     pub validation: Vec<Vec<Vec<f32>>>,
 }
 
+impl Views {
+    /// Each feature number's mean and standard deviation over the training views (each window
+    /// once): what an encoder that learns to read images standardises them by.
+    pub fn statistics(&self) -> (Vec<f32>, Vec<f32>) {
+        let width = self.train.first().map_or(0, Vec::len);
+        let count = self.train.len().max(1) as f64;
+        let (mut sum, mut squares) = (vec![0.0f64; width], vec![0.0f64; width]);
+        for feature in &self.train {
+            for ((s, q), x) in sum.iter_mut().zip(&mut squares).zip(feature) {
+                let x = *x as f64;
+                *s += x;
+                *q += x * x;
+            }
+        }
+        let mean: Vec<f64> = sum.iter().map(|s| s / count).collect();
+        let std = squares.iter().zip(&mean).map(|(q, m)| (q / count - m * m).max(0.0).sqrt() as f32).collect();
+        (mean.into_iter().map(|m| m as f32).collect(), std)
+    }
+}
+
 fn one() -> f64 {
     1.0
 }
@@ -323,8 +343,9 @@ pub fn train(
             if let (Some(width), None) = (config.model.text_width, start.config.text_width) {
                 start = start.reading(Modality::Text, width)?;
             }
-            if let (Some(width), None) = (config.model.image_width, start.config.image_width) {
-                start = start.reading(Modality::Image, width)?;
+            if let (Some(width), None, Some(views)) = (config.model.image_width, start.config.image_width, views) {
+                let (mean, std) = views.statistics();
+                start = start.reading(Modality::Image, width)?.standardising_images(&mean, &std)?;
             }
             if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
                 return Err(Error::Model(format!("{path} has another encoder size than this run")));
@@ -334,12 +355,14 @@ pub fn train(
             }
             trainable(start)
         }
-        None => trainable(CaptureModel::new(
-            config.model.clone(),
-            SensorEncoder::new(&config.model, &device),
-            VqVaeBundle::from_bytes(prior_bytes)?,
-            None,
-        )),
+        None => {
+            let mut start = CaptureModel::new(config.model.clone(), SensorEncoder::new(&config.model, &device), VqVaeBundle::from_bytes(prior_bytes)?, None);
+            if let Some(views) = views {
+                let (mean, std) = views.statistics();
+                start = start.standardising_images(&mean, &std)?;
+            }
+            trainable(start)
+        }
     };
     let hard_selection = config.model.selection == CodeSelection::Argmax;
     let mut optimizer: ModuleOptimizer = AdamConfig::new().init();

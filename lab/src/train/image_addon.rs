@@ -126,7 +126,7 @@ pub fn image_addon(options: &ImageAddonOptions, command: &str) -> Result<()> {
         source: encoder.source().to_string(),
         licence: "Apache-2.0 (the weights: Google's EfficientNet-Lite0 ImageNet checkpoint, converted by ML Illustrated)",
         precision,
-        contents: "EfficientNet-Lite0 up to its pooled 1280 features (ImageNet's classifier left out); batch norms as their running statistics",
+        contents: "EfficientNet-Lite0 up to its head's 1280-channel map (ImageNet's classifier left out); batch norms as their running statistics",
         bytes: bytes.len(),
         f16_largest_difference: largest,
         f16_smallest_cosine: smallest_cosine,
