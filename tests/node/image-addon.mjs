@@ -9,15 +9,13 @@ import path from "node:path";
 import assert from "node:assert";
 import { fileURLToPath } from "node:url";
 import { ImageEncoder, MotionCapture } from "../../pkg/node.js";
+import { throwsWith } from "./expect.mjs";
 
 const root = path.join(path.dirname(fileURLToPath(import.meta.url)), "..", "..");
 const addOn = fs.readFileSync(path.join(root, "weights/image-efficientnet-lite0.bin"));
 const reference = JSON.parse(fs.readFileSync(path.join(root, "tests/fixtures/image-reference.json"), "utf8"));
 const rgb = new Uint8Array(fs.readFileSync(path.join(root, "tests/fixtures/chelsea-224.rgb")));
 
-function throwsWith(call, words) {
-  assert.throws(call, (error) => error instanceof Error && !(error instanceof WebAssembly.RuntimeError) && error.message.includes(words), `expected an error naming "${words}"`);
-}
 const largestDifference = (a, b) => a.reduce((most, value, i) => Math.max(most, Math.abs(value - b[i])), 0);
 
 const encoder = new ImageEncoder(addOn);

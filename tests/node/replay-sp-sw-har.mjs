@@ -12,6 +12,7 @@ import assert from "node:assert";
 import { fileURLToPath } from "node:url";
 import { MotionCapture, OrientationFilter } from "../../pkg/node.js";
 import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
+import { throwsWith } from "./expect.mjs";
 
 const root = path.join(path.dirname(fileURLToPath(import.meta.url)), "..", "..");
 const data = path.join(root, "data/sp-sw-har/DATA");
@@ -86,7 +87,6 @@ for (const execution of executions) {
 
 // Bad input: each throws the documented error, and the session keeps working after it.
 const session = capture.startSession(options);
-const throwsWith = (action, text) => assert.throws(action, (e) => e instanceof Error && e.message.includes(text), text);
 session.push("RP", 1000, [0, 9.8, 0], [0, 0, 0, 1]);
 throwsWith(() => session.push("RP", 990, [0, 9.8, 0], [0, 0, 0, 1]), "before the previous");
 throwsWith(() => session.push("RP", 1010, [NaN, 9.8, 0], [0, 0, 0, 1]), "NaN");
