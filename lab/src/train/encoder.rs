@@ -466,3 +466,17 @@ pub fn train(
     record.validation_full = state.validation_full;
     Ok((model.encoder_bytes(Precision::Full)?, record))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Views;
+
+    #[test]
+    fn view_statistics_are_each_numbers_mean_and_spread_over_the_training_views() {
+        let views = Views { train: vec![vec![1.0, 5.0, 2.0], vec![3.0, 5.0, 2.0], vec![5.0, 5.0, 8.0]], validation: Vec::new() };
+        let (mean, std) = views.statistics();
+        assert_eq!(mean, vec![3.0, 5.0, 4.0]);
+        let expected = [(8.0f32 / 3.0).sqrt(), 0.0, 8.0f32.sqrt()];
+        assert!(std.iter().zip(expected).all(|(s, e)| (s - e).abs() < 1e-6), "{std:?}");
+    }
+}
