@@ -104,11 +104,10 @@ pub fn window_image_features(windows: &[JointSequence], seed: u64, encoder: &Ima
         file.seek(std::io::SeekFrom::Start(kept))?;
         let mut file = std::io::BufWriter::new(file);
         let (started, done) = (Instant::now(), features.len());
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
         for start in (done..windows.len()).step_by(CHUNK) {
-            for (index, window) in windows.iter().enumerate().skip(start).take(CHUNK) {
-                let view = window_view(window, view_seed(seed, index));
-                let frame = Frame { bytes: &view.rgba, width: VIEW_SIZE, height: VIEW_SIZE, layout: PixelLayout::Rgba };
-                let feature = encoder.features(frame)?;
+            let end = (start + CHUNK).min(windows.len());
+            for feature in chunk_features(windows, start..end, seed, encoder, threads)? {
                 for value in &feature {
                     file.write_all(&value.to_le_bytes())?;
                 }
@@ -120,6 +119,31 @@ pub fn window_image_features(windows: &[JointSequence], seed: u64, encoder: &Ima
         }
     }
     Ok(features)
+}
+
+/// The features of the views of `windows[range]`, in order, made by `threads` threads (a view is
+/// rendered and encoded on one core; each window's look comes from its own seed, so the split
+/// changes nothing).
+fn chunk_features(windows: &[JointSequence], range: std::ops::Range<usize>, seed: u64, encoder: &ImageEncoder, threads: usize) -> Result<Vec<Vec<f32>>> {
+    let view_feature = |index: usize| -> ego4o::Result<Vec<f32>> {
+        let view = window_view(&windows[index], view_seed(seed, index));
+        encoder.features(Frame { bytes: &view.rgba, width: VIEW_SIZE, height: VIEW_SIZE, layout: PixelLayout::Rgba })
+    };
+    let threads = threads.clamp(1, range.len().max(1));
+    let parts: Vec<ego4o::Result<Vec<Vec<f32>>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|thread| {
+                let view_feature = &view_feature;
+                let range = range.clone();
+                scope.spawn(move || range.skip(thread).step_by(threads).map(view_feature).collect())
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("view thread")).collect()
+    });
+    let parts = parts.into_iter().collect::<ego4o::Result<Vec<_>>>()?;
+    // Thread t made windows t, t + threads, ...: interleave them back into order.
+    let mut parts: Vec<_> = parts.into_iter().map(Vec::into_iter).collect();
+    Ok((0..range.len()).filter_map(|k| parts[k % threads].next()).collect())
 }
 
 #[cfg(test)]
@@ -153,6 +177,7 @@ mod tests {
         assert!(resumed[1].iter().zip(&first[1]).all(|(a, b)| (a - b).abs() < 1e-6), "the cut row is made again");
         assert_eq!(std::fs::read(&cache).unwrap().len(), 3 * encoder.feature_width() * 4);
         assert_eq!(window_image_features(&windows, 9, &encoder, &cache).unwrap(), resumed, "read back from the cache");
+        assert_eq!(chunk_features(&windows, 0..3, 9, &encoder, 2).unwrap(), chunk_features(&windows, 0..3, 9, &encoder, 1).unwrap(), "two threads make the views one makes, in order");
         std::fs::remove_dir_all(&folder).unwrap();
     }
 }
