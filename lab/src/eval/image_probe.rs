@@ -3,15 +3,23 @@
 //! elbows, knees, ankles and pelvis relative to the head (in the body's heading frame, as the
 //! capture needs them), beside predicting the training mean. It is fitted twice: on the map's
 //! global average (1280 numbers, the image token's feature until this probe showed what it
-//! loses), and on the map averaged over a coarse grid, which keeps where in the view things are. The ridge strength is chosen on windows
-//! held out of the fit; the validation sets are only scored.
+//! loses), and on the map averaged over a coarse grid, which keeps where in the view things are;
+//! then the grid probe once more, fitted to the error of a capture from one configuration's IMUs:
+//! what a view could add to the devices. The ridge strength is chosen on windows held out of the
+//! fit; the validation sets are only scored.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
+use ego4o::capture::CaptureModel;
 use ego4o::image::{Frame, ImageEncoder, PixelLayout};
 use ego4o::motion::representation::facing;
+use ego4o::sensors::Slot;
+use ego4o::sensors::slot::parse_configuration;
+use ego4o::sensors::virtual_imu::sensed_window;
 use glam::Vec3;
+use rand::SeedableRng;
+use rand::rngs::SmallRng;
 use serde::Serialize;
 
 use crate::Result;
@@ -48,6 +56,14 @@ pub struct ImageProbeOptions {
     /// Ridge strengths tried, per fitted window, on the standardised features.
     #[arg(long, value_delimiter = ',', default_value = "0.1,1,10,100,1000")]
     pub ridges: Vec<f64>,
+    /// The encoder whose capture's error the second probe predicts (what a view would have to
+    /// add), with the VQ-VAE it was trained against, from the devices of `--configuration`.
+    #[arg(long, default_value = "weights/encoder-cpu.bin")]
+    pub encoder: PathBuf,
+    #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
+    pub prior: PathBuf,
+    #[arg(long, default_value = "RW")]
+    pub configuration: String,
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
     #[arg(long, default_value = "image-probe")]
@@ -95,6 +111,9 @@ pub struct SetScores {
     /// Predicting the fitted windows' mean.
     pub train_mean: ProbeScores,
     pub probes: Vec<ProbeScores>,
+    /// The capture's pose, then corrected by the fitted windows' mean error, then by the grid
+    /// probe fitted to its error (R² over that error).
+    pub capture: Vec<ProbeScores>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -106,13 +125,32 @@ pub struct ImageProbeReport {
     pub held_out_windows: usize,
     pub fits: Vec<ProbeFit>,
     pub sets: Vec<SetScores>,
+    /// The capture whose error is probed: encoder file and configuration, without optimisation.
+    pub capture_encoder: String,
+    pub capture_configuration: String,
     pub seconds: f64,
 }
 
-/// One window's two feature vectors and its target (the probed joints relative to the head).
+/// One window's two feature vectors, its target (the probed joints relative to the head) and
+/// the same of the pose captured from its IMUs.
 struct Sample {
     features: [Vec<f32>; 2],
     target: Vec<f64>,
+    captured: Vec<f64>,
+}
+
+impl Sample {
+    /// This window with the capture's error (truth minus captured) as its target.
+    fn capture_error(&self) -> Sample {
+        let target = self.target.iter().zip(&self.captured).map(|(t, c)| t - c).collect();
+        Sample { features: self.features.clone(), target, captured: vec![0.0; self.captured.len()] }
+    }
+}
+
+/// Capture of windows from the devices of one configuration, without optimisation.
+struct ProbedCapture<'a> {
+    model: &'a CaptureModel,
+    slots: Vec<Slot>,
 }
 
 /// The probed joints of `pose` relative to its head, in its heading frame (sideways, up,
@@ -130,17 +168,21 @@ fn target(pose: &[Vec3]) -> Vec<f64> {
 
 /// The samples of `count` windows spread over `set` (all of them when `count` is larger), seen
 /// in looks seeded by `name`.
-fn samples(set: &WindowSet, name: &str, count: usize, cells: usize, encoder: &ImageEncoder) -> Result<Vec<Sample>> {
+fn samples(set: &WindowSet, name: &str, count: usize, cells: usize, encoder: &ImageEncoder, capture: &ProbedCapture) -> Result<Vec<Sample>> {
     let (seed, total) = (set_seed(name), set.windows.len());
     let count = count.min(total);
     let started = Instant::now();
     let mut out = Vec::with_capacity(count);
+    let mut rng = SmallRng::seed_from_u64(seed);
     for k in 0..count {
         let index = k * total / count;
         let joints = real_frames(set, index)?;
+        let frame = view_frame(&joints);
         let view = window_view(&joints, view_seed(seed, index));
         let map = encoder.feature_map(Frame { bytes: &view.rgba, width: VIEW_SIZE, height: VIEW_SIZE, layout: PixelLayout::Rgba })?;
-        out.push(Sample { features: [map.grid(1), map.grid(cells)], target: target(joints.frame(view_frame(&joints))) });
+        let signals = sensed_window(&set.windows[index])?.1.keep(&capture.slots, None, &mut rng)?;
+        let captured = capture.model.capture(&[signals])?.remove(0).joints;
+        out.push(Sample { features: [map.grid(1), map.grid(cells)], target: target(joints.frame(frame)), captured: target(captured.frame(frame)) });
         if (k + 1) % 500 == 0 {
             println!("{name}: {} of {count} views ({:.1} views/s)", k + 1, (k + 1) as f64 / started.elapsed().as_secs_f64());
         }
@@ -278,10 +320,12 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
     }
     let manifest = Manifest::load(&options.manifest)?;
     let encoder = ImageEncoder::from_bytes(&read_file(&options.image_model)?)?;
+    let model = CaptureModel::from_bytes(&read_file(&options.encoder)?, &read_file(&options.prior)?)?;
+    let capture = ProbedCapture { model: &model, slots: parse_configuration(&options.configuration)? };
     let kinds = ["pooled".to_string(), format!("grid {0}x{0}", options.cells)];
     let train_set = load_windows(&manifest.files_of(&parse_parts(&options.train)?)?, 8, false)?;
     println!("probe train {}: {}", options.train, train_set.summary());
-    let mut train = samples(&train_set, &format!("probe train {}", options.train), options.train_windows, options.cells, &encoder)?;
+    let mut train = samples(&train_set, &format!("probe train {}", options.train), options.train_windows, options.cells, &encoder, &capture)?;
     // Every k-th window is held out, so both halves spread over the set.
     let stride = train.len() / options.held_out.max(1);
     let (mut fit, mut held_out) = (Vec::new(), Vec::new());
@@ -299,12 +343,17 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
         fits.push(ProbeFit { features: name.clone(), width: fit[0].features[kind].len(), ridge: chosen, held_out_mm: tried });
         probes.push(probe);
     }
+    // The grid probe again, fitted to the capture's error: what of the pose a view could add.
+    let (fit_errors, held_out_errors): (Vec<Sample>, Vec<Sample>) = (fit.iter().map(Sample::capture_error).collect(), held_out.iter().map(Sample::capture_error).collect());
+    let (error_probe, tried) = fit_probe(&fit_errors, &held_out_errors, 1, &options.ridges)?;
+    let chosen = tried.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map_or(0.0, |t| t.0);
+    fits.push(ProbeFit { features: format!("{} on the capture's error", kinds[1]), width: fit[0].features[1].len(), ridge: chosen, held_out_mm: tried });
     let train_mean = probes[0].target_mean.clone();
     let mut sets = Vec::new();
     for part in parse_parts(&options.val)? {
         let set = manifest.scoring_windows(&part)?;
         let name = part.to_string();
-        let scored = samples(&set, &name, set.windows.len(), options.cells, &encoder)?;
+        let scored = samples(&set, &name, set.windows.len(), options.cells, &encoder, &capture)?;
         let constant = vec![train_mean.clone(); scored.len()];
         let probe_scores = kinds
             .iter()
@@ -315,16 +364,32 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
             })
             .collect();
         let train_mean = ProbeScores { features: "training mean".into(), errors: group_errors(&constant, &scored), r2: r_squared(&constant, &scored) };
-        sets.push(SetScores { set: name, windows: scored.len(), train_mean, probes: probe_scores });
+        let errors: Vec<Sample> = scored.iter().map(Sample::capture_error).collect();
+        let corrected = |correction: &dyn Fn(&Sample) -> Vec<f64>| -> Vec<Vec<f64>> {
+            scored.iter().map(|s| s.captured.iter().zip(correction(s)).map(|(c, e)| c + e).collect()).collect()
+        };
+        let score = |features: String, predictions: Vec<Vec<f64>>| {
+            // R² over the capture's error: the same residual against the error's own spread.
+            let as_error: Vec<Vec<f64>> = predictions.iter().zip(&scored).map(|(p, s)| p.iter().zip(&s.captured).map(|(a, c)| a - c).collect()).collect();
+            ProbeScores { features, errors: group_errors(&predictions, &scored), r2: r_squared(&as_error, &errors) }
+        };
+        let capture_scores = vec![
+            score(format!("captured from {}", options.configuration), corrected(&|s| vec![0.0; s.captured.len()])),
+            score("captured + the mean error".into(), corrected(&|_| error_probe.target_mean.clone())),
+            score(format!("captured + probe on {}", kinds[1]), corrected(&|s| error_probe.predict(&s.features[1]))),
+        ];
+        sets.push(SetScores { set: name, windows: scored.len(), train_mean, probes: probe_scores, capture: capture_scores });
     }
     let report = ImageProbeReport {
-        command: format!("{} --train-windows {} --held-out {} --cells {}", command("eval", "image-probe"), options.train_windows, options.held_out, options.cells),
+        command: format!("{} --train-windows {} --held-out {} --cells {} --configuration {}", command("eval", "image-probe"), options.train_windows, options.held_out, options.cells, options.configuration),
         image_model: options.image_model.display().to_string(),
         train: options.train.clone(),
         fit_windows: fit.len(),
         held_out_windows: held_out.len(),
         fits,
         sets,
+        capture_encoder: options.encoder.display().to_string(),
+        capture_configuration: options.configuration.clone(),
         seconds: started.elapsed().as_secs_f64(),
     };
     write_report(&options.reports, &options.name, &report, &markdown(&report))?;
@@ -346,6 +411,9 @@ fn markdown(report: &ImageProbeReport) -> String {
         let mut rows = vec![row(set.train_mean.features.clone(), &set.train_mean)];
         rows.extend(set.probes.iter().map(|p| row(format!("probe on {}", p.features), p)));
         out += &table(&["predictor", "arms", "legs", "pelvis", "R²"], &rows);
+        out += &format!("\nThe capture's pose (`{}` from `{}` alone, no optimisation) and the same corrected by what the view predicts of its error (R² over that error):\n\n", report.capture_encoder, report.capture_configuration);
+        let rows: Vec<Vec<String>> = set.capture.iter().map(|p| row(p.features.clone(), p)).collect();
+        out += &table(&["pose", "arms", "legs", "pelvis", "R² of the error"], &rows);
     }
     out += "\n## The fits\n\n";
     let rows: Vec<Vec<String>> = report
