@@ -13,13 +13,12 @@ use std::time::Instant;
 
 use ego4o::capture::CaptureModel;
 use ego4o::image::{Frame, ImageEncoder, PixelLayout};
-use ego4o::motion::representation::facing;
+use ego4o::motion::representation::{facing, recover_joints};
+use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::Slot;
 use ego4o::sensors::slot::parse_configuration;
-use ego4o::sensors::virtual_imu::sensed_window;
+use ego4o::sensors::virtual_imu::{VirtualImuOptions, synthesise_window};
 use glam::Vec3;
-use rand::SeedableRng;
-use rand::rngs::SmallRng;
 use serde::Serialize;
 
 use crate::Result;
@@ -173,14 +172,13 @@ fn samples(set: &WindowSet, name: &str, count: usize, cells: usize, encoder: &Im
     let count = count.min(total);
     let started = Instant::now();
     let mut out = Vec::with_capacity(count);
-    let mut rng = SmallRng::seed_from_u64(seed);
     for k in 0..count {
         let index = k * total / count;
         let joints = real_frames(set, index)?;
         let frame = view_frame(&joints);
         let view = window_view(&joints, view_seed(seed, index));
         let map = encoder.feature_map(Frame { bytes: &view.rgba, width: VIEW_SIZE, height: VIEW_SIZE, layout: PixelLayout::Rgba })?;
-        let signals = sensed_window(&set.windows[index])?.1.keep(&capture.slots, None, &mut rng)?;
+        let signals = synthesise_window(&recover_joints(&set.windows[index], MOTION_FPS)?, &capture.slots, VirtualImuOptions::default())?;
         let captured = capture.model.capture(&[signals])?.remove(0).joints;
         out.push(Sample { features: [map.grid(1), map.grid(cells)], target: target(joints.frame(frame)), captured: target(captured.frame(frame)) });
         if (k + 1) % 500 == 0 {
