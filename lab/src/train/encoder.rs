@@ -333,6 +333,8 @@ pub fn train(
         let decoder = if config.tune_decoder { decoder.train() } else { decoder.no_grad() };
         EncoderWithDecoder { encoder: start.encoder.to_device(&device).train(), decoder }
     };
+    // What an encoder that starts reading images here standardises them by.
+    let view_statistics = views.map(Views::statistics);
     let mut network = match &config.init_from {
         Some(path) => {
             let mut start = CaptureModel::from_bytes(&read_file(path)?, prior_bytes)?;
@@ -343,9 +345,8 @@ pub fn train(
             if let (Some(width), None) = (config.model.text_width, start.config.text_width) {
                 start = start.reading(Modality::Text, width)?;
             }
-            if let (Some(width), None, Some(views)) = (config.model.image_width, start.config.image_width, views) {
-                let (mean, std) = views.statistics();
-                start = start.reading(Modality::Image, width)?.standardising_images(&mean, &std)?;
+            if let (Some(width), None, Some((mean, std))) = (config.model.image_width, start.config.image_width, &view_statistics) {
+                start = start.reading(Modality::Image, width)?.standardising_images(mean, std)?;
             }
             if (EncoderConfig { selection: config.model.selection, ..start.config.clone() }) != config.model {
                 return Err(Error::Model(format!("{path} has another encoder size than this run")));
@@ -357,9 +358,8 @@ pub fn train(
         }
         None => {
             let mut start = CaptureModel::new(config.model.clone(), SensorEncoder::new(&config.model, &device), VqVaeBundle::from_bytes(prior_bytes)?, None);
-            if let Some(views) = views {
-                let (mean, std) = views.statistics();
-                start = start.standardising_images(&mean, &std)?;
+            if let Some((mean, std)) = &view_statistics {
+                start = start.standardising_images(mean, std)?;
             }
             trainable(start)
         }
