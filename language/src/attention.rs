@@ -3,6 +3,7 @@
 use candle_core::{D, Tensor};
 
 use crate::Result;
+use crate::adapter::LowRank;
 use crate::projection::Projection;
 use crate::rope::Rope;
 
@@ -15,20 +16,30 @@ pub(crate) struct Attention {
     pub(crate) heads: usize,
     pub(crate) kv_heads: usize,
     pub(crate) head_width: usize,
+    /// LoRA's adapters of the query and value projections, once the model is adapted.
+    pub(crate) adapters: Option<[LowRank; 2]>,
+    /// candle's fused softmax (generation) rather than plain operations (training).
+    pub(crate) fused: bool,
 }
 
 /// One block's keys and values so far, `batch x kv_heads x positions x head_width`.
 pub(crate) type KeyValues = Option<(Tensor, Tensor)>;
 
 impl Attention {
-    /// `x` is `batch x positions x width`, its positions following the `cache`'s.
-    pub(crate) fn forward(&self, x: &Tensor, rope: &Rope, cache: &mut KeyValues) -> Result<Tensor> {
+    /// `x` is `batch x positions x width`, its positions following the `cache`'s; the adapters
+    /// (if any) add theirs when `adapted`.
+    pub(crate) fn forward(&self, x: &Tensor, rope: &Rope, cache: &mut KeyValues, adapted: bool) -> Result<Tensor> {
         let (batch, positions, width) = x.dims3()?;
         let first = cache.as_ref().map_or(Ok(0), |(k, _)| k.dim(2))?;
         let heads_of = |t: Tensor, heads: usize| -> Result<Tensor> { Ok(t.reshape((batch, positions, heads, self.head_width))?.transpose(1, 2)?.contiguous()?) };
-        let query = rope.rotate(&heads_of(self.query.forward(x)?, self.heads)?, first)?;
+        let (mut query, mut value) = (self.query.forward(x)?, self.value.forward(x)?);
+        if let Some([query_adapter, value_adapter]) = self.adapters.as_ref().filter(|_| adapted) {
+            query = (query + query_adapter.forward(x)?)?;
+            value = (value + value_adapter.forward(x)?)?;
+        }
+        let query = rope.rotate(&heads_of(query, self.heads)?, first)?;
         let key = rope.rotate(&heads_of(self.key.forward(x)?, self.kv_heads)?, first)?;
-        let value = heads_of(self.value.forward(x)?, self.kv_heads)?;
+        let value = heads_of(value, self.kv_heads)?;
         let (key, value) = match cache.take() {
             Some((k, v)) => (Tensor::cat(&[&k, &key], 2)?, Tensor::cat(&[&v, &value], 2)?),
             None => (key, value),
@@ -43,7 +54,7 @@ impl Attention {
         let (key, value) = (repeat(&key)?, repeat(&value)?);
         let scores = (query.matmul(&key.t()?)? / (self.head_width as f64).sqrt())?;
         let scores = scores.broadcast_add(&causal_mask(positions, first, x.device())?)?;
-        let weights = softmax_last(&scores)?;
+        let weights = if self.fused { candle_nn::ops::softmax_last_dim(&scores)? } else { softmax_last(&scores)? };
         let mixed = weights.matmul(&value)?.transpose(1, 2)?.reshape((batch, positions, width))?;
         self.output.forward(&mixed)
     }

@@ -17,8 +17,8 @@ pub(crate) struct Block {
 }
 
 impl Block {
-    pub(crate) fn forward(&self, x: &Tensor, rope: &Rope, cache: &mut KeyValues) -> Result<Tensor> {
-        let x = (x + self.attention.forward(&self.attention_norm.forward(x)?, rope, cache)?)?;
+    pub(crate) fn forward(&self, x: &Tensor, rope: &Rope, cache: &mut KeyValues, adapted: bool) -> Result<Tensor> {
+        let x = (x + self.attention.forward(&self.attention_norm.forward(x)?, rope, cache, adapted)?)?;
         Ok((&x + self.feed_forward.forward(&self.feed_forward_norm.forward(&x)?)?)?)
     }
 }

@@ -6,9 +6,9 @@ use std::path::Path;
 use candle_core::{D, Tensor};
 
 use crate::chat::{Segment, user_turn};
-use crate::generate::{Generation, GenerationOptions, embed_prompt, generate};
+use crate::generate::{Generation, GenerationOptions, embed_prompt, generate, generate_from};
 use crate::model::{Cache, LanguageModel, Precision};
-use crate::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig};
+use crate::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig, read_weights};
 use crate::tokenizer::ChatTokenizer;
 use crate::{Error, Result};
 
@@ -47,11 +47,14 @@ pub struct DescriptionModel {
 
 impl DescriptionModel {
     /// The language model's GGUF and the motion embedding trained for a prior of `parts`
-    /// codebooks of `codebook_size` codes.
+    /// codebooks of `codebook_size` codes (with the language model's adapters, if the file
+    /// holds them: stage 2).
     pub fn load(language_model: &Path, motion_embedding: &Path, parts: usize, codebook_size: usize) -> Result<Self> {
-        let language = LanguageModel::load(language_model, Precision::Quantized)?;
+        let mut language = LanguageModel::load(language_model, Precision::Quantized)?;
         let tokenizer = ChatTokenizer::load(language_model)?;
-        let embedding = MotionEmbedding::load(motion_embedding, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width })?;
+        let tensors = read_weights(motion_embedding)?;
+        let embedding = MotionEmbedding::from_tensors(&tensors, MotionEmbeddingConfig { parts, codebook_size, width: language.config().width }, motion_embedding)?;
+        language.load_adapters(&tensors)?;
         Ok(Self { language, tokenizer, embedding })
     }
 
@@ -60,9 +63,10 @@ impl DescriptionModel {
         generate(&self.language, &self.tokenizer, &motion_prompt(&self.embedding, windows)?, options, on_text)
     }
 
-    /// SmolLM2's answer to any prompt (a conversation, a question without motion).
+    /// SmolLM2's answer to any prompt (a conversation, a question without motion), as the file
+    /// has it: the adapters tuned to motion are left out.
     pub fn answer(&self, segments: &[Segment], options: GenerationOptions, on_text: impl FnMut(&str)) -> Result<Generation> {
-        generate(&self.language, &self.tokenizer, segments, options, on_text)
+        generate_from(&self.language, &self.tokenizer, segments, options, Cache::without_adapters(), on_text)
     }
 }
 

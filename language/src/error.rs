@@ -18,6 +18,9 @@ pub enum Error {
     /// Motion codes that are not whole token times, or outside their codebook.
     #[error("motion codes: {0}")]
     Codes(String),
+    /// Adapter weights that do not fit the model.
+    #[error("adapters: {0}")]
+    Adapter(String),
     #[error(transparent)]
     Tensor(#[from] candle_core::Error),
 }

@@ -64,10 +64,14 @@ pub fn embed_prompt(model: &LanguageModel, tokenizer: &ChatTokenizer, segments: 
 
 /// Writes the model's answer to `segments` greedily, handing each new piece of text to `on_text`
 /// as soon as it is whole (a character split over tokens waits for its last byte).
-pub fn generate(model: &LanguageModel, tokenizer: &ChatTokenizer, segments: &[Segment], options: GenerationOptions, mut on_text: impl FnMut(&str)) -> Result<Generation> {
+pub fn generate(model: &LanguageModel, tokenizer: &ChatTokenizer, segments: &[Segment], options: GenerationOptions, on_text: impl FnMut(&str)) -> Result<Generation> {
+    generate_from(model, tokenizer, segments, options, Cache::default(), on_text)
+}
+
+/// [`generate`] into a given empty cache (one that reads without the adapters, say).
+pub fn generate_from(model: &LanguageModel, tokenizer: &ChatTokenizer, segments: &[Segment], options: GenerationOptions, mut cache: Cache, mut on_text: impl FnMut(&str)) -> Result<Generation> {
     let prompt = embed_prompt(model, tokenizer, segments)?;
     let prompt_positions = prompt.dim(1)?;
-    let mut cache = Cache::default();
     let mut input = prompt;
     let (mut tokens, mut text) = (Vec::new(), String::new());
     let stop = loop {

@@ -3,6 +3,7 @@
 //! ids, so the motion embedding's outputs can stand before the words of a prompt; everything else
 //! (tokenizer, chat format, generation) is the model's own.
 
+pub mod adapter;
 mod attention;
 mod block;
 pub mod chat;

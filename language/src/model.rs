@@ -1,10 +1,12 @@
 //! The llama forward over SmolLM2's GGUF tensors. Its input is a sequence of embeddings, so a
 //! prompt can mix embedded words with embeddings that are no word (the motion tokens).
 
+use std::collections::HashMap;
 use std::path::Path;
 use candle_core::quantized::QTensor;
-use candle_core::{Device, Tensor};
+use candle_core::{Device, Tensor, Var};
 
+use crate::adapter::{AdapterConfig, LowRank, SCALE_TENSOR};
 use crate::attention::{Attention, KeyValues};
 use crate::block::Block;
 use crate::config::LlamaConfig;
@@ -42,9 +44,16 @@ pub struct LanguageModel {
 #[derive(Debug, Default)]
 pub struct Cache {
     blocks: Vec<KeyValues>,
+    /// Read without the adapters, as the file's model (any prompt that is not a motion's).
+    plain: bool,
 }
 
 impl Cache {
+    /// A cache for reading as the file's model, the adapters (if any) left out.
+    pub fn without_adapters() -> Self {
+        Self { blocks: Vec::new(), plain: true }
+    }
+
     /// Positions the cache holds.
     pub fn positions(&self) -> usize {
         self.blocks.first().and_then(|kv| kv.as_ref()).map_or(0, |(k, _)| k.dim(2).unwrap_or(0))
@@ -81,7 +90,9 @@ impl LanguageModel {
             Precision::Quantized => projection(token_embedding)?,
             Precision::Float32 => Projection::Dense(embedding.clone()),
         };
-        let norm = |q: QTensor| -> Result<RmsNorm> { Ok(RmsNorm::new(q.dequantize(&device)?, config.norm_epsilon)) };
+        // Generation takes candle's fused kernels; training needs operations gradients pass through.
+        let fused = precision == Precision::Quantized;
+        let norm = |q: QTensor| -> Result<RmsNorm> { Ok(RmsNorm::new(q.dequantize(&device)?, config.norm_epsilon, fused)) };
         let mut blocks = Vec::with_capacity(config.blocks);
         for b in 0..config.blocks {
             let name = |part: &str| format!("blk.{b}.{part}.weight");
@@ -95,6 +106,8 @@ impl LanguageModel {
                     heads: config.heads,
                     kv_heads: config.kv_heads,
                     head_width: config.head_width(),
+                    adapters: None,
+                    fused,
                 },
                 feed_forward_norm: norm(tensor(&name("ffn_norm"), &[width])?)?,
                 feed_forward: FeedForward {
@@ -105,7 +118,7 @@ impl LanguageModel {
             });
         }
         let final_norm = norm(tensor("output_norm.weight", &[width])?)?;
-        let rope = Rope::new(config.head_width(), config.rope_base, config.context, &device)?;
+        let rope = Rope::new(config.head_width(), config.rope_base, config.context, &device, fused)?;
         Ok(Self { config, embedding, blocks, final_norm, head, rope })
     }
 
@@ -141,9 +154,60 @@ impl LanguageModel {
         cache.blocks.resize_with(self.blocks.len(), || None);
         let mut x = inputs.clone();
         for (block, kv) in self.blocks.iter().zip(&mut cache.blocks) {
-            x = block.forward(&x, &self.rope, kv)?;
+            x = block.forward(&x, &self.rope, kv, !cache.plain)?;
         }
         self.final_norm.forward(&x)
+    }
+
+    /// Widths of the query and value projections: (in, query out, value out).
+    fn adapted_widths(&self) -> (usize, usize, usize) {
+        (self.config.width, self.config.width, self.config.kv_heads * self.config.head_width())
+    }
+
+    /// Attaches fresh LoRA adapters to every block's query and value projections (the model's
+    /// outputs are unchanged until they are trained).
+    pub fn adapt(&mut self, config: AdapterConfig, seed: u64) -> Result<()> {
+        let (input, query, value) = self.adapted_widths();
+        let mut rng = <rand::rngs::SmallRng as rand::SeedableRng>::seed_from_u64(seed);
+        for block in &mut self.blocks {
+            block.attention.adapters = Some([LowRank::initial(input, query, config, &mut rng)?, LowRank::initial(input, value, config, &mut rng)?]);
+        }
+        Ok(())
+    }
+
+    /// Attaches the adapters held in `tensors` (as [`LanguageModel::adapter_tensors`] names
+    /// them), if they hold any; whether they did.
+    pub fn load_adapters(&mut self, tensors: &HashMap<String, Tensor>) -> Result<bool> {
+        let Some(scale) = tensors.get(SCALE_TENSOR) else { return Ok(false) };
+        let scale = scale.to_dtype(candle_core::DType::F64)?.flatten_all()?.to_vec1::<f64>()?.first().copied().ok_or_else(|| crate::Error::Adapter(format!("{SCALE_TENSOR} is empty")))?;
+        let (input, query, value) = self.adapted_widths();
+        for (b, block) in self.blocks.iter_mut().enumerate() {
+            block.attention.adapters = Some([
+                LowRank::from_tensors(tensors, &format!("blk.{b}.attn_q"), input, query, scale)?,
+                LowRank::from_tensors(tensors, &format!("blk.{b}.attn_v"), input, value, scale)?,
+            ]);
+        }
+        Ok(true)
+    }
+
+    /// The adapters' trainable tensors (none before [`LanguageModel::adapt`]).
+    pub fn adapter_vars(&self) -> Vec<Var> {
+        self.blocks.iter().filter_map(|b| b.attention.adapters.as_ref()).flat_map(|pair| pair.iter().flat_map(|a| a.vars())).collect()
+    }
+
+    /// The adapters by name, and their scale, for a weights file.
+    pub fn adapter_tensors(&self) -> Result<Vec<(String, Tensor)>> {
+        let mut named = Vec::new();
+        for (b, block) in self.blocks.iter().enumerate() {
+            if let Some([query, value]) = &block.attention.adapters {
+                named.extend(query.named_tensors(&format!("blk.{b}.attn_q")));
+                named.extend(value.named_tensors(&format!("blk.{b}.attn_v")));
+                if b == 0 {
+                    named.push((SCALE_TENSOR.to_string(), Tensor::new(&[query.scale() as f32], self.device())?));
+                }
+            }
+        }
+        Ok(named)
     }
 
     /// Next-token logits of hidden states, `... x vocabulary`.

@@ -3,6 +3,7 @@
 //! word-embedding width. One row per part and code, summed over the parts, plus a bias: the
 //! motion features that stand before the words of a prompt.
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use candle_core::{DType, Device, Tensor, Var};
@@ -43,6 +44,18 @@ impl MotionEmbedding {
         Ok(Self { config, table, bias })
     }
 
+    /// Given rows (`(parts x codebook_size) x width`, row-major) and bias, e.g. a start fitted
+    /// from the training descriptions.
+    pub fn from_rows(config: MotionEmbeddingConfig, table: Vec<f32>, bias: Vec<f32>) -> Result<Self> {
+        let rows = config.parts * config.codebook_size;
+        if table.len() != rows * config.width || bias.len() != config.width {
+            return Err(Error::Codes(format!("{} rows and a bias of {} do not fit {rows} x {}", table.len(), bias.len(), config.width)));
+        }
+        let table = Var::from_tensor(&Tensor::from_vec(table, (rows, config.width), &Device::Cpu)?)?;
+        let bias = Var::from_tensor(&Tensor::from_vec(bias, config.width, &Device::Cpu)?)?;
+        Ok(Self { config, table, bias })
+    }
+
     pub fn config(&self) -> MotionEmbeddingConfig {
         self.config
     }
@@ -75,28 +88,39 @@ impl MotionEmbedding {
         Ok(picked.reshape((times, parts, width))?.sum(1)?.broadcast_add(self.bias.as_tensor())?)
     }
 
-    /// Writes the weights as safetensors.
-    pub fn save(&self, path: &Path) -> Result<()> {
-        let tensors = [("table", self.table.as_tensor().clone()), ("bias", self.bias.as_tensor().clone())];
-        candle_core::safetensors::save(&tensors.into_iter().collect(), path).map_err(|e| Error::Format { path: path.to_path_buf(), message: e.to_string() })
+    /// Writes the weights as safetensors, with `adapters` (the language model's, if tuned
+    /// with it: [`crate::model::LanguageModel::adapter_tensors`]) in the same file.
+    pub fn save(&self, path: &Path, adapters: Vec<(String, Tensor)>) -> Result<()> {
+        let tensors = [("table".to_string(), self.table.as_tensor().clone()), ("bias".to_string(), self.bias.as_tensor().clone())];
+        let all: std::collections::HashMap<String, Tensor> = tensors.into_iter().chain(adapters).collect();
+        candle_core::safetensors::save(&all, path).map_err(|e| Error::Format { path: path.to_path_buf(), message: e.to_string() })
     }
 
     /// Reads weights written by [`MotionEmbedding::save`] for `config`.
     pub fn load(path: &Path, config: MotionEmbeddingConfig) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        Self::from_tensors(&read_weights(path)?, config, path)
+    }
+
+    /// E_M from the tensors of a weights file read from `path`.
+    pub fn from_tensors(tensors: &HashMap<String, Tensor>, config: MotionEmbeddingConfig, path: &Path) -> Result<Self> {
         let format = |message: String| Error::Format { path: path.to_path_buf(), message };
-        let mut tensors = candle_core::safetensors::load_buffer(&bytes, &Device::Cpu).map_err(|e| format(e.to_string()))?;
-        let mut take = |name: &str, shape: &[usize]| -> Result<Var> {
-            let tensor = tensors.remove(name).ok_or_else(|| format(format!("no tensor {name}")))?;
+        let take = |name: &str, shape: &[usize]| -> Result<Var> {
+            let tensor = tensors.get(name).ok_or_else(|| format(format!("no tensor {name}")))?;
             if tensor.dims() != shape || tensor.dtype() != DType::F32 {
                 return Err(format(format!("{name} is {:?} {:?}, expected f32 {shape:?}", tensor.dtype(), tensor.dims())));
             }
-            Ok(Var::from_tensor(&tensor)?)
+            Ok(Var::from_tensor(tensor)?)
         };
         let table = take("table", &[config.parts * config.codebook_size, config.width])?;
         let bias = take("bias", &[config.width])?;
         Ok(Self { config, table, bias })
     }
+}
+
+/// Every tensor of a description weights file (E_M's, and the adapters' if it has them).
+pub fn read_weights(path: &Path) -> Result<HashMap<String, Tensor>> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    candle_core::safetensors::load_buffer(&bytes, &Device::Cpu).map_err(|e| Error::Format { path: path.to_path_buf(), message: e.to_string() })
 }
 
 /// One draw of N(0, 1) (Box-Muller).
@@ -133,7 +157,7 @@ mod tests {
         let message = embedding.forward(&[0, 4, 0]).unwrap_err().to_string();
         assert!(message.contains("code 4 of part 1"), "{message}");
         let path = std::env::temp_dir().join(format!("ego4o-motion-embedding-{}.safetensors", std::process::id()));
-        embedding.save(&path).unwrap();
+        embedding.save(&path, Vec::new()).unwrap();
         let loaded = MotionEmbedding::load(&path, CONFIG).unwrap();
         assert_eq!(loaded.forward(&[1, 2, 3]).unwrap().to_vec2::<f32>().unwrap(), embedding.forward(&[1, 2, 3]).unwrap().to_vec2::<f32>().unwrap());
         let other = MotionEmbeddingConfig { codebook_size: 5, ..CONFIG };

@@ -131,3 +131,47 @@ fn bad_files_and_inputs_get_typed_errors() {
     let long = Tensor::zeros((1, 9000, 576), candle_core::DType::F32, &Device::Cpu).unwrap();
     assert!(matches!(model.hidden(&long, &mut Cache::default()), Err(Error::PromptTooLong { tokens: 9000, limit: 8192 })));
 }
+
+#[test]
+fn adapters_start_where_the_model_was_learn_and_travel_in_a_weights_file() {
+    use ego4o_language::adapter::AdapterConfig;
+    let path = model_path();
+    let tokenizer = &quantized().1;
+    let mut model = LanguageModel::load(&path, Precision::Float32).unwrap();
+    let last_logits = |model: &LanguageModel| -> Tensor {
+        let prompt = embed_prompt(model, tokenizer, &ask("Say yes.")).unwrap();
+        let hidden = model.hidden(&prompt, &mut Cache::default()).unwrap();
+        model.logits(&hidden.narrow(1, hidden.dim(1).unwrap() - 1, 1).unwrap()).unwrap().flatten_all().unwrap()
+    };
+    let plain = last_logits(&model).to_vec1::<f32>().unwrap();
+    model.adapt(AdapterConfig { rank: 4, alpha: 8.0 }, 3).unwrap();
+    assert_eq!(last_logits(&model).to_vec1::<f32>().unwrap(), plain, "fresh adapters change nothing");
+    let vars = model.adapter_vars();
+    assert_eq!(vars.len(), 30 * 2 * 2);
+    // One step against "Yes" reaches the adapters and moves the answer towards it.
+    let target = tokenizer.encode("Yes").unwrap()[0] as usize;
+    let loss = last_logits(&model).narrow(0, target, 1).unwrap().neg().unwrap().sum_all().unwrap();
+    let gradients = loss.backward().unwrap();
+    for var in &vars {
+        let step = gradients.get(var.as_tensor()).expect("every adapter has a gradient");
+        var.set(&(var.as_tensor() - (step * 1e-2).unwrap()).unwrap()).unwrap();
+    }
+    let tuned = last_logits(&model);
+    assert!(tuned.to_vec1::<f32>().unwrap()[target] > plain[target], "the step raised the target's logit");
+    // Read without them, the tuned model is the file's again.
+    let prompt = embed_prompt(&model, tokenizer, &ask("Say yes.")).unwrap();
+    let hidden = model.hidden(&prompt, &mut Cache::without_adapters()).unwrap();
+    let unadapted = model.logits(&hidden.narrow(1, hidden.dim(1).unwrap() - 1, 1).unwrap()).unwrap().flatten_all().unwrap();
+    assert_eq!(unadapted.to_vec1::<f32>().unwrap(), plain);
+    // The quantized model given the same adapters picks the same next token.
+    let named: std::collections::HashMap<String, Tensor> = model.adapter_tensors().unwrap().into_iter().collect();
+    let mut quantized_model = LanguageModel::load(&path, Precision::Quantized).unwrap();
+    assert!(quantized_model.load_adapters(&named).unwrap());
+    let argmax = |t: &Tensor| t.argmax(D::Minus1).unwrap().to_scalar::<u32>().unwrap();
+    assert_eq!(argmax(&last_logits(&quantized_model)), argmax(&tuned));
+    // A file without adapters loads none; one whose adapters do not fit is refused.
+    assert!(!quantized_model.load_adapters(&std::collections::HashMap::new()).unwrap());
+    let mut wrong = named.clone();
+    wrong.insert("blk.3.attn_v.lora_up".into(), Tensor::zeros((7, 4), candle_core::DType::F32, &Device::Cpu).unwrap());
+    assert!(matches!(quantized_model.load_adapters(&wrong), Err(Error::Adapter(_))));
+}

@@ -1,7 +1,9 @@
-//! Stage 1 of the paper's motion understanding ("motion pre-training"): the motion embedding E_M
-//! alone learns to make SmolLM2 say a window's description from the window's motion codes; the
-//! language model stays frozen. Adam, the answer's teacher-forced cross-entropy; the checkpoint
-//! kept is the one with the lowest validation loss (held-out phrasings of validation windows).
+//! The paper's motion understanding training. Stage 1 ("motion pre-training"): the motion
+//! embedding E_M alone learns to make SmolLM2 say a window's description from the window's motion
+//! codes; the language model stays frozen. Stage 2 (`adapters`): LoRA adapters on the language
+//! model's query and value projections learn beside E_M, from stage 1's weights. Adam, the
+//! answer's teacher-forced cross-entropy; the checkpoint kept is the one with the lowest
+//! validation loss (held-out phrasings of validation windows), the start's own included.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -34,6 +36,39 @@ pub struct DescribeTrainConfig {
     pub validation_windows: usize,
     /// The language model E_M feeds, by file name.
     pub language_model: String,
+    /// How E_M's rows start (records made before this field started at random).
+    #[serde(default)]
+    pub start: DescribeStart,
+    /// Weights E_M (and the adapters, if the file has them) start from instead of `start`.
+    #[serde(default)]
+    pub init: Option<String>,
+    /// Stage 2: LoRA adapters on the language model's query and value projections, trained
+    /// beside E_M. None: stage 1, E_M alone.
+    #[serde(default)]
+    pub adapters: Option<AdapterTraining>,
+}
+
+/// The second stage's adapters and how fast they learn.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct AdapterTraining {
+    pub rank: usize,
+    pub alpha: f64,
+    pub learning_rate: f64,
+}
+
+/// How E_M's rows start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum DescribeStart {
+    /// Drawn at random at a word embedding's spread.
+    #[default]
+    Random,
+    /// Fitted so that each training window's motion features average to the mean word embedding
+    /// of its training descriptions (ridge regression from the window's code counts, rescaled to
+    /// a word's spread): each motion feature starts among the words its motion is described by,
+    /// which the frozen model already reads, instead of where nothing means anything. Prompt
+    /// tuning starts soft prompts from vocabulary embeddings for the same reason.
+    Vocabulary,
 }
 
 impl DescribeTrainConfig {
@@ -77,10 +112,19 @@ pub fn train(config: &DescribeTrainConfig, inputs: DescribeInputs, mut record: T
     let best_path = inputs.run_dir.join("best.safetensors");
     let started = Instant::now();
     let word_spread = inputs.model.embed(&(0..1000).collect::<Vec<u32>>())?.flatten_all()?.sqr()?.mean_all()?.sqrt()?.to_scalar::<f32>()?;
-    let embedding = MotionEmbedding::initial(config.embedding(), word_spread, config.seed)?;
-    let mut optimizer = AdamW::new(embedding.vars(), ParamsAdamW { lr: config.learning_rate, weight_decay: 0.0, ..ParamsAdamW::default() })?;
+    let embedding = match (&config.init, config.start) {
+        (Some(path), _) => MotionEmbedding::load(Path::new(path), config.embedding())?,
+        (None, DescribeStart::Random) => MotionEmbedding::initial(config.embedding(), word_spread, config.seed)?,
+        (None, DescribeStart::Vocabulary) => vocabulary_start(config.embedding(), &inputs, word_spread)?,
+    };
+    let mut best = validate(config, &inputs, &embedding, 0, &mut record, f64::INFINITY, &best_path)?;
+    let adam = |vars: Vec<candle_core::Var>, lr: f64| AdamW::new(vars, ParamsAdamW { lr, weight_decay: 0.0, ..ParamsAdamW::default() });
+    let mut optimizer = adam(embedding.vars(), config.learning_rate)?;
+    let mut adapter_optimizer = match config.adapters {
+        Some(adapters) => Some(adam(inputs.model.adapter_vars(), adapters.learning_rate)?),
+        None => None,
+    };
     let mut rng = SmallRng::seed_from_u64(config.seed);
-    let mut best = f64::INFINITY;
     for step in 1..=config.steps {
         let examples = (0..config.batch)
             .map(|_| {
@@ -90,22 +134,146 @@ pub fn train(config: &DescribeTrainConfig, inputs: DescribeInputs, mut record: T
             })
             .collect::<Result<Vec<_>>>()?;
         let loss = answer_loss(inputs.model, inputs.tokenizer, &examples)?;
-        optimizer.backward_step(&loss)?;
+        let gradients = loss.backward()?;
+        optimizer.step(&gradients)?;
+        if let Some(adapter_optimizer) = &mut adapter_optimizer {
+            adapter_optimizer.step(&gradients)?;
+        }
         if step % 10 == 0 {
             println!("step {step}: loss {:.3} ({:.1} s/step)", loss.to_scalar::<f32>()?, started.elapsed().as_secs_f64() / step as f64);
         }
         if step % config.validate_every == 0 || step == config.steps {
-            let examples = validation_examples(&embedding, inputs.validation, config.validation_windows)?;
-            let loss = validation_loss(&inputs, &examples, config.batch)?;
-            println!("step {step}: validation loss {loss:.4}");
-            record.validation.push((step, loss));
-            if loss < best {
-                best = loss;
-                embedding.save(&best_path)?;
-            }
+            best = validate(config, &inputs, &embedding, step, &mut record, best, &best_path)?;
         }
         record.steps_done = step;
     }
     record.seconds = started.elapsed().as_secs_f64();
     Ok((best_path, record))
+}
+
+/// Scores `embedding` on the validation examples at `step`, keeps its weights if they beat `best`;
+/// returns the best loss so far.
+fn validate(config: &DescribeTrainConfig, inputs: &DescribeInputs, embedding: &MotionEmbedding, step: usize, record: &mut TrainRecord<DescribeTrainConfig>, best: f64, best_path: &Path) -> Result<f64> {
+    let examples = validation_examples(embedding, inputs.validation, config.validation_windows)?;
+    let loss = validation_loss(inputs, &examples, config.batch)?;
+    println!("step {step}: validation loss {loss:.4}");
+    record.validation.push((step, loss));
+    if loss < best {
+        embedding.save(best_path, inputs.model.adapter_tensors()?)?;
+        return Ok(loss);
+    }
+    Ok(best)
+}
+
+/// Training phrasings whose words make a window's target in [`DescribeStart::Vocabulary`].
+const VOCABULARY_PHRASINGS: u64 = 4;
+/// The ridge of that fit, in units of a window's code fractions (each part's sum to one).
+const VOCABULARY_RIDGE: f64 = 1e-2;
+
+/// E_M fitted to the words of the training descriptions (see [`DescribeStart::Vocabulary`]).
+fn vocabulary_start(config: MotionEmbeddingConfig, inputs: &DescribeInputs, word_spread: f32) -> Result<MotionEmbedding> {
+    let mut targets = Vec::with_capacity(inputs.train.len());
+    for window in inputs.train {
+        let mut mean = vec![0.0f64; config.width];
+        let mut words = 0usize;
+        for seed in 0..VOCABULARY_PHRASINGS {
+            let tokens = inputs.tokenizer.encode(&window.description(Phrasing::Training(seed)))?;
+            for row in inputs.model.embed(&tokens)?.to_vec2::<f32>()? {
+                mean.iter_mut().zip(row).for_each(|(m, v)| *m += v as f64);
+                words += 1;
+            }
+        }
+        targets.push(mean.into_iter().map(|m| m / words.max(1) as f64).collect::<Vec<f64>>());
+    }
+    let codes: Vec<&[u32]> = inputs.train.iter().map(|w| w.codes.as_slice()).collect();
+    let (table, bias, scale) = fit_vocabulary_rows(config, &codes, &targets, word_spread as f64)?;
+    println!("vocabulary start: {} windows, {} rows, features scaled by {scale:.3}", codes.len(), config.parts * config.codebook_size);
+    Ok(MotionEmbedding::from_rows(config, table, bias)?)
+}
+
+/// E_M's rows and bias such that a window's features (one per token time, the sum of its parts'
+/// rows) average to its target (ridge regression from the window's code fractions to the centred
+/// targets; the bias is the targets' mean), the rows then scaled so that the features spread as
+/// much as `word_spread` allows beside the bias. Also the scale.
+fn fit_vocabulary_rows(config: MotionEmbeddingConfig, codes: &[&[u32]], targets: &[Vec<f64>], word_spread: f64) -> Result<(Vec<f32>, Vec<f32>, f64)> {
+    let MotionEmbeddingConfig { parts, codebook_size, width } = config;
+    let rows = parts * codebook_size;
+    let target_mean: Vec<f64> = (0..width).map(|d| targets.iter().map(|t| t[d]).sum::<f64>() / targets.len().max(1) as f64).collect();
+    // Each window's code fractions per part: row index and weight, as sparse as the codes.
+    let fractions = |codes: &[u32]| -> Vec<(usize, f64)> {
+        let times = (codes.len() / parts).max(1);
+        codes.iter().enumerate().map(|(i, &code)| ((i / times) * codebook_size + code as usize, 1.0 / times as f64)).collect()
+    };
+    let mut normal = vec![0.0f64; rows * rows];
+    let mut right = vec![0.0f64; rows * width];
+    for (window, target) in codes.iter().zip(targets) {
+        let x = fractions(window);
+        for &(i, a) in &x {
+            for &(j, b) in &x {
+                normal[i * rows + j] += a * b;
+            }
+            for d in 0..width {
+                right[i * width + d] += a * (target[d] - target_mean[d]);
+            }
+        }
+    }
+    (0..rows).for_each(|i| normal[i * rows + i] += VOCABULARY_RIDGE);
+    let weights = crate::linear::cholesky_solve(&normal, &right, rows, width).ok_or("the vocabulary start's normal equations are not positive definite")?;
+    let (mut square, mut count) = (0.0f64, 0usize);
+    for window in codes {
+        let times = window.len() / parts;
+        for t in 0..times {
+            for d in 0..width {
+                let value: f64 = (0..parts).map(|p| weights[(p * codebook_size + window[p * times + t] as usize) * width + d]).sum();
+                square += value * value;
+                count += 1;
+            }
+        }
+    }
+    let spread = (square / count.max(1) as f64).sqrt();
+    let mean_square = target_mean.iter().map(|m| m * m).sum::<f64>() / width as f64;
+    let wanted = (word_spread.powi(2) - mean_square).max(0.25 * word_spread.powi(2)).sqrt();
+    let scale = if spread > 0.0 { wanted / spread } else { 0.0 };
+    Ok((weights.iter().map(|w| (w * scale) as f32).collect(), target_mean.iter().map(|&m| m as f32).collect(), scale))
+}
+
+/// Readies the language model for training under `config`: the adapters of stage 2, from the
+/// initial weights file if it holds them, fresh otherwise.
+pub fn prepare_model(config: &DescribeTrainConfig, model: &mut LanguageModel) -> Result<()> {
+    let Some(adapters) = config.adapters else { return Ok(()) };
+    let loaded = match &config.init {
+        Some(path) => model.load_adapters(&ego4o_language::motion_embedding::read_weights(Path::new(path))?)?,
+        None => false,
+    };
+    if !loaded {
+        model.adapt(ego4o_language::adapter::AdapterConfig { rank: adapters.rank, alpha: adapters.alpha }, config.seed)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_vocabulary_start_points_each_windows_features_at_its_target() {
+        // Two kinds of window: part 0 code 0 with part 1 code 1 is described by (1, 0); part 0
+        // code 2 with part 1 code 2 by (0, 1). Two token times each.
+        let config = MotionEmbeddingConfig { parts: 2, codebook_size: 3, width: 2 };
+        let first: &[u32] = &[0, 0, 1, 1];
+        let second: &[u32] = &[2, 2, 2, 2];
+        let codes = [first, second, first, second];
+        let targets = [vec![1.0, 0.0], vec![0.0, 1.0], vec![1.0, 0.0], vec![0.0, 1.0]];
+        let (table, bias, scale) = fit_vocabulary_rows(config, &codes, &targets, 2.0).unwrap();
+        assert_eq!(bias, vec![0.5, 0.5]);
+        assert!(scale > 0.0);
+        let feature = |codes: &[u32]| -> Vec<f32> { (0..2).map(|d| table[codes[0] as usize * 2 + d] + table[(3 + codes[2] as usize) * 2 + d]).collect() };
+        let (a, b) = (feature(first), feature(second));
+        // Each points from the bias towards its own target, and the two are opposite.
+        assert!(a[0] > 0.0 && a[1] < 0.0 && b[0] < 0.0 && b[1] > 0.0, "{a:?} {b:?}");
+        assert!((a[0] + b[0]).abs() < 1e-5 && (a[0] + a[1]).abs() < 1e-5, "{a:?} {b:?}");
+        // Spread to what the word spread leaves beside the bias: sqrt(4 - 0.25) per entry.
+        let spread = ((a[0] * a[0] + a[1] * a[1] + b[0] * b[0] + b[1] * b[1]) / 4.0).sqrt();
+        assert!((spread - 3.75f32.sqrt()).abs() < 1e-4, "{spread}");
+    }
 }
