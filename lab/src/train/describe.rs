@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use candle_nn::{AdamW, Optimizer, ParamsAdamW};
-use ego4o::understanding::Phrasing;
+use ego4o::understanding::{Phrasing, read_back, same_words};
 use ego4o_language::describe::{Example, QUESTIONS, answer_loss, describe_prompt};
+use ego4o_language::generate::{GenerationOptions, generate};
 use ego4o_language::model::LanguageModel;
 use ego4o_language::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig};
 use ego4o_language::tokenizer::ChatTokenizer;
@@ -46,6 +47,23 @@ pub struct DescribeTrainConfig {
     /// beside E_M. None: stage 1, E_M alone.
     #[serde(default)]
     pub adapters: Option<AdapterTraining>,
+    /// What picks the checkpoint kept (records made before this field: the loss).
+    #[serde(default)]
+    pub selection: DescribeSelection,
+}
+
+/// What picks the checkpoint kept.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum DescribeSelection {
+    /// The lowest validation loss (the answers' cross-entropy in the held-out phrasing).
+    #[default]
+    Loss,
+    /// The most validation windows whose generated description names their content (read back),
+    /// then the lowest loss: the loss rewards phrasing as much as content, and in stage 2 it rises
+    /// as the adapters grow sure of the training phrasings while the content they name may not
+    /// fall.
+    Content,
 }
 
 /// The second stage's adapters and how fast they learn.
@@ -85,16 +103,30 @@ pub struct DescribeInputs<'a> {
     pub run_dir: &'a Path,
 }
 
-/// The validation examples: every `len / count`-th window, the first question, the held-out
-/// phrasing.
-fn validation_examples(embedding: &MotionEmbedding, windows: &[DescribedWindow], count: usize) -> Result<Vec<Example>> {
+/// The validation windows scored: every `len / count`-th.
+fn validation_windows(windows: &[DescribedWindow], count: usize) -> Vec<&DescribedWindow> {
     let stride = (windows.len() / count.max(1)).max(1);
-    windows
-        .iter()
-        .step_by(stride)
-        .take(count)
-        .map(|w| Ok(Example { prompt: describe_prompt(embedding.forward(&w.codes)?, QUESTIONS[0]), answer: w.description(Phrasing::Reference) }))
-        .collect()
+    windows.iter().step_by(stride).take(count).collect()
+}
+
+/// The validation examples: the first question, the held-out phrasing.
+fn validation_examples(embedding: &MotionEmbedding, windows: &[&DescribedWindow]) -> Result<Vec<Example>> {
+    windows.iter().map(|w| Ok(Example { prompt: describe_prompt(embedding.forward(&w.codes)?, QUESTIONS[0]), answer: w.description(Phrasing::Reference) })).collect()
+}
+
+/// The share of `windows` whose description, generated greedily from their codes as `eval
+/// describe` does (the first question, at most 40 tokens), names their content when read back.
+fn content_named(inputs: &DescribeInputs, embedding: &MotionEmbedding, windows: &[&DescribedWindow]) -> Result<f64> {
+    let options = GenerationOptions { max_tokens: 40, deadline: None };
+    let mut named = 0usize;
+    for window in windows {
+        let prompt = describe_prompt(embedding.forward(&window.codes)?, QUESTIONS[0]);
+        let text = generate(inputs.model, inputs.tokenizer, &prompt, options, |_| {})?.text;
+        if window.labels.is_some_and(|labels| read_back(&text).content.is_some_and(|content| same_words(content, labels.content))) {
+            named += 1;
+        }
+    }
+    Ok(named as f64 / windows.len().max(1) as f64)
 }
 
 /// Mean validation loss, in batches of `batch`.
@@ -117,7 +149,7 @@ pub fn train(config: &DescribeTrainConfig, inputs: DescribeInputs, mut record: T
         (None, DescribeStart::Random) => MotionEmbedding::initial(config.embedding(), word_spread, config.seed)?,
         (None, DescribeStart::Vocabulary) => vocabulary_start(config.embedding(), &inputs, word_spread)?,
     };
-    let mut best = validate(config, &inputs, &embedding, 0, &mut record, f64::INFINITY, &best_path)?;
+    let mut best = validate(config, &inputs, &embedding, 0, &mut record, (f64::INFINITY, f64::INFINITY), &best_path)?;
     let adam = |vars: Vec<candle_core::Var>, lr: f64| AdamW::new(vars, ParamsAdamW { lr, weight_decay: 0.0, ..ParamsAdamW::default() });
     let mut optimizer = adam(embedding.vars(), config.learning_rate)?;
     let mut adapter_optimizer = match config.adapters {
@@ -151,16 +183,28 @@ pub fn train(config: &DescribeTrainConfig, inputs: DescribeInputs, mut record: T
     Ok((best_path, record))
 }
 
-/// Scores `embedding` on the validation examples at `step`, keeps its weights if they beat `best`;
-/// returns the best loss so far.
-fn validate(config: &DescribeTrainConfig, inputs: &DescribeInputs, embedding: &MotionEmbedding, step: usize, record: &mut TrainRecord<DescribeTrainConfig>, best: f64, best_path: &Path) -> Result<f64> {
-    let examples = validation_examples(embedding, inputs.validation, config.validation_windows)?;
-    let loss = validation_loss(inputs, &examples, config.batch)?;
-    println!("step {step}: validation loss {loss:.4}");
+/// Scores `embedding` on the validation windows at `step` and keeps its weights if they beat
+/// `best` (a key to minimise: the loss, or the content missed then the loss); returns the best key
+/// so far.
+fn validate(config: &DescribeTrainConfig, inputs: &DescribeInputs, embedding: &MotionEmbedding, step: usize, record: &mut TrainRecord<DescribeTrainConfig>, best: (f64, f64), best_path: &Path) -> Result<(f64, f64)> {
+    let windows = validation_windows(inputs.validation, config.validation_windows);
+    let loss = validation_loss(inputs, &validation_examples(embedding, &windows)?, config.batch)?;
     record.validation.push((step, loss));
-    if loss < best {
+    let key = match config.selection {
+        DescribeSelection::Loss => {
+            println!("step {step}: validation loss {loss:.4}");
+            (loss, loss)
+        }
+        DescribeSelection::Content => {
+            let content = content_named(inputs, embedding, &windows)?;
+            println!("step {step}: validation loss {loss:.4}, content named {:.1}%", 100.0 * content);
+            record.validation_content.push((step, content));
+            (-content, loss)
+        }
+    };
+    if key < best {
         embedding.save(best_path, inputs.model.adapter_tensors()?)?;
-        return Ok(loss);
+        return Ok(key);
     }
     Ok(best)
 }

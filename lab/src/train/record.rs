@@ -37,6 +37,10 @@ pub struct TrainRecord<C> {
     /// The same with the view and the reference description.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub validation_full: Vec<ValidationPoint>,
+    /// (step, the share of validation windows whose generated description names their content),
+    /// for a motion embedding chosen by it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub validation_content: Vec<(usize, f64)>,
 }
 
 /// What a run trained on: the data sets' titles and parts, and their licences.
@@ -64,6 +68,7 @@ impl<C> TrainRecord<C> {
             validation_described: Vec::new(),
             validation_viewed: Vec::new(),
             validation_full: Vec::new(),
+            validation_content: Vec::new(),
         }
     }
 }

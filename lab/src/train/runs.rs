@@ -621,6 +621,9 @@ pub struct DescribeOptions {
     pub adapter_alpha: f64,
     #[arg(long, default_value_t = 1e-3)]
     pub adapter_learning_rate: f64,
+    /// What picks the checkpoint kept.
+    #[arg(long, value_enum, default_value = "loss")]
+    pub select_by: describe::DescribeSelection,
     #[arg(long, default_value = "runs/describe-cpu")]
     pub run_dir: PathBuf,
     /// The trained E_M and its record (`<out>.safetensors`, `<out>.json`).
@@ -663,6 +666,7 @@ pub fn train_describe(options: &DescribeOptions, command: &str) -> Result<()> {
         start: options.start,
         init: options.init.as_ref().map(|p| p.display().to_string()),
         adapters: options.adapter_rank.map(|rank| describe::AdapterTraining { rank, alpha: options.adapter_alpha, learning_rate: options.adapter_learning_rate }),
+        selection: options.select_by,
     };
     describe::prepare_model(&config, &mut model)?;
     let (titles, licence) = manifest.describe(&train_parts)?;
