@@ -39,9 +39,7 @@ impl MotionEmbedding {
         let std = word_spread / (config.parts as f32).sqrt();
         let rows = config.parts * config.codebook_size;
         let values: Vec<f32> = (0..rows * config.width).map(|_| std * standard_normal(&mut rng)).collect();
-        let table = Var::from_tensor(&Tensor::from_vec(values, (rows, config.width), &Device::Cpu)?)?;
-        let bias = Var::zeros(config.width, DType::F32, &Device::Cpu)?;
-        Ok(Self { config, table, bias })
+        Self::from_rows(config, values, vec![0.0; config.width])
     }
 
     /// Given rows (`(parts x codebook_size) x width`, row-major) and bias, e.g. a start fitted

@@ -6,13 +6,25 @@
 
 use super::describe::MOVING;
 use super::facts::Direction;
-use super::labels::{CONTENTS, Label, STYLES};
+use super::labels::{CONTENTS, ClipLabels, Label, STYLES};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ReadBack {
     pub content: Option<&'static Label>,
     pub style: Option<&'static Label>,
     pub direction: Option<Direction>,
+}
+
+impl ReadBack {
+    /// Whether the text names the content of `labels` (none known: no).
+    pub fn names_content_of(&self, labels: Option<&ClipLabels>) -> bool {
+        labels.is_some_and(|l| self.content.is_some_and(|c| same_words(c, l.content)))
+    }
+
+    /// Whether the text names the style of `labels` (none known: no).
+    pub fn names_style_of(&self, labels: Option<&ClipLabels>) -> bool {
+        labels.is_some_and(|l| self.style.is_some_and(|s| same_words(s, l.style)))
+    }
 }
 
 /// Whether two labels are said in the same words, so no text can tell them apart.

@@ -2,14 +2,15 @@
 //! embedding E_M alone learns to make SmolLM2 say a window's description from the window's motion
 //! codes; the language model stays frozen. Stage 2 (`adapters`): LoRA adapters on the language
 //! model's query and value projections learn beside E_M, from stage 1's weights. Adam, the
-//! answer's teacher-forced cross-entropy; the checkpoint kept is the one with the lowest
-//! validation loss (held-out phrasings of validation windows), the start's own included.
+//! answer's teacher-forced cross-entropy; the checkpoint kept, the start's own included, is the
+//! one with the lowest validation loss (held-out phrasings of validation windows) or, with
+//! [`DescribeSelection::Content`], the one whose validation descriptions name the most contents.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use candle_nn::{AdamW, Optimizer, ParamsAdamW};
-use ego4o::understanding::{Phrasing, read_back, same_words};
+use ego4o::understanding::{Phrasing, read_back};
 use ego4o_language::describe::{Example, QUESTIONS, answer_loss, describe_prompt};
 use ego4o_language::generate::{GenerationOptions, generate};
 use ego4o_language::model::LanguageModel;
@@ -122,7 +123,7 @@ fn content_named(inputs: &DescribeInputs, embedding: &MotionEmbedding, windows: 
     for window in windows {
         let prompt = describe_prompt(embedding.forward(&window.codes)?, QUESTIONS[0]);
         let text = generate(inputs.model, inputs.tokenizer, &prompt, options, |_| {})?.text;
-        if window.labels.is_some_and(|labels| read_back(&text).content.is_some_and(|content| same_words(content, labels.content))) {
+        if read_back(&text).names_content_of(window.labels.as_ref()) {
             named += 1;
         }
     }

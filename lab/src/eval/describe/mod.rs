@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
-use ego4o::understanding::{MotionFacts, Phrasing, read_back, same_words};
+use ego4o::understanding::{MotionFacts, Phrasing, read_back};
 use ego4o_language::chat::{Segment, user_turn};
 use ego4o_language::describe::{DescriptionModel, QUESTIONS, facts_question};
 use ego4o_language::generate::GenerationOptions;
@@ -229,8 +229,8 @@ fn score(texts: &[String], windows: &[DescribedWindow], references: &References,
         rouge_l: rouge_l(&candidates, references),
         cider: cider(&candidates, references),
         bertscore_minilm: bertscore_f1(text_encoder, texts, pieces)?,
-        content_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].content.is_some_and(|c| same_words(c, l.content)))),
-        style_acc: share(&|i| windows[i].labels.is_some_and(|l| read[i].style.is_some_and(|s| same_words(s, l.style)))),
+        content_acc: share(&|i| read[i].names_content_of(windows[i].labels.as_ref())),
+        style_acc: share(&|i| read[i].names_style_of(windows[i].labels.as_ref())),
         direction_acc: share(&|i| read[i].direction == windows[i].facts.direction),
         examples: texts.iter().take(3).cloned().collect(),
     })
