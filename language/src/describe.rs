@@ -1,16 +1,21 @@
 //! The motion-description prompt (the paper's instruction `[A, R, X_q]`: motion features, then a
 //! question) and the teacher-forced loss that trains the motion embedding on it.
 
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use candle_core::{D, Tensor};
 
 use crate::chat::{Segment, user_turn};
-use crate::generate::{Generation, GenerationOptions, embed_prompt, generate, generate_from};
+use crate::generate::{Generation, GenerationOptions, embed_prompt, generate_from};
 use crate::model::{Cache, LanguageModel, Precision};
 use crate::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig, read_weights};
 use crate::tokenizer::ChatTokenizer;
 use crate::{Error, Result};
+
+/// The token limit of a description in the lab's evaluations, benchmark and checkpoint choice
+/// (descriptions close their turn after about 13).
+pub const DESCRIPTION_TOKENS: usize = 40;
 
 /// Questions asking for a description; training draws among them, inference asks the first.
 pub const QUESTIONS: &[&str] = &["Describe the motion.", "What is the person doing?", "Describe what this person does.", "How is the person moving?"];
@@ -58,14 +63,15 @@ impl DescriptionModel {
         Ok(Self { language, tokenizer, embedding })
     }
 
-    /// A description of consecutive windows of codes ([`motion_prompt`]), streamed to `on_text`.
-    pub fn describe(&self, windows: &[Vec<u32>], options: GenerationOptions, on_text: impl FnMut(&str)) -> Result<Generation> {
-        generate(&self.language, &self.tokenizer, &motion_prompt(&self.embedding, windows)?, options, on_text)
+    /// A description of consecutive windows of codes ([`motion_prompt`]), streamed to `on_text`
+    /// until it breaks ([`generate_from`]).
+    pub fn describe(&self, windows: &[Vec<u32>], options: GenerationOptions, on_text: impl FnMut(&str) -> ControlFlow<()>) -> Result<Generation> {
+        generate_from(&self.language, &self.tokenizer, &motion_prompt(&self.embedding, windows)?, options, Cache::default(), on_text)
     }
 
     /// SmolLM2's answer to any prompt (a conversation, a question without motion), as the file
     /// has it: the adapters tuned to motion are left out.
-    pub fn answer(&self, segments: &[Segment], options: GenerationOptions, on_text: impl FnMut(&str)) -> Result<Generation> {
+    pub fn answer(&self, segments: &[Segment], options: GenerationOptions, on_text: impl FnMut(&str) -> ControlFlow<()>) -> Result<Generation> {
         generate_from(&self.language, &self.tokenizer, segments, options, Cache::without_adapters(), on_text)
     }
 }

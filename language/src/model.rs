@@ -77,7 +77,7 @@ impl LanguageModel {
         };
         let projection = |q: QTensor| -> Result<Projection> {
             Ok(match precision {
-                Precision::Quantized => Projection::quantized(q, &device)?,
+                Precision::Quantized => Projection::quantized(q, &device, true)?,
                 Precision::Float32 => Projection::Dense(q.dequantize(&device)?),
             })
         };
@@ -87,7 +87,7 @@ impl LanguageModel {
         let token_embedding = tensor("token_embd.weight", &[vocabulary, width])?;
         let embedding = token_embedding.dequantize(&device)?;
         let head = match precision {
-            Precision::Quantized => projection(token_embedding)?,
+            Precision::Quantized => Projection::quantized(token_embedding, &device, false)?,
             Precision::Float32 => Projection::Dense(embedding.clone()),
         };
         // Generation takes candle's fused kernels; training needs operations gradients pass through.

@@ -2,12 +2,13 @@
 //! against candle-transformers' llama). Needs the GGUF that
 //! scripts/setup unpacks (models/, or EGO4O_LANGUAGE_MODEL).
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use candle_core::{D, Device, Tensor, Var};
 use ego4o_language::chat::{DEFAULT_SYSTEM, Segment, chat_prompt};
-use ego4o_language::generate::{GenerationOptions, Stop, embed_prompt, generate};
+use ego4o_language::generate::{GenerationOptions, Stop, embed_prompt, generate, generate_from};
 use ego4o_language::model::{Cache, LanguageModel, Precision};
 use ego4o_language::tokenizer::ChatTokenizer;
 use ego4o_language::Error;
@@ -29,7 +30,7 @@ fn ask(question: &str) -> Vec<Segment> {
     chat_prompt(DEFAULT_SYSTEM, vec![Segment::Text(question.into())])
 }
 
-const OPTIONS: GenerationOptions = GenerationOptions { max_tokens: 24, deadline: None };
+const OPTIONS: GenerationOptions = GenerationOptions::within(24);
 
 #[test]
 fn the_file_is_smollm2_135m() {
@@ -67,9 +68,22 @@ fn an_instruction_gets_a_sensible_answer() {
     let done = generate(model, tokenizer, &ask("What is 2 + 2? Answer with the number only."), OPTIONS, |_| {}).unwrap();
     assert_eq!(done.stop, Stop::EndOfTurn, "{:?}", done.text);
     assert!(done.text.contains('4'), "{:?}", done.text);
-    let short = generate(model, tokenizer, &ask("Write a long story about a dragon."), GenerationOptions { max_tokens: 3, deadline: None }, |_| {}).unwrap();
+    // A floor on the length keeps the same question going past where it closed.
+    let floor = done.tokens.len() + 6;
+    let held = generate(model, tokenizer, &ask("What is 2 + 2? Answer with the number only."), GenerationOptions { min_tokens: floor, ..GenerationOptions::within(floor) }, |_| {}).unwrap();
+    assert_eq!((held.stop, held.tokens.len()), (Stop::TokenLimit, floor), "{:?}", held.text);
+    // A reader that stops after two pieces stops the generation there.
+    let mut pieces = 0;
+    let left = generate_from(model, tokenizer, &ask("Write a long story about a dragon."), OPTIONS, Cache::default(), |_| {
+        pieces += 1;
+        if pieces == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    })
+    .unwrap();
+    assert_eq!((left.stop, pieces), (Stop::Cancelled, 2), "{:?}", left.text);
+    assert!(left.tokens.len() < OPTIONS.max_tokens);
+    let short = generate(model, tokenizer, &ask("Write a long story about a dragon."), GenerationOptions::within(3), |_| {}).unwrap();
     assert_eq!((short.stop, short.tokens.len()), (Stop::TokenLimit, 3));
-    let late = generate(model, tokenizer, &ask("Write a long story."), GenerationOptions { max_tokens: 50, deadline: Some(std::time::Instant::now()) }, |_| {}).unwrap();
+    let late = generate(model, tokenizer, &ask("Write a long story."), GenerationOptions { deadline: Some(std::time::Instant::now()), ..GenerationOptions::within(50) }, |_| {}).unwrap();
     assert_eq!((late.stop, late.tokens.len()), (Stop::Deadline, 0));
 }
 

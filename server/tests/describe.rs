@@ -1,7 +1,7 @@
 //! Descriptions over real TCP: `/api/describe` from the codes of a real Bandai window (the
 //! fixture the decoder tests read), streamed and not; `/v1/chat/completions`; bad codes and
 //! bodies as JSON errors; a burst past the queue refused with 429 while the relay keeps
-//! answering; and a second server describing through the first as its OpenAI-compatible
+//! answering; a stream whose reader leaves stopping; and a second server describing through the first as its OpenAI-compatible
 //! backend; `/api/embed-text` and the feature each description carries. Needs what scripts/setup
 //! and `train describe` provide: models/ and weights/describe-cpu.safetensors.
 
@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use clap::Parser;
 use ego4o_server::{AppState, Descriptions, MOST_TEXT_CHARS, ServerConfig, TextFeatures, serve};
 use serde_json::{Value, json};
+use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader};
 use tokio::net::TcpListener;
 
 mod common;
@@ -111,6 +112,10 @@ async fn a_window_of_codes_is_described_with_its_facts_streamed_or_not() {
     // Two windows read as one longer motion, with the facts of each.
     let two = describe(addr, &json!({ "windows": [codes, codes], "maxTokens": 4 })).await.json();
     assert_eq!((two["facts"].as_array().unwrap().len(), two["tokens"].as_u64()), (2, Some(4)));
+    // A floor on the length runs past the turn's close (a benchmark's fixed length).
+    let floor = (answer["tokens"].as_u64().unwrap() + 3).min(24);
+    let held = describe(addr, &json!({ "windows": [codes], "maxTokens": floor, "minTokens": floor })).await.json();
+    assert_eq!((held["tokens"].as_u64(), held["stop"].as_str()), (Some(floor), Some("token_limit")), "{held}");
     // Each answer carries its own text's feature, the one /api/embed-text gives that text.
     let own = features(&answer["feature"]);
     assert_eq!(own.len(), 384);
@@ -159,6 +164,7 @@ async fn bad_codes_and_bodies_are_json_errors_naming_the_problem() {
         (json!({ "windows": vec![codes.clone(); 5] }), "5 windows"),
         (json!({ "windows": [[-1]] }), "body"),
         (json!({ "windows": [codes], "maxTokens": 0 }), "maxTokens"),
+        (json!({ "windows": [codes], "maxTokens": 4, "minTokens": 5 }), "minTokens 5"),
         (json!({ "codes": [codes] }), "unknown field"),
     ];
     for (body, expected) in cases {
@@ -192,6 +198,34 @@ async fn the_language_model_answers_as_an_openai_chat_model() {
         .map(|(_, data)| serde_json::from_str::<Value>(data).unwrap()["choices"][0]["delta"]["content"].as_str().unwrap_or_default().to_owned())
         .collect();
     assert_eq!(streamed, content);
+}
+
+#[tokio::test]
+async fn a_stream_whose_reader_leaves_frees_the_worker() {
+    // A server of its own with one worker, so the generation that is left holds the only one.
+    let addr = start_serving(config(&["--describe-workers", "1", "--describe-max-tokens", "40"]));
+    let codes = window_codes();
+    let held = json!({ "windows": [codes], "minTokens": 40, "maxTokens": 40 });
+    let whole = describe(addr, &held).await.json()["ms"].as_u64().unwrap();
+    // The same held description streamed, left after its first piece.
+    let mut body = held.clone();
+    body["stream"] = json!(true);
+    let body = body.to_string();
+    let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
+    let head = format!("POST /api/describe HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}", body.len());
+    stream.write_all(head.as_bytes()).await.unwrap();
+    let mut reader = BufReader::new(stream);
+    let mut line = String::new();
+    while !line.starts_with("event: token") {
+        line.clear();
+        assert!(reader.read_line(&mut line).await.unwrap() > 0, "the stream ended before its first piece");
+    }
+    drop(reader);
+    // The next request waits for the worker: for a piece or two of the stream left, not for the
+    // rest of its 40 tokens.
+    let next = describe(addr, &json!({ "windows": [codes], "maxTokens": 1 })).await.json();
+    let waited = next["ms"].as_u64().unwrap();
+    assert!(waited * 2 < whole, "the next request took {waited} ms; a whole held description {whole} ms");
 }
 
 #[tokio::test]

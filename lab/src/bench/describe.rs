@@ -1,6 +1,7 @@
 //! `bench describe`: descriptions end to end through the server's `/api/describe`, one request at
 //! a time, from the true codes of Bandai validation windows: milliseconds per description (p50,
-//! p95), tokens per second, and the server's resident memory with the model loaded. The server
+//! p95), then per description of a fixed length (the turn held open to it), tokens per second,
+//! and the server's resident memory with the model loaded. The server
 //! is this repository's `serve` binary (built first), run as a child so its memory is its own.
 
 use std::io::{BufRead, BufReader, Read, Write};
@@ -9,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use ego4o_language::describe::DESCRIPTION_TOKENS;
 use serde::Serialize;
 use serde_json::{Value, json};
 
@@ -26,8 +28,12 @@ pub struct DescribeBenchOptions {
     #[arg(long, default_value_t = 20)]
     pub runs: usize,
     /// The token limit each request asks for.
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = DESCRIPTION_TOKENS)]
     pub max_tokens: usize,
+    /// Then each window again, described in exactly this many tokens (the turn held open): the
+    /// time of a description of that length, measured rather than extrapolated.
+    #[arg(long, default_value_t = 30)]
+    pub fixed_tokens: usize,
     #[arg(long, default_value = "weights/describe-cpu.safetensors")]
     pub embedding: PathBuf,
     #[arg(long, default_value = DEFAULT_MANIFEST)]
@@ -54,6 +60,10 @@ pub struct DescribeSpeed {
     pub describe_ms_p50: f64,
     pub describe_ms_p95: f64,
     pub tokens_mean: f64,
+    /// One description of exactly `fixed_length_tokens` tokens through the endpoint.
+    pub fixed_length_tokens: usize,
+    pub fixed_length_ms_p50: f64,
+    pub fixed_length_ms_p95: f64,
     /// The server's peak resident memory after loading and describing (`VmHWM`).
     pub rss_bytes: u64,
     /// Its resident memory once loaded, before any request (`VmRSS`).
@@ -83,7 +93,7 @@ fn start_server(options: &DescribeBenchOptions) -> Result<(Server, f64)> {
     }
     let started = Instant::now();
     let mut child = Command::new("target/release/serve")
-        .args(["--addr", "127.0.0.1:0", "--describe-workers", "1", "--describe-max-tokens", &options.max_tokens.to_string()])
+        .args(["--addr", "127.0.0.1:0", "--describe-workers", "1", "--describe-max-tokens", &options.max_tokens.max(options.fixed_tokens).to_string()])
         .arg("--motion-embedding")
         .arg(&options.embedding)
         .arg("--prior")
@@ -105,9 +115,10 @@ fn start_server(options: &DescribeBenchOptions) -> Result<(Server, f64)> {
     Ok((server, started.elapsed().as_secs_f64()))
 }
 
-/// One `POST /api/describe` and its JSON answer.
-fn describe_request(addr: &str, codes: &[u32], max_tokens: usize) -> Result<Value> {
-    let body = json!({ "windows": [codes], "maxTokens": max_tokens }).to_string();
+/// One `POST /api/describe` of at least `min_tokens` and at most `max_tokens` tokens, and its JSON
+/// answer.
+fn describe_request(addr: &str, codes: &[u32], min_tokens: usize, max_tokens: usize) -> Result<Value> {
+    let body = json!({ "windows": [codes], "minTokens": min_tokens, "maxTokens": max_tokens }).to_string();
     let mut stream = TcpStream::connect(addr)?;
     stream.set_read_timeout(Some(Duration::from_secs(60)))?;
     write!(stream, "POST /api/describe HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}", body.len())?;
@@ -134,14 +145,24 @@ pub fn run(options: &DescribeBenchOptions) -> Result<DescribeSpeedReport> {
     let (server, load_s) = start_server(options)?;
     let pid = server.child.id();
     let rss_loaded_bytes = memory_of(pid, "VmRSS:")?;
-    describe_request(&server.addr, &codes[0], options.max_tokens)?;
+    describe_request(&server.addr, &codes[0], 0, options.max_tokens)?;
     let (mut samples, mut tokens) = (Vec::new(), 0u64);
     for window in &codes[1..] {
         let started = Instant::now();
-        let answer = describe_request(&server.addr, window, options.max_tokens)?;
+        let answer = describe_request(&server.addr, window, 0, options.max_tokens)?;
         samples.push(started.elapsed().as_secs_f64() * 1000.0);
         tokens += answer["tokens"].as_u64().unwrap_or(0);
     }
+    let mut fixed_samples = Vec::new();
+    for window in &codes[1..] {
+        let started = Instant::now();
+        let answer = describe_request(&server.addr, window, options.fixed_tokens, options.fixed_tokens)?;
+        fixed_samples.push(started.elapsed().as_secs_f64() * 1000.0);
+        if answer["tokens"].as_u64() != Some(options.fixed_tokens as u64) {
+            return Err(format!("a description held to {} tokens came back with {}", options.fixed_tokens, answer["tokens"]).into());
+        }
+    }
+    let fixed = latency(fixed_samples).ok_or("no runs")?;
     let rss_bytes = memory_of(pid, "VmHWM:")?;
     drop(server);
     let total_s = samples.iter().sum::<f64>() / 1000.0;
@@ -152,6 +173,9 @@ pub fn run(options: &DescribeBenchOptions) -> Result<DescribeSpeedReport> {
         describe_ms_p50: timing.median_ms,
         describe_ms_p95: timing.p95_ms,
         tokens_mean: tokens as f64 / runs as f64,
+        fixed_length_tokens: options.fixed_tokens,
+        fixed_length_ms_p50: fixed.median_ms,
+        fixed_length_ms_p95: fixed.p95_ms,
         rss_bytes,
         rss_loaded_bytes,
         load_s,
@@ -182,17 +206,19 @@ fn markdown(report: &DescribeSpeedReport) -> String {
         vec!["one description, p95".into(), format!("{:.0} ms", s.describe_ms_p95)],
         vec!["tokens a description (mean)".into(), format!("{:.1}", s.tokens_mean)],
         vec!["tokens per second".into(), format!("{:.1}", s.tokens_per_s)],
-        vec!["30 tokens at that rate".into(), format!("{:.0} ms", 30.0 / s.tokens_per_s * 1000.0)],
+        vec![format!("a description of exactly {} tokens, p50", s.fixed_length_tokens), format!("{:.0} ms", s.fixed_length_ms_p50)],
+        vec![format!("a description of exactly {} tokens, p95", s.fixed_length_tokens), format!("{:.0} ms", s.fixed_length_ms_p95)],
         vec!["server memory once loaded (RSS)".into(), mib(s.rss_loaded_bytes)],
         vec!["server peak memory (VmHWM)".into(), mib(s.rss_bytes)],
         vec!["model load".into(), format!("{:.1} s", s.load_s)],
     ];
     format!(
-        "# Description speed\n\n`{}` on {}: {} descriptions of Bandai validation windows (true codes), one at a time through `POST /api/describe` of the `serve` binary (one worker, at most {} tokens).\n\n{}",
+        "# Description speed\n\n`{}` on {}: {} descriptions of Bandai validation windows (true codes), one at a time through `POST /api/describe` of the `serve` binary (one worker, at most {} tokens; then each again in exactly {} tokens).\n\n{}",
         report.command,
         report.machine,
         s.runs,
         s.max_tokens,
+        s.fixed_length_tokens,
         table(&["measure", "value"], &rows)
     )
 }

@@ -11,8 +11,8 @@ use ego4o::capture::CaptureModel;
 use ego4o::sensors::ImuWindow;
 use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use ego4o::sensors::virtual_imu::sensed_window;
-use ego4o_language::describe::DescriptionModel;
-use ego4o_language::generate::GenerationOptions;
+use ego4o_language::describe::{DESCRIPTION_TOKENS, DescriptionModel};
+use ego4o_language::generate::{GenerationOptions, keep_reading};
 use ego4o_text::TextEncoder;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
@@ -33,8 +33,8 @@ pub struct GenerationFlags {
     /// The trained motion embedding (`train describe`).
     #[arg(long, default_value = "weights/describe-cpu.safetensors")]
     pub motion_embedding: PathBuf,
-    /// The server's default token limit for a description.
-    #[arg(long, default_value_t = 40)]
+    /// The token limit of a description.
+    #[arg(long, default_value_t = DESCRIPTION_TOKENS)]
     pub max_tokens: usize,
 }
 
@@ -93,7 +93,7 @@ impl<'a> GeneratedDescriptions<'a> {
             first_pass,
             describer: description_model(&flags.language_model, &flags.motion_embedding, &first_pass.prior)?,
             text_encoder,
-            generation: GenerationOptions { max_tokens: flags.max_tokens, deadline: None },
+            generation: GenerationOptions::within(flags.max_tokens),
             from_cache: memo.len(),
             memo: Mutex::new(memo),
             seconds: Mutex::default(),
@@ -119,7 +119,7 @@ impl<'a> GeneratedDescriptions<'a> {
         for capture in &captures {
             let known = self.memo.lock().expect("memo lock").contains_key(&capture.codes) || new_codes.contains(&&capture.codes);
             if !known {
-                let text = self.describer.describe(std::slice::from_ref(&capture.codes), self.generation, |_| {})?.text;
+                let text = self.describer.describe(std::slice::from_ref(&capture.codes), self.generation, keep_reading)?.text;
                 new_codes.push(&capture.codes);
                 new_texts.push(text.trim().to_string());
             }

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use candle_nn::{AdamW, Optimizer, ParamsAdamW};
 use ego4o::understanding::{Phrasing, read_back};
-use ego4o_language::describe::{Example, QUESTIONS, answer_loss, describe_prompt};
+use ego4o_language::describe::{DESCRIPTION_TOKENS, Example, QUESTIONS, answer_loss, describe_prompt};
 use ego4o_language::generate::{GenerationOptions, generate};
 use ego4o_language::model::LanguageModel;
 use ego4o_language::motion_embedding::{MotionEmbedding, MotionEmbeddingConfig};
@@ -116,9 +116,9 @@ fn validation_examples(embedding: &MotionEmbedding, windows: &[&DescribedWindow]
 }
 
 /// The share of `windows` whose description, generated greedily from their codes as `eval
-/// describe` does (the first question, at most 40 tokens), names their content when read back.
+/// describe` does (the first question, at most [`DESCRIPTION_TOKENS`]), names their content when read back.
 fn content_named(inputs: &DescribeInputs, embedding: &MotionEmbedding, windows: &[&DescribedWindow]) -> Result<f64> {
-    let options = GenerationOptions { max_tokens: 40, deadline: None };
+    let options = GenerationOptions::within(DESCRIPTION_TOKENS);
     let mut named = 0usize;
     for window in windows {
         let prompt = describe_prompt(embedding.forward(&window.codes)?, QUESTIONS[0]);

@@ -1,6 +1,7 @@
 //! Descriptions of motion from its codes (the paper's understanding half), served:
 //!
-//! - `POST /api/describe` `{"windows": [[codes], ...], "stream": false, "maxTokens": 40}`: the
+//! - `POST /api/describe` `{"windows": [[codes], ...], "stream": false, "maxTokens": 40,
+//!   "minTokens": 0}` (`minTokens`: the turn may not close sooner, for timing a fixed length): the
 //!   codes of 1 to [`MOST_WINDOWS`] consecutive windows as the capture gives them
 //!   (`codes[part * tokens + token]`, 96 a window), so no sensor data leaves the device. Answers
 //!   `{text, facts, model, ms, tokens, stop, feature}` (`feature`: [`crate::text`]); with `"stream": true`, server-sent events: a
@@ -11,11 +12,12 @@
 //!
 //! Bounded: `--describe-workers` generations at a time, `--describe-queue` waiting, 429 with
 //! Retry-After past that; each within `--describe-max-tokens` tokens and `--describe-timeout-s`
-//! seconds. A stream whose reader leaves runs to those limits.
+//! seconds. A stream whose reader leaves stops at its next piece of text.
 
 mod openai;
 mod routes;
 
+use std::ops::ControlFlow;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
@@ -126,13 +128,12 @@ impl From<ego4o_language::Error> for DescribeError {
     }
 }
 
-/// Sends each piece of generated text on, when the request streams.
-fn forward(pieces: &Option<UnboundedSender<String>>) -> impl FnMut(&str) + '_ {
-    move |piece| {
-        if let Some(pieces) = pieces {
-            // A reader that left loses nothing it still wants.
-            let _ = pieces.send(piece.to_string());
-        }
+/// Sends each piece of generated text on, when the request streams; a stream whose reader left
+/// stops the generation, which frees the worker for the next request.
+fn forward(pieces: &Option<UnboundedSender<String>>) -> impl FnMut(&str) -> ControlFlow<()> + '_ {
+    move |piece| match pieces {
+        Some(pieces) if pieces.send(piece.to_string()).is_err() => ControlFlow::Break(()),
+        _ => ControlFlow::Continue(()),
     }
 }
 
@@ -217,7 +218,9 @@ impl Describer {
 
     /// Describes `windows` (already checked) once a worker is free, sending pieces of text to
     /// `pieces` as they come.
-    async fn describe(self: Arc<Self>, ticket: Ticket, windows: Vec<Vec<u32>>, max_tokens: usize, pieces: Option<UnboundedSender<String>>) -> Result<Description, DescribeError> {
+    /// `length`'s token limits hold (the other server of the OpenAI backend takes the limit only);
+    /// its deadline is the server's own.
+    async fn describe(self: Arc<Self>, ticket: Ticket, windows: Vec<Vec<u32>>, length: GenerationOptions, pieces: Option<UnboundedSender<String>>) -> Result<Description, DescribeError> {
         let admitted = Instant::now();
         let deadline = admitted + self.timeout;
         let turn = self.wait_turn(ticket, deadline).await?;
@@ -225,13 +228,14 @@ impl Describer {
         let (facts, windows) = tokio::task::spawn_blocking(move || describer.facts(&windows).map(|facts| (facts, windows)))
             .await
             .map_err(|e| DescribeError::Internal(e.to_string()))??;
-        let options = GenerationOptions { max_tokens, deadline: Some(deadline) };
+        let options = GenerationOptions { deadline: Some(deadline), ..length };
+        let max_tokens = length.max_tokens;
         let (text, tokens, stop) = match &self.backend {
             Backend::OpenAi(client) => {
                 let question = facts_question(&facts.iter().map(MotionFacts::as_prompt).collect::<Vec<_>>());
                 let completion = client.complete(question, max_tokens, deadline).await.map_err(DescribeError::Upstream)?;
                 drop(turn);
-                forward(&pieces)(&completion.text);
+                let _ = forward(&pieces)(&completion.text);
                 (completion.text, completion.tokens, completion.stop)
             }
             Backend::Local(_) => {
@@ -266,7 +270,7 @@ impl Describer {
         self.local()?;
         let deadline = Instant::now() + self.timeout;
         let turn = self.wait_turn(ticket, deadline).await?;
-        let options = GenerationOptions { max_tokens, deadline: Some(deadline) };
+        let options = GenerationOptions { deadline: Some(deadline), ..GenerationOptions::within(max_tokens) };
         tokio::task::spawn_blocking(move || {
             let _turn = turn;
             Ok(self.local()?.answer(&conversation(&turns), options, forward(&pieces))?)
@@ -280,6 +284,6 @@ impl Describer {
 fn finish_reason(stop: Stop) -> &'static str {
     match stop {
         Stop::EndOfTurn => "stop",
-        Stop::TokenLimit | Stop::Deadline => "length",
+        Stop::TokenLimit | Stop::Deadline | Stop::Cancelled => "length",
     }
 }

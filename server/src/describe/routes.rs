@@ -12,6 +12,7 @@ use axum::http::StatusCode;
 use axum::response::sse::{Event, Sse};
 use axum::response::{IntoResponse, Response};
 use ego4o_language::chat::ChatRole;
+use ego4o_language::generate::GenerationOptions;
 use futures_util::stream;
 use serde::Deserialize;
 use serde_json::{Value, json};
@@ -44,6 +45,7 @@ struct DescribeBody {
     #[serde(default)]
     stream: bool,
     max_tokens: Option<usize>,
+    min_tokens: Option<usize>,
 }
 
 fn describer(state: &AppState) -> Result<Arc<Describer>, ApiError> {
@@ -109,13 +111,18 @@ pub async fn describe(State(state): State<AppState>, body: Result<Bytes, BytesRe
     let request: DescribeBody = json_body(&state, body)?;
     describer.check(&request.windows)?;
     let max_tokens = describer.tokens_allowed(request.max_tokens)?;
+    let min_tokens = request.min_tokens.unwrap_or(0);
+    if min_tokens > max_tokens {
+        return Err(DescribeError::BadRequest(format!("minTokens {min_tokens} is more than the {max_tokens} tokens allowed")).into());
+    }
+    let length = GenerationOptions { min_tokens, ..GenerationOptions::within(max_tokens) };
     let ticket = describer.admit()?;
     if !request.stream {
-        let job = describer.describe(ticket, request.windows, max_tokens, None);
+        let job = describer.describe(ticket, request.windows, length, None);
         return Ok(Json(with_feature(job, state.text.clone()).await?).into_response());
     }
     let (pieces, received) = mpsc::unbounded_channel();
-    let job = with_feature(describer.describe(ticket, request.windows, max_tokens, Some(pieces)), state.text.clone());
+    let job = with_feature(describer.describe(ticket, request.windows, length, Some(pieces)), state.text.clone());
     Ok(event_stream(job, received, |item| match item {
         Streamed::Piece(text) => vec![json_event("token", &json!({ "text": text }))],
         Streamed::End(Ok(description)) => vec![json_event("done", &description)],

@@ -11,7 +11,7 @@ use ego4o::motion::window::{MOTION_FPS, WINDOW_FRAMES};
 use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::understanding::MotionFacts;
 use ego4o_language::describe::MOST_WINDOWS;
-use ego4o_language::generate::GenerationOptions;
+use ego4o_language::generate::{GenerationOptions, keep_reading};
 use serde::Serialize;
 
 use super::{DescribeEvalOptions, description_model, table_cell};
@@ -48,7 +48,7 @@ pub fn run(folder: &Path, options: &DescribeEvalOptions) -> Result<FolderDescrip
     let prior = VqVaeBundle::from_bytes(&read_file(&options.weights.prior)?)?;
     let codes = window_codes(&set.windows, &prior)?;
     let describer = description_model(&options.language_model, &options.embedding, &prior)?;
-    let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
+    let generation = GenerationOptions::within(options.max_tokens);
     let mut clips = Vec::new();
     let mut first = 0;
     while first < set.windows.len() {
@@ -59,7 +59,7 @@ pub fn run(folder: &Path, options: &DescribeEvalOptions) -> Result<FolderDescrip
             .clone()
             .map(|i| MotionFacts::measure(&recover_joints(&set.windows[i], MOTION_FPS)?.slice(0, set.valid[i])))
             .collect::<ego4o::Result<Vec<_>>>()?;
-        let text = describer.describe(&codes[read.clone()], generation, |_| {})?.text.trim().to_string();
+        let text = describer.describe(&codes[read.clone()], generation, keep_reading)?.text.trim().to_string();
         println!("{clip}: {text:?}");
         clips.push(ClipDescription { clip: clip.clone(), windows: read.len(), text, facts });
         first = end;

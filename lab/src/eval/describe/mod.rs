@@ -19,8 +19,8 @@ use ego4o::prior::bundle::VqVaeBundle;
 use ego4o::sensors::slot::{CONFIGURATIONS, parse_configuration};
 use ego4o::understanding::{MotionFacts, Phrasing, read_back};
 use ego4o_language::chat::{Segment, user_turn};
-use ego4o_language::describe::{DescriptionModel, QUESTIONS, facts_question};
-use ego4o_language::generate::GenerationOptions;
+use ego4o_language::describe::{DESCRIPTION_TOKENS, DescriptionModel, QUESTIONS, facts_question};
+use ego4o_language::generate::{GenerationOptions, keep_reading};
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use serde::Serialize;
@@ -61,7 +61,7 @@ pub struct DescribeEvalOptions {
     /// The inputs scored.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "true_codes,imu_1,imu_2,imu_3")]
     pub inputs: Vec<DescribeInput>,
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = DESCRIPTION_TOKENS)]
     pub max_tokens: usize,
     /// Describe every clip of this folder of motion files instead (unscored:
     /// `reports/describe-folder.*`).
@@ -275,8 +275,8 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
     let describer = description_model(&options.language_model, &options.embedding, &model.prior)?;
     let text_encoder = TextEncoder::load(&options.text_model)?;
     let references = References::of(&windows, &text_encoder)?;
-    let generation = GenerationOptions { max_tokens: options.max_tokens, deadline: None };
-    let say = |segments: &[Segment]| -> Result<String> { Ok(describer.answer(segments, generation, |_| {})?.text.trim().to_string()) };
+    let generation = GenerationOptions::within(options.max_tokens);
+    let say = |segments: &[Segment]| -> Result<String> { Ok(describer.answer(segments, generation, keep_reading)?.text.trim().to_string()) };
     let ask = |text: String| user_turn(vec![Segment::Text(text)]);
     // The floor reads no motion: one answer serves every window and input.
     let no_motion = say(&ask(QUESTIONS[0].to_string()))?;
@@ -286,7 +286,7 @@ pub fn run(options: &DescribeEvalOptions) -> Result<DescribeReport> {
         for (i, codes) in input.codes.iter().enumerate() {
             for (route, texts) in Route::ALL.iter().zip(&mut texts) {
                 texts.push(match route {
-                    Route::MotionTokens => describer.describe(std::slice::from_ref(codes), generation, |_| {})?.text.trim().to_string(),
+                    Route::MotionTokens => describer.describe(std::slice::from_ref(codes), generation, keep_reading)?.text.trim().to_string(),
                     Route::Retrieval => nearest(codes, &memory).description(Phrasing::Training(0)),
                     Route::NoMotion => no_motion.clone(),
                     Route::FactsPrompt => say(&ask(facts_question(&[input.facts[i].as_prompt()])))?,
