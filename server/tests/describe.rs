@@ -202,15 +202,11 @@ async fn the_language_model_answers_as_an_openai_chat_model() {
 
 #[tokio::test]
 async fn a_stream_whose_reader_leaves_frees_the_worker() {
-    // A server of its own with one worker, so the generation that is left holds the only one.
-    let addr = start_serving(config(&["--describe-workers", "1", "--describe-max-tokens", "40"]));
+    // A server of its own with one worker, so the generation that is left holds the only one,
+    // and a stream held open to 1,024 tokens: tens of seconds of work if it ran on.
+    let addr = start_serving(config(&["--describe-workers", "1", "--describe-max-tokens", "1024", "--describe-timeout-s", "120"]));
     let codes = window_codes();
-    let held = json!({ "windows": [codes], "minTokens": 40, "maxTokens": 40 });
-    let whole = describe(addr, &held).await.json()["ms"].as_u64().unwrap();
-    // The same held description streamed, left after its first piece.
-    let mut body = held.clone();
-    body["stream"] = json!(true);
-    let body = body.to_string();
+    let body = json!({ "windows": [codes], "minTokens": 1024, "maxTokens": 1024, "stream": true }).to_string();
     let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
     let head = format!("POST /api/describe HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}", body.len());
     stream.write_all(head.as_bytes()).await.unwrap();
@@ -221,11 +217,11 @@ async fn a_stream_whose_reader_leaves_frees_the_worker() {
         assert!(reader.read_line(&mut line).await.unwrap() > 0, "the stream ended before its first piece");
     }
     drop(reader);
-    // The next request waits for the worker: for a piece or two of the stream left, not for the
-    // rest of its 40 tokens.
+    // The next request waits for the worker for a piece or two of the stream left, not for the
+    // rest of its 1,024 tokens (which would outlast the client's patience).
     let next = describe(addr, &json!({ "windows": [codes], "maxTokens": 1 })).await.json();
     let waited = next["ms"].as_u64().unwrap();
-    assert!(waited * 2 < whole, "the next request took {waited} ms; a whole held description {whole} ms");
+    assert!(waited < 8_000, "the next request took {waited} ms");
 }
 
 #[tokio::test]
