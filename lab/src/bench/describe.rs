@@ -131,6 +131,19 @@ fn describe_request(addr: &str, codes: &[u32], min_tokens: usize, max_tokens: us
     Ok(serde_json::from_str(body)?)
 }
 
+/// One description of each window in turn, of `min_tokens` to `max_tokens` tokens: the time of
+/// each (ms) and the tokens of all.
+fn time_descriptions(addr: &str, windows: &[Vec<u32>], min_tokens: usize, max_tokens: usize) -> Result<(Vec<f64>, u64)> {
+    let (mut samples, mut tokens) = (Vec::with_capacity(windows.len()), 0u64);
+    for window in windows {
+        let started = Instant::now();
+        let answer = describe_request(addr, window, min_tokens, max_tokens)?;
+        samples.push(started.elapsed().as_secs_f64() * 1000.0);
+        tokens += answer["tokens"].as_u64().unwrap_or(0);
+    }
+    Ok((samples, tokens))
+}
+
 /// The server's memory line `field`, bytes.
 fn memory_of(pid: u32, field: &str) -> Result<u64> {
     Ok(process_memory_bytes(&pid.to_string(), field).ok_or_else(|| format!("no {field} in /proc/{pid}/status"))?)
@@ -146,21 +159,10 @@ pub fn run(options: &DescribeBenchOptions) -> Result<DescribeSpeedReport> {
     let pid = server.child.id();
     let rss_loaded_bytes = memory_of(pid, "VmRSS:")?;
     describe_request(&server.addr, &codes[0], 0, options.max_tokens)?;
-    let (mut samples, mut tokens) = (Vec::new(), 0u64);
-    for window in &codes[1..] {
-        let started = Instant::now();
-        let answer = describe_request(&server.addr, window, 0, options.max_tokens)?;
-        samples.push(started.elapsed().as_secs_f64() * 1000.0);
-        tokens += answer["tokens"].as_u64().unwrap_or(0);
-    }
-    let mut fixed_samples = Vec::new();
-    for window in &codes[1..] {
-        let started = Instant::now();
-        let answer = describe_request(&server.addr, window, options.fixed_tokens, options.fixed_tokens)?;
-        fixed_samples.push(started.elapsed().as_secs_f64() * 1000.0);
-        if answer["tokens"].as_u64() != Some(options.fixed_tokens as u64) {
-            return Err(format!("a description held to {} tokens came back with {}", options.fixed_tokens, answer["tokens"]).into());
-        }
+    let (samples, tokens) = time_descriptions(&server.addr, &codes[1..], 0, options.max_tokens)?;
+    let (fixed_samples, fixed_tokens) = time_descriptions(&server.addr, &codes[1..], options.fixed_tokens, options.fixed_tokens)?;
+    if fixed_tokens != (options.fixed_tokens * fixed_samples.len()) as u64 {
+        return Err(format!("descriptions held to {} tokens came back with {fixed_tokens} in all", options.fixed_tokens).into());
     }
     let fixed = latency(fixed_samples).ok_or("no runs")?;
     let rss_bytes = memory_of(pid, "VmHWM:")?;

@@ -199,6 +199,16 @@ impl Describer {
         }
     }
 
+    /// A description's token limits: at most `max` (within the server's), at least `min`.
+    fn lengths_allowed(&self, max: Option<usize>, min: Option<usize>) -> Result<GenerationOptions, DescribeError> {
+        let max_tokens = self.tokens_allowed(max)?;
+        let min_tokens = min.unwrap_or(0);
+        if min_tokens > max_tokens {
+            return Err(DescribeError::BadRequest(format!("minTokens {min_tokens} is more than the {max_tokens} tokens allowed")));
+        }
+        Ok(GenerationOptions { min_tokens, ..GenerationOptions::within(max_tokens) })
+    }
+
     fn admit(&self) -> Result<Ticket, DescribeError> {
         self.gate.admit().map_err(|_| DescribeError::Busy)
     }
@@ -216,10 +226,9 @@ impl Describer {
             .collect()
     }
 
-    /// Describes `windows` (already checked) once a worker is free, sending pieces of text to
-    /// `pieces` as they come.
-    /// `length`'s token limits hold (the other server of the OpenAI backend takes the limit only);
-    /// its deadline is the server's own.
+    /// Describes `windows` (already checked) within `length`'s token limits (the other server of
+    /// the OpenAI backend takes the upper one only; the deadline is this server's own) once a
+    /// worker is free, sending pieces of text to `pieces` as they come.
     async fn describe(self: Arc<Self>, ticket: Ticket, windows: Vec<Vec<u32>>, length: GenerationOptions, pieces: Option<UnboundedSender<String>>) -> Result<Description, DescribeError> {
         let admitted = Instant::now();
         let deadline = admitted + self.timeout;
@@ -229,11 +238,10 @@ impl Describer {
             .await
             .map_err(|e| DescribeError::Internal(e.to_string()))??;
         let options = GenerationOptions { deadline: Some(deadline), ..length };
-        let max_tokens = length.max_tokens;
         let (text, tokens, stop) = match &self.backend {
             Backend::OpenAi(client) => {
                 let question = facts_question(&facts.iter().map(MotionFacts::as_prompt).collect::<Vec<_>>());
-                let completion = client.complete(question, max_tokens, deadline).await.map_err(DescribeError::Upstream)?;
+                let completion = client.complete(question, length.max_tokens, deadline).await.map_err(DescribeError::Upstream)?;
                 drop(turn);
                 let _ = forward(&pieces)(&completion.text);
                 (completion.text, completion.tokens, completion.stop)

@@ -12,7 +12,6 @@ use axum::http::StatusCode;
 use axum::response::sse::{Event, Sse};
 use axum::response::{IntoResponse, Response};
 use ego4o_language::chat::ChatRole;
-use ego4o_language::generate::GenerationOptions;
 use futures_util::stream;
 use serde::Deserialize;
 use serde_json::{Value, json};
@@ -110,12 +109,7 @@ pub async fn describe(State(state): State<AppState>, body: Result<Bytes, BytesRe
     let describer = describer(&state)?;
     let request: DescribeBody = json_body(&state, body)?;
     describer.check(&request.windows)?;
-    let max_tokens = describer.tokens_allowed(request.max_tokens)?;
-    let min_tokens = request.min_tokens.unwrap_or(0);
-    if min_tokens > max_tokens {
-        return Err(DescribeError::BadRequest(format!("minTokens {min_tokens} is more than the {max_tokens} tokens allowed")).into());
-    }
-    let length = GenerationOptions { min_tokens, ..GenerationOptions::within(max_tokens) };
+    let length = describer.lengths_allowed(request.max_tokens, request.min_tokens)?;
     let ticket = describer.admit()?;
     if !request.stream {
         let job = describer.describe(ticket, request.windows, length, None);
