@@ -101,11 +101,14 @@ pub fn unpack<H: DeserializeOwned>(magic: &[u8; 8], bytes: &[u8]) -> Result<(H, 
     Ok((header, record))
 }
 
-/// Loads `record` into `module` (casting f16 files to the module's f32), naming what does not fit.
+/// Loads `record` into `module`, naming what does not fit, then widens f16 files to f32. Casting
+/// while loading would first draw every parameter's random initial value (burn reads each one's
+/// dtype): slow, and a draw from the one process-wide generator other threads seed.
 pub fn load<M: Module>(module: M, record: ModuleRecord) -> Result<M> {
-    module
-        .try_load_record(record.cast_to_module_dtype())
-        .map_err(|e| Error::Model(format!("weights do not fit the config: {e:?}")))
+    let loaded = module
+        .try_load_record(record)
+        .map_err(|e| Error::Model(format!("weights do not fit the config: {e:?}")))?;
+    Ok(loaded.map(&mut CastFloats(DType::F32)))
 }
 
 /// A config read from a weight file's header, checked before any module is built from it: burn's

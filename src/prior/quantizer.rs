@@ -1,7 +1,7 @@
 //! A codebook and nearest-code quantisation. The codes are not trained by gradients: the trainer
 //! moves them by exponential moving averages and re-seeds unused ones (`train::codebook_ema`).
 
-use burn::module::Param;
+use burn::module::{Param, ParamId};
 use burn::prelude::*;
 use burn::tensor::Distribution;
 
@@ -11,10 +11,11 @@ pub struct Codebook {
 }
 
 impl Codebook {
-    /// Codes start near the scale of normalised latents: `scale` per element.
+    /// Codes start near the scale of normalised latents: `scale` per element. Drawn when first
+    /// read, as burn's layers are, so a codebook about to be loaded draws nothing.
     pub fn new(size: usize, dim: usize, scale: f64, device: &Device) -> Self {
-        let codes = Tensor::random([size, dim], Distribution::Normal(0.0, scale), device);
-        Self { codes: Param::from_tensor(codes).set_require_grad(false) }
+        let draw = move |device: &Device, _: bool| Tensor::random([size, dim], Distribution::Normal(0.0, scale), device);
+        Self { codes: Param::uninitialized(ParamId::new(), draw, device.clone(), false, Shape::new([size, dim])) }
     }
 
     pub fn size(&self) -> usize {

@@ -61,6 +61,19 @@ pub fn reference() -> (Reference, ImuWindow) {
 }
 
 const FRESH_MODEL_SEED: u64 = 5;
+/// The backend's random generator is one for the whole process, and a test binary builds models
+/// on several threads at once: without this, two fresh models draw each other's numbers.
+static FRESH_MODEL_DRAW: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// burn draws a parameter's initial values when it is first read, not when the module is built:
+/// reading every one while the seed is held keeps the draw inside the lock.
+struct DrawEveryParameter;
+
+impl burn::module::ModuleVisitor for DrawEveryParameter {
+    fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<burn::tensor::Tensor<D>>) {
+        param.val();
+    }
+}
 
 /// A freshly initialised encoder (text and image projections included when their widths are
 /// given) on the shipped VQ-VAE: for plumbing tests that must not depend on what the shipped
@@ -71,8 +84,13 @@ pub fn fresh_model(text_width: Option<usize>, image_width: Option<usize>) -> ego
     let config = ego4o::encoder::EncoderConfig { text_width, image_width, ..ego4o::encoder::EncoderConfig::cpu(prior.config.codebook_size) };
     // Seeded, so a test's thresholds hold for the same weights every run, natively and in wasm.
     let device = Device::flex();
-    device.seed(FRESH_MODEL_SEED);
-    let encoder = ego4o::encoder::SensorEncoder::new(&config, &device);
+    let encoder = {
+        let _drawing = FRESH_MODEL_DRAW.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        device.seed(FRESH_MODEL_SEED);
+        let encoder = ego4o::encoder::SensorEncoder::new(&config, &device);
+        burn::module::Module::visit(&encoder, &mut DrawEveryParameter);
+        encoder
+    };
     ego4o::capture::CaptureModel::new(config, encoder, prior, None)
 }
 
