@@ -2,12 +2,14 @@
 //! return typed arrays or a `JsError`. Nothing here fetches: the weights are the ones embedded in
 //! the package (feature `embedded-weights`) or bytes the page hands over.
 
+use std::borrow::Cow;
+use std::cell::RefCell;
 use std::rc::Rc;
 
 use js_sys::{Array, Float32Array, Float64Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
-use crate::capture::session::{CaptureSession, Pose, SessionConfig, SessionOutput};
+use crate::capture::session::{CaptureSession, DescriptionSource, Pose, SessionConfig, SessionModels, SessionOutput};
 use crate::capture::{CaptureModel, Pipeline, WindowContext};
 use crate::image::{Frame, ImageEncoder, PixelLayout};
 use crate::motion::skeleton::{JOINT_COUNT, JOINT_NAMES};
@@ -17,6 +19,7 @@ use crate::optimise::{OptimiseOptions, Stop};
 use crate::prior::VqVaeBundle;
 use crate::sensors::{ImuWindow, Slot};
 use crate::text::StaticTextEncoder;
+use crate::weights::fnv1a64;
 
 fn js_error(error: crate::Error) -> JsError {
     JsError::new(&error.to_string())
@@ -59,6 +62,11 @@ fn bytes_of(value: &JsValue, name: &str) -> Result<Vec<u8>, JsError> {
         return Ok(js_sys::Uint8Array::new(buffer).to_vec());
     }
     Err(JsError::new(&format!("{name} must be a Uint8Array of a weight file's bytes")))
+}
+
+/// [`bytes_of`], or `None` for `null` or `undefined`.
+fn optional_bytes(value: &JsValue, name: &str) -> Result<Option<Vec<u8>>, JsError> {
+    (!value.is_null_or_undefined()).then(|| bytes_of(value, name)).transpose()
 }
 
 /// [`numbers_of`] as f32 (non-finite values pass: the library names them).
@@ -162,7 +170,15 @@ impl MotionDecoder {
 #[wasm_bindgen]
 pub struct MotionCapture {
     pipeline: Rc<Pipeline>,
+    /// Fingerprint of the VQ-VAE file the capture decodes through: a feedback encoder must use
+    /// the same one.
+    prior: u64,
+    /// The feedback loop's encoder, shared with the sessions already started.
+    feedback: SharedFeedback,
 }
+
+/// The encoder that reads generated descriptions, once a page loads it.
+type SharedFeedback = Rc<RefCell<Option<Rc<Pipeline>>>>;
 
 /// One captured window.
 #[wasm_bindgen]
@@ -219,14 +235,51 @@ impl MotionCapture {
         #[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] encoder: JsValue,
         #[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] prior: JsValue,
     ) -> Result<MotionCapture, JsError> {
-        let optional = |value: &JsValue, name: &str| (!value.is_null_or_undefined()).then(|| bytes_of(value, name)).transpose();
-        let model = match (optional(&encoder, "encoder")?, optional(&prior, "prior")?) {
-            (Some(encoder), Some(prior)) => CaptureModel::from_bytes(&encoder, &prior),
-            (None, None) => embedded_model(),
+        let (encoder, prior): (Cow<[u8]>, Cow<[u8]>) = match (optional_bytes(&encoder, "encoder")?, optional_bytes(&prior, "prior")?) {
+            (Some(encoder), Some(prior)) => (encoder.into(), prior.into()),
+            (None, None) => {
+                let (encoder, prior) = embedded_weights().map_err(js_error)?;
+                (encoder.into(), prior.into())
+            }
             _ => return Err(JsError::new("give both the encoder and the VQ-VAE weight bytes, or neither for the embedded model")),
+        };
+        let model = CaptureModel::from_bytes(&encoder, &prior).map_err(js_error)?;
+        Ok(Self { pipeline: Rc::new(Pipeline::new(model)), prior: fnv1a64(&prior), feedback: SharedFeedback::default() })
+    }
+
+    /// The feedback loop's encoder: the bytes of an encoder fine-tuned on generated descriptions
+    /// (the PWA serves `addons/encoder-feedback.f16.bin`), which then reads every description fed
+    /// back with `LiveSession.feedBack`, in this capture's sessions started before or after.
+    /// `prior`: the VQ-VAE bytes this capture was made with, or `null` for the embedded one.
+    #[wasm_bindgen(js_name = loadFeedbackEncoder)]
+    pub fn load_feedback_encoder(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array")] encoder: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array | null | undefined")] prior: JsValue,
+    ) -> Result<(), JsError> {
+        let encoder = bytes_of(&encoder, "encoder")?;
+        let prior: Cow<[u8]> = match optional_bytes(&prior, "prior")? {
+            Some(prior) => prior.into(),
+            None => embedded_weights().map_err(js_error)?.1.into(),
+        };
+        if fnv1a64(&prior) != self.prior {
+            return Err(JsError::new("the feedback encoder must decode through this capture's VQ-VAE: give the VQ-VAE bytes the capture was made with"));
         }
-        .map_err(js_error)?;
-        Ok(Self { pipeline: Rc::new(Pipeline::new(model)) })
+        let model = CaptureModel::from_bytes(&encoder, &prior).map_err(js_error)?;
+        if model.config.text_width != self.pipeline.model.config.text_width {
+            return Err(JsError::new(&format!(
+                "the feedback encoder reads descriptions of {:?} numbers and this capture's reads {:?}: it must read what the capture reads",
+                model.config.text_width, self.pipeline.model.config.text_width
+            )));
+        }
+        *self.feedback.borrow_mut() = Some(Rc::new(Pipeline::new(model)));
+        Ok(())
+    }
+
+    /// Whether `loadFeedbackEncoder` has given this capture the feedback loop's encoder.
+    #[wasm_bindgen(getter, js_name = hasFeedbackEncoder)]
+    pub fn has_feedback_encoder(&self) -> bool {
+        self.feedback.borrow().is_some()
     }
 
     /// The length of the description feature the encoder reads (384, all-MiniLM-L6-v2's), or
@@ -257,7 +310,7 @@ impl MotionCapture {
             .and_then(|text| text.as_string())
             .ok_or_else(|| JsError::new("session options: give a plain object such as { slots: \"LP+LW\" }"))?;
         let config = SessionConfig::from_json(&text).map_err(js_error)?;
-        Ok(LiveSession { session: config.start().map_err(js_error)?, pipeline: self.pipeline.clone() })
+        Ok(LiveSession { session: config.start().map_err(js_error)?, pipeline: self.pipeline.clone(), feedback: self.feedback.clone() })
     }
 
     /// Captures one 64-frame window at 20 fps. `slots` names the worn slots (`"LW+RP"`; LW, RW,
@@ -288,15 +341,16 @@ impl MotionCapture {
     }
 }
 
+/// The encoder's and the VQ-VAE's weight files embedded in the package.
 #[cfg(feature = "embedded-weights")]
-fn embedded_model() -> crate::Result<CaptureModel> {
+fn embedded_weights() -> crate::Result<(&'static [u8], &'static [u8])> {
     static ENCODER: &[u8] = include_bytes!("../weights/encoder-cpu.f16.bin");
     static PRIOR: &[u8] = include_bytes!("../weights/vqvae-part_aware-cpu.f16.bin");
-    CaptureModel::from_bytes(ENCODER, PRIOR)
+    Ok((ENCODER, PRIOR))
 }
 
 #[cfg(not(feature = "embedded-weights"))]
-fn embedded_model() -> crate::Result<CaptureModel> {
+fn embedded_weights() -> crate::Result<(&'static [u8], &'static [u8])> {
     Err(crate::Error::Model("this build embeds no weights (feature `embedded-weights`): pass the encoder and VQ-VAE weight bytes".into()))
 }
 
@@ -484,6 +538,7 @@ extern "C" {
 pub struct LiveSession {
     session: CaptureSession,
     pipeline: Rc<Pipeline>,
+    feedback: SharedFeedback,
 }
 
 /// Frames given out by `step()` or `finish()`.
@@ -572,8 +627,27 @@ impl LiveSession {
     /// `/api/embed-text` and `/api/describe` answer as `feature`), or `null` for the IMUs alone.
     /// Needs an encoder that reads text.
     pub fn describe(&mut self, #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null")] feature: JsValue) -> Result<(), JsError> {
-        let feature = optional_feature(&feature, "description")?;
-        self.session.describe(feature, &self.pipeline).map_err(js_error)
+        self.read_description(&feature, DescriptionSource::Given)
+    }
+
+    /// As `describe`, for a description the server generated from this session's own codes
+    /// (`/api/describe`'s `feature`), the paper's feedback loop: the encoder of
+    /// `MotionCapture.loadFeedbackEncoder` reads it when one is loaded (an encoder not fine-tuned
+    /// on generated descriptions captures slightly worse with them than without).
+    #[wasm_bindgen(js_name = feedBack)]
+    pub fn feed_back(&mut self, #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null")] feature: JsValue) -> Result<(), JsError> {
+        self.read_description(&feature, DescriptionSource::Generated)
+    }
+
+    fn read_description(&mut self, feature: &JsValue, source: DescriptionSource) -> Result<(), JsError> {
+        let feature = optional_feature(feature, "description")?;
+        self.with_models(|session, models| session.describe(feature, source, models))
+    }
+
+    /// Runs `call` on the session with the capture's models (the feedback encoder as loaded now).
+    fn with_models<T>(&mut self, call: impl FnOnce(&mut CaptureSession, SessionModels) -> crate::Result<T>) -> Result<T, JsError> {
+        let feedback = self.feedback.borrow().clone();
+        call(&mut self.session, SessionModels { capture: &self.pipeline, feedback: feedback.as_deref() }).map_err(js_error)
     }
 
     /// What the camera sees, for the windows captured from now on: a frame's image feature
@@ -586,13 +660,13 @@ impl LiveSession {
 
     /// Captures every complete window and returns the frames that are final.
     pub fn step(&mut self) -> Result<SessionFrames, JsError> {
-        let output = self.session.step(&self.pipeline).map_err(js_error)?;
+        let output = self.with_models(|session, models| session.step(models))?;
         Ok(SessionFrames { output })
     }
 
     /// The end of a recording: every frame still held.
     pub fn finish(&mut self) -> Result<SessionFrames, JsError> {
-        let output = self.session.finish(&self.pipeline).map_err(js_error)?;
+        let output = self.with_models(|session, models| session.finish(models))?;
         Ok(SessionFrames { output })
     }
 

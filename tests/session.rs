@@ -7,7 +7,7 @@ use ego4o::capture::Pipeline;
 use ego4o::sensors::ImuWindow;
 use ego4o::sensors::{PerSlot, Slot};
 use ego4o::sensors::stream::{GRAVITY, OrientationFormat, StreamFormat, earth_to_world};
-use ego4o::capture::session::{CaptureSession, Pose, SessionConfig, SessionOptions, SessionOutput};
+use ego4o::capture::session::{CaptureSession, DescriptionSource, Pose, SessionConfig, SessionModels, SessionOptions, SessionOutput};
 use glam::{Mat3, Quat, Vec3};
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -57,12 +57,13 @@ fn device_sample(bone: Mat3, acceleration: Vec3, mounting: Mat3, turn: Quat) -> 
 
 /// Pushes `window` at about 100 Hz with jittered timestamps from `start_ms`, interpolating the
 /// 20 fps signals, and steps the session every 50 samples; returns everything given out.
-fn stream(session: &mut CaptureSession, pipeline: &Pipeline, window: &ImuWindow, wearing: Wearing, start_ms: f64) -> Vec<SessionOutput> {
-    stream_shaken(session, pipeline, window, wearing, start_ms, |_| Vec3::ZERO)
+fn stream<'a>(session: &mut CaptureSession, models: impl Into<SessionModels<'a>>, window: &ImuWindow, wearing: Wearing, start_ms: f64) -> Vec<SessionOutput> {
+    stream_shaken(session, models, window, wearing, start_ms, |_| Vec3::ZERO)
 }
 
 /// [`stream`], each sample's acceleration (in the body's world) plus `shake` of its time in ms.
-fn stream_shaken(session: &mut CaptureSession, pipeline: &Pipeline, window: &ImuWindow, wearing: Wearing, start_ms: f64, shake: impl Fn(f64) -> Vec3) -> Vec<SessionOutput> {
+fn stream_shaken<'a>(session: &mut CaptureSession, models: impl Into<SessionModels<'a>>, window: &ImuWindow, wearing: Wearing, start_ms: f64, shake: impl Fn(f64) -> Vec3) -> Vec<SessionOutput> {
+    let models = models.into();
     let duration_ms = (window.frames - 1) as f64 * 50.0;
     let mut outputs = Vec::new();
     let mut sample = 0;
@@ -85,10 +86,10 @@ fn stream_shaken(session: &mut CaptureSession, pipeline: &Pipeline, window: &Imu
         }
         sample += 1;
         if sample % 50 == 0 {
-            outputs.push(session.step(pipeline).unwrap());
+            outputs.push(session.step(models).unwrap());
         }
     }
-    outputs.push(session.finish(pipeline).unwrap());
+    outputs.push(session.finish(models).unwrap());
     outputs
 }
 
@@ -458,29 +459,62 @@ fn a_description_reaches_the_windows_captured_after_it() {
     let window = long_window();
     let slots = window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
     let mut session = phone_session(&slots);
-    let refused = session.describe(Some(stand_in_feature(1)), &Pipeline::new(fresh_model(None, None))).unwrap_err().to_string();
+    let refused = session.describe(Some(stand_in_feature(1)), DescriptionSource::Given, &Pipeline::new(fresh_model(None, None))).unwrap_err().to_string();
     assert!(refused.contains("reads no text"), "{refused}");
 
     // A freshly initialised encoder that reads text: this checks the plumbing, not what a
     // description teaches. Bad features are refused; a description changes the motion of the
     // windows after it, and taking it back restores the motion without one.
     let reading = Pipeline::new(fresh_model(Some(384), None));
-    assert!(session.describe(Some(vec![0.5; 3]), &reading).unwrap_err().to_string().contains("384"));
+    assert!(session.describe(Some(vec![0.5; 3]), DescriptionSource::Given, &reading).unwrap_err().to_string().contains("384"));
     let mut broken = stand_in_feature(1);
     broken[0] = f32::NAN;
-    assert!(session.describe(Some(broken), &reading).unwrap_err().to_string().contains("not finite"));
+    assert!(session.describe(Some(broken), DescriptionSource::Given, &reading).unwrap_err().to_string().contains("not finite"));
     let plain = joints_of(&stream(&mut phone_session(&slots), &reading, &window, PLAIN, 0.0));
     // Loud, so that a random projection's effect shows through a random encoder.
     let loud: Vec<f32> = stand_in_feature(1).iter().map(|x| x * 100.0).collect();
-    session.describe(Some(loud), &reading).unwrap();
+    session.describe(Some(loud), DescriptionSource::Given, &reading).unwrap();
     let described = joints_of(&stream(&mut session, &reading, &window, PLAIN, 0.0));
     let moved = pose_difference(&plain, &described);
     assert!(moved > 1e-3, "the description moved the motion by {moved} m only");
     let mut session = phone_session(&slots);
-    session.describe(Some(stand_in_feature(1)), &reading).unwrap();
-    session.describe(None, &reading).unwrap();
+    session.describe(Some(stand_in_feature(1)), DescriptionSource::Given, &reading).unwrap();
+    session.describe(None, DescriptionSource::Given, &reading).unwrap();
     let taken_back = joints_of(&stream(&mut session, &reading, &window, PLAIN, 0.0));
     assert!(pose_difference(&plain, &taken_back) < 1e-5);
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_generated_description_is_read_by_the_feedback_encoder_and_a_typed_one_by_the_capture_encoder() {
+    let window = long_window();
+    let slots = window.slots().iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+    // Two encoders that read text and capture differently: the shipped one, and a fresh one as
+    // the feedback encoder (the plumbing, not what either learned).
+    let capture = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let feedback = Pipeline::new(fresh_model(Some(384), None));
+    let models = SessionModels { capture: &capture, feedback: Some(&feedback) };
+    let feature = stand_in_feature(2);
+    let described = |source, models: SessionModels| {
+        let mut session = phone_session(&slots);
+        session.describe(Some(feature.clone()), source, models).unwrap();
+        joints_of(&stream(&mut session, models, &window, PLAIN, 0.0))
+    };
+    let by_capture = described(DescriptionSource::Given, (&capture).into());
+    let by_feedback = described(DescriptionSource::Given, (&feedback).into());
+    assert!(pose_difference(&by_capture, &by_feedback) > 1e-3, "the two encoders must differ for this test to tell them apart");
+    assert!(pose_difference(&described(DescriptionSource::Given, models), &by_capture) < 1e-6, "a typed description is the capture encoder's");
+    assert!(pose_difference(&described(DescriptionSource::Generated, models), &by_feedback) < 1e-6, "a generated one is the feedback encoder's");
+    // Without a feedback encoder the capture encoder reads generated descriptions too, and the
+    // IMUs alone are always the capture encoder's.
+    assert!(pose_difference(&described(DescriptionSource::Generated, (&capture).into()), &by_capture) < 1e-6);
+    let alone = joints_of(&stream(&mut phone_session(&slots), models, &window, PLAIN, 0.0));
+    assert!(pose_difference(&alone, &joints_of(&stream(&mut phone_session(&slots), &capture, &window, PLAIN, 0.0))) < 1e-6);
+    // A feedback encoder that reads no text refuses a generated description, keeping none.
+    let blind = Pipeline::new(fresh_model(None, None));
+    let mut session = phone_session(&slots);
+    let refused = session.describe(Some(feature.clone()), DescriptionSource::Generated, SessionModels { capture: &capture, feedback: Some(&blind) }).unwrap_err().to_string();
+    assert!(refused.contains("reads no text"), "{refused}");
+    assert!(pose_difference(&alone, &joints_of(&stream(&mut session, models, &window, PLAIN, 0.0))) < 1e-6);
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -504,7 +538,7 @@ fn a_camera_frame_reaches_the_windows_captured_after_it() {
     // the motion without them.
     let mut both = phone_session(&slots);
     both.see(Some(frame.clone()), &reading).unwrap();
-    both.describe(Some(stand_in_feature(1)), &reading).unwrap();
+    both.describe(Some(stand_in_feature(1)), DescriptionSource::Given, &reading).unwrap();
     let seen_and_described = joints_of(&stream(&mut both, &reading, &window, PLAIN, 0.0));
     assert!(pose_difference(&seen, &seen_and_described) > 1e-4);
     let mut taken_back = phone_session(&slots);

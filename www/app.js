@@ -16,6 +16,8 @@ const COUNTDOWN_S = Number(params.get("countdown") ?? 3);
 const CALIBRATION_S = 3;
 const STEP_EVERY_MS = 100;
 const FRAME_MS = 1000 / MOTION_FPS;
+/** The feedback loop's encoder, fine-tuned on generated descriptions (not in the package). */
+const LOOP_ADD_ON_URL = "addons/encoder-cpu-generated-tuned.f16.bin";
 const SLOT_NAMES = { LW: "left wrist", RW: "right wrist", LP: "left pocket", RP: "right pocket", H: "head" };
 
 // What tests read (window.ego4o); also the page's own state.
@@ -162,7 +164,7 @@ function startRun(pipeline, { clock, stop, speed = 1, label }) {
     if (eager && soon === null && pipeline.ready()) soon = setTimeout(step, 0);
   };
   const statusTimer = setInterval(renderStatus, 500);
-  if (doing?.feature) pipeline.describe(doing.feature);
+  if (doing?.feature) readDescription(pipeline, doing.feature, doing.source);
   if (camera?.feature) pipeline.see(camera.feature);
   run = {
     pipeline, clock, label,
@@ -177,6 +179,21 @@ function startRun(pipeline, { clock, stop, speed = 1, label }) {
   };
   renderStatus();
   return run;
+}
+
+/** A description for the windows from now on: typed ones to the package's encoder, fed-back
+ * ones to the loop's (see doing.js). */
+function readDescription(pipeline, feature, source) {
+  if (source === "described") pipeline?.feedBack(feature);
+  else pipeline?.describe(feature);
+}
+
+/** Fetches the loop's encoder once and hands it to the capture (its sessions read it at once). */
+async function loadLoopEncoder() {
+  if (capture.hasFeedbackEncoder) return;
+  const response = await fetch(LOOP_ADD_ON_URL);
+  if (!response.ok) throw new Error(`the loop's encoder is not served here (${response.status} for ${LOOP_ADD_ON_URL})`);
+  capture.loadFeedbackEncoder(new Uint8Array(await response.arrayBuffer()), null);
 }
 
 function stopRun() {
@@ -511,7 +528,7 @@ async function boot() {
   // The offline table is built on first use (it is inside the package; this only parses it).
   let embedder = null;
   const offline = (text) => (embedder ??= new TextEmbedder()).embed(text);
-  doing = new Doing($("doing"), (feature) => run?.pipeline.describe(feature), location.origin, offline);
+  doing = new Doing($("doing"), (feature, source) => readDescription(run?.pipeline, feature, source), location.origin, offline, loadLoopEncoder);
   camera = new Camera($("camera"), (feature) => run?.pipeline.see(feature), (bytes) => new ImageEncoder(bytes));
   describer = new Describer($("description"), location.origin, (answer) => doing.described(answer));
   describer.check();
@@ -572,6 +589,8 @@ window.ego4o = {
   get jointNames() { return hooks.jointNames; },
   get description() { return describer?.latest ?? null; },
   get descriptions() { return describer?.count ?? 0; },
+  get loopEncoder() { return capture?.hasFeedbackEncoder ?? false; },
+  get fedBack() { return doing?.fedBack ?? 0; },
   get cameraFrames() { return camera?.frames ?? 0; },
   get imageWidth() { return capture?.imageWidth; },
   latencies: hooks.latencies,

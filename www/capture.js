@@ -76,6 +76,11 @@ export class Pipeline {
     if (!this.closed) this.session.describe(feature);
   }
 
+  /** As describe, for a description the server generated from this session's codes (the loop). */
+  feedBack(feature) {
+    if (!this.closed) this.session.feedBack(feature);
+  }
+
   /** A camera frame's image feature (Float32Array of 5120) for the windows from now on; null: none. */
   see(feature) {
     if (!this.closed) this.session.see(feature);

@@ -2,22 +2,30 @@
 // encoder's text token. The page never downloads a text model: the server's POST /api/embed-text
 // turns the text into its 384-number sentence feature (MiniLM's), and a description from
 // /api/describe carries its own. Without the server, the package's offline table (TextEmbedder,
-// distilled from MiniLM, cosine 0.8-0.9 to it) reads the text instead, and says so. Shown only
-// when the model reads text.
+// distilled from MiniLM, cosine 0.8-0.9 to it) reads the text instead, and says so. The feedback
+// switch first loads the loop's own encoder (an add-on served beside the page, fine-tuned on
+// generated descriptions: the package's encoder captures slightly worse with them than without);
+// fed-back descriptions go to it, typed ones to the package's. Shown only when the model reads text.
 
 export class Doing {
   /**
    * @param form the #doing form (text box, submit, "sensors only", feedback switch, state line)
-   * @param apply called with a Float32Array feature, or null for the sensors alone
+   * @param apply called with a Float32Array feature (or null for the sensors alone) and its
+   *   source, "typed" or "described"
    * @param offline text => Float32Array without the server (throws on a text it cannot read)
+   * @param loadLoop async () => loads the loop's encoder (throws when it cannot)
    */
-  constructor(form, apply, base = location.origin, offline = null) {
+  constructor(form, apply, base = location.origin, offline = null, loadLoop = async () => {}) {
     this.form = form;
     this.apply = apply;
     this.base = base;
     this.offline = offline;
+    this.loadLoop = loadLoop;
     this.feature = null; // what capture reads now (kept for the next run)
     this.source = null; // "typed" or "described"
+    this.loopReady = false; // the loop's encoder is loaded
+    this.fedBack = 0; // descriptions fed back so far
+    form.querySelector("#feedback").addEventListener("change", (event) => this.switched(event.target.checked));
     form.addEventListener("submit", (event) => {
       event.preventDefault();
       this.typed(form.querySelector("#doing-text").value);
@@ -31,7 +39,25 @@ export class Doing {
   }
 
   get feedback() {
-    return this.form.querySelector("#feedback").checked;
+    return this.form.querySelector("#feedback").checked && this.loopReady;
+  }
+
+  /** The feedback switch: on loads the loop's encoder first; off takes a fed-back description back. */
+  async switched(on) {
+    if (!on) {
+      if (this.source === "described") this.set(null, null, "Sensors only: descriptions are no longer fed back.");
+      return;
+    }
+    if (this.loopReady) return this.state("Descriptions are fed back into the capture.");
+    this.state("Loading the loop's encoder…");
+    try {
+      await this.loadLoop();
+      this.loopReady = true;
+      this.state("Descriptions are fed back into the capture (to the encoder fine-tuned on them).");
+    } catch (error) {
+      this.form.querySelector("#feedback").checked = false;
+      this.state(`Not fed back: ${error.message}`);
+    }
   }
 
   async typed(text) {
@@ -67,17 +93,20 @@ export class Doing {
   /** A description from the server: fed back when the switch is on and nothing was typed. */
   described(answer) {
     if (!this.feedback || this.source === "typed" || !answer?.feature) return;
-    this.set(Float32Array.from(answer.feature), "described", `Fed back: "${answer.text}".`);
+    if (this.set(Float32Array.from(answer.feature), "described", `Fed back: "${answer.text}".`)) this.fedBack++;
   }
 
+  /** True when capture took the feature. */
   set(feature, source, message) {
     try {
-      this.apply(feature);
+      this.apply(feature, source);
       this.feature = feature;
       this.source = source;
       this.state(message);
+      return true;
     } catch (error) {
       this.state(`Not used: ${error.message}`);
+      return false;
     }
   }
 

@@ -1,6 +1,6 @@
 // Service worker: precaches the app shell, the wasm package (the model weights are inside the
-// .wasm) and the vendored three.js / fflate, so a reload with no network still runs (the image
-// add-on, fetched only when a camera is used, is kept once fetched). Same-origin
+// .wasm) and the vendored three.js / fflate, so a reload with no network still runs (the add-ons,
+// the image encoder and the feedback loop's encoder, fetched only when used, are kept once fetched). Same-origin
 // GETs go to the network first (so an update shows at once) and fall back to the cache; the
 // relay (/api/) is never cached.
 const CACHE = "ego4o-v4";

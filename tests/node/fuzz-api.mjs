@@ -140,7 +140,7 @@ const OPERATIONS = {
         if (random() < 0.01) session[pick(["calibrateStanding", "calibrateSeated", "calibrateTPose"])](maybe(() => pick([1, 2, 5])), random() < 0.5 ? undefined : number());
         if (random() < 0.01) {
           try {
-            session.describe(maybe(() => Float32Array.from({ length: 384 }, () => random() - 0.5)));
+            session[pick(["describe", "feedBack"])](maybe(() => Float32Array.from({ length: 384 }, () => random() - 0.5)));
           } catch (error) {
             if (error instanceof WebAssembly.RuntimeError) throw error;
           }
@@ -192,6 +192,11 @@ const OPERATIONS = {
   },
   loadCapture: () => {
     new MotionCapture(random() < 0.8 ? mutated(weights.encoder) : anything(), weights.prior).free();
+    return [];
+  },
+  // The feedback loop's encoder: a mutated one that loads is then read by the sessions' feedBack.
+  loadFeedbackEncoder: () => {
+    capture.loadFeedbackEncoder(random() < 0.8 ? mutated(weights.encoder) : anything(), random() < 0.9 ? weights.prior : anything());
     return [];
   },
 };

@@ -117,6 +117,9 @@ enum Model {
         encoder: PathBuf,
         #[arg(long, default_value = "weights/vqvae-part_aware-cpu.bin")]
         prior: PathBuf,
+        /// Copies the encoder alone (an add-on that decodes through the package's VQ-VAE).
+        #[arg(long)]
+        encoder_only: bool,
     },
     /// No training: EfficientNet-Lite0's ImageNet weights from their PyTorch `.pth` as the image
     /// encoder's add-on file (without the classifier), with a `.json` record beside it.
@@ -184,7 +187,7 @@ fn main() -> ego4o_lab::Result<()> {
         Model::Imuposer { prior, run } => runs::train_imuposer(&prior, &run, &command),
         Model::Describe(options) => runs::train_describe(&options, &command),
         Model::TextTable(options) => text_table::train_text_table(&options, &command),
-        Model::HalfPrecision { encoder, prior } => runs::half_precision(&encoder, &prior, &command),
+        Model::HalfPrecision { encoder, prior, encoder_only } => runs::half_precision(&encoder, &prior, encoder_only, &command),
         Model::ImageAddon(options) => image_addon::image_addon(&options, &command),
         Model::Views { run, image, sheet, sheet_views } => runs::render_views(&run, &image, sheet.as_deref(), sheet_views),
         Model::Repack { prior, encoder, imuposer } => runs::repack(&prior, encoder.as_deref(), imuposer.as_deref()),

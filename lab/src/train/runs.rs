@@ -507,14 +507,14 @@ pub fn train_imuposer(prior: &Path, run: &RunOptions, command: &str) -> Result<(
 
 /// No training: f16 copies of a trained encoder and its VQ-VAE (`<name>.f16.bin`, with a `.json`
 /// naming the source), which the npm package embeds.
-pub fn half_precision(encoder: &Path, prior: &Path, command: &str) -> Result<()> {
+pub fn half_precision(encoder: &Path, prior: &Path, encoder_only: bool, command: &str) -> Result<()> {
     let prior_bytes = read_file(prior)?;
     let model = CaptureModel::from_bytes(&read_file(encoder)?, &prior_bytes)?;
-    // The prior as trained, not the capture model's copy (which may hold a tuned decoder).
-    let copies = [
-        (encoder, model.encoder_bytes(Precision::Half)?),
-        (prior, VqVaeBundle::from_bytes(&prior_bytes)?.to_bytes_with(Precision::Half)?),
-    ];
+    let mut copies = vec![(encoder, model.encoder_bytes(Precision::Half)?)];
+    if !encoder_only {
+        // The prior as trained, not the capture model's copy (which may hold a tuned decoder).
+        copies.push((prior, VqVaeBundle::from_bytes(&prior_bytes)?.to_bytes_with(Precision::Half)?));
+    }
     for (source, bytes) in copies {
         let record = serde_json::json!({
             "precision": "f16",
