@@ -330,6 +330,12 @@ try {
   });
   const addOnBytes = statSync(path.join(root, "weights/image-efficientnet-lite0.bin")).size;
   check("the image add-on is served; the camera form shows only for a model that reads images", camera.status === 200 && camera.bytes === addOnBytes && camera.shown === (camera.imageWidth !== null), JSON.stringify(camera));
+  // The feedback switch loads the loop's own encoder (an add-on beside the page) before anything
+  // is fed back.
+  await page.check("#feedback");
+  await page.waitForFunction(() => window.ego4o.loopEncoder || /Not fed back/.test(document.getElementById("doing-state").textContent), null, { timeout: 60000 }).catch(() => {});
+  const loop = await page.evaluate(() => ({ loaded: window.ego4o.loopEncoder, state: document.getElementById("doing-state").textContent }));
+  check("the feedback switch loads the loop's encoder", loop.loaded && /fed back into the capture/.test(loop.state), JSON.stringify(loop));
   await page.selectOption("#phone-slot", "RP");
   await page.selectOption("#phone-source", "browser");
   await page.selectOption("#watch-slot", "LW");
@@ -350,17 +356,22 @@ try {
   await new Promise((r) => setTimeout(r, startEpoch + CALIBRATE_AT_MS - Date.now()));
   await page.selectOption("#calibration-pose", "seated");
   await page.click("#calibrate");
-  // What the person says they are doing reaches the capture (the server embeds the text).
-  await page.fill("#doing-text", "sits on a chair, then stands up");
-  await page.click("#doing button[type=submit]");
   // Frames rendered must keep growing while the recording plays.
   const rendered = [];
   const endAt = startEpoch + STILL_MS + recording.seconds * 1000 + 1500;
   const screenshotAt = startEpoch + STILL_MS + recording.seconds * 700;
   let screenshot = false;
+  let typed = false;
   while (Date.now() < endAt) {
     await new Promise((r) => setTimeout(r, 2000));
     rendered.push(await page.evaluate(() => window.ego4o.framesRendered));
+    // Once a description has been fed back (or by the screenshot), what the person says they are
+    // doing reaches the capture instead (the server embeds the text).
+    if (!typed && (Date.now() >= screenshotAt || (await page.evaluate(() => window.ego4o.fedBack)) > 0)) {
+      typed = true;
+      await page.fill("#doing-text", "sits on a chair, then stands up");
+      await page.click("#doing button[type=submit]");
+    }
     if (!screenshot && Date.now() >= screenshotAt) {
       // Mid-recording, while both devices stream.
       screenshot = true;
@@ -388,6 +399,7 @@ try {
     errors: window.ego4o.errors,
     description: window.ego4o.description,
     descriptions: window.ego4o.descriptions,
+    fedBack: window.ego4o.fedBack,
     descriptionShown: document.getElementById("description").textContent,
     doingShown: !document.getElementById("doing").hidden,
     doingState: document.getElementById("doing-state").textContent,
@@ -405,6 +417,7 @@ try {
   check("the watch's relayed samples reached the page", watchRow && watchRow.samples >= 0.9 * posted.posted && live.relay?.samples > 0, `posted ${posted.posted} in ${posted.messages} pushes (${posted.failures} failed), page got ${live.relay?.samples} (${live.relay?.dropped} dropped), status ${watchRow?.samples}`);
   check("watch rate shown near the rate sent", watchRow && Math.abs(watchRow.rateHz - posted.rateHz) / posted.rateHz < 0.2, `sent ${posted.rateHz.toFixed(1)} Hz, shown ${watchRow?.rateHz.toFixed(1)} Hz`);
   check("a description of the replayed motion appears under the skeleton", live.descriptions >= 1 && live.description?.text?.length > 0 && live.descriptionShown === live.description.text, `${live.descriptions} descriptions, shown ${JSON.stringify(live.descriptionShown)}`);
+  check("a description the server generated is fed back to the loop's encoder", live.fedBack >= 1, `${live.fedBack} fed back of ${live.descriptions} descriptions`);
   check("a typed description reaches the capture", live.doingShown && /now reads/.test(live.doingState), `form shown: ${live.doingShown}; ${JSON.stringify(live.doingState)}`);
   report.description = live.description && { text: live.description.text, model: live.description.model, ms: live.description.ms, descriptions: live.descriptions };
   check("the status table shows both devices", live.table.length === 2 && live.table.every((r) => Number(r[2]) > 0), JSON.stringify(live.table));
