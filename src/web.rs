@@ -248,8 +248,9 @@ impl MotionCapture {
     }
 
     /// The feedback loop's encoder: the bytes of an encoder fine-tuned on generated descriptions
-    /// (the PWA serves `addons/encoder-feedback.f16.bin`), which then reads every description fed
-    /// back with `LiveSession.feedBack`, in this capture's sessions started before or after.
+    /// (the PWA serves `addons/encoder-cpu-generated-tuned.f16.bin`), which then reads every
+    /// description fed back with `LiveSession.feedBack`, in this capture's sessions started
+    /// before or after.
     /// `prior`: the VQ-VAE bytes this capture was made with, or `null` for the embedded one.
     #[wasm_bindgen(js_name = loadFeedbackEncoder)]
     pub fn load_feedback_encoder(
