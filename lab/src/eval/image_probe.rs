@@ -28,7 +28,8 @@ use crate::data::read_file;
 use crate::linear::cholesky_solve;
 use crate::render::VIEW_SIZE;
 use crate::render::features::{real_frames, set_seed, view_seed};
-use crate::render::window::{view_frame, window_view};
+use crate::render::style::PITCH_DEGREES;
+use crate::render::window::{view_frame, window_view_pitched};
 use crate::report::{command, table, write_report};
 
 /// Also its flags.
@@ -36,6 +37,12 @@ use crate::report::{command, table, write_report};
 pub struct ImageProbeOptions {
     #[arg(long, default_value = DEFAULT_MANIFEST)]
     pub manifest: PathBuf,
+    /// The camera's pitch below the horizon, degrees, drawn per view between these (the image
+    /// token's views use the default): how much more a camera looking further down shows.
+    #[arg(long, default_value_t = PITCH_DEGREES.start)]
+    pub pitch_min: f32,
+    #[arg(long, default_value_t = PITCH_DEGREES.end)]
+    pub pitch_max: f32,
     /// The windows the probe is fitted on (every 8 frames, not mirrored), spread evenly.
     #[arg(long, default_value = "bandai:train,hdm05:train")]
     pub train: String,
@@ -127,6 +134,8 @@ pub struct ImageProbeReport {
     /// The capture whose error is probed: encoder file and configuration, without optimisation.
     pub capture_encoder: String,
     pub capture_configuration: String,
+    /// The range the views' camera pitch was drawn from, degrees below the horizon.
+    pub pitch_degrees: [f32; 2],
     pub seconds: f64,
 }
 
@@ -165,9 +174,17 @@ fn target(pose: &[Vec3]) -> Vec<f64> {
         .collect()
 }
 
+/// How the probed views are made and read.
+struct Viewing<'a> {
+    encoder: &'a ImageEncoder,
+    cells: usize,
+    pitch_degrees: std::ops::Range<f32>,
+}
+
 /// The samples of `count` windows spread over `set` (all of them when `count` is larger), seen
 /// in looks seeded by `name`.
-fn samples(set: &WindowSet, name: &str, count: usize, cells: usize, encoder: &ImageEncoder, capture: &ProbedCapture) -> Result<Vec<Sample>> {
+fn samples(set: &WindowSet, name: &str, count: usize, viewing: &Viewing, capture: &ProbedCapture) -> Result<Vec<Sample>> {
+    let Viewing { encoder, cells, .. } = *viewing;
     let (seed, total) = (set_seed(name), set.windows.len());
     let count = count.min(total);
     let started = Instant::now();
@@ -176,7 +193,7 @@ fn samples(set: &WindowSet, name: &str, count: usize, cells: usize, encoder: &Im
         let index = k * total / count;
         let joints = real_frames(set, index)?;
         let frame = view_frame(&joints);
-        let view = window_view(&joints, view_seed(seed, index));
+        let view = window_view_pitched(&joints, view_seed(seed, index), viewing.pitch_degrees.clone());
         let map = encoder.feature_map(Frame { bytes: &view.rgba, width: VIEW_SIZE, height: VIEW_SIZE, layout: PixelLayout::Rgba })?;
         let signals = synthesise_window(&recover_joints(&set.windows[index], MOTION_FPS)?, &capture.slots, VirtualImuOptions::default())?;
         let captured = capture.model.capture(&[signals])?.remove(0).joints;
@@ -317,13 +334,17 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
         return Err(format!("--held-out {} leaves no window of --train-windows {} to fit on", options.held_out, options.train_windows).into());
     }
     let manifest = Manifest::load(&options.manifest)?;
+    if !(0.0..=90.0).contains(&options.pitch_min) || !(options.pitch_min < options.pitch_max && options.pitch_max <= 90.0) {
+        return Err(format!("--pitch-min {} and --pitch-max {} must be degrees with 0 <= min < max <= 90", options.pitch_min, options.pitch_max).into());
+    }
     let encoder = ImageEncoder::from_bytes(&read_file(&options.image_model)?)?;
+    let viewing = Viewing { encoder: &encoder, cells: options.cells, pitch_degrees: options.pitch_min..options.pitch_max };
     let model = CaptureModel::from_bytes(&read_file(&options.encoder)?, &read_file(&options.prior)?)?;
     let capture = ProbedCapture { model: &model, slots: parse_configuration(&options.configuration)? };
     let kinds = ["pooled".to_string(), format!("grid {0}x{0}", options.cells)];
     let train_set = load_windows(&manifest.files_of(&parse_parts(&options.train)?)?, 8, false)?;
     println!("probe train {}: {}", options.train, train_set.summary());
-    let mut train = samples(&train_set, &format!("probe train {}", options.train), options.train_windows, options.cells, &encoder, &capture)?;
+    let mut train = samples(&train_set, &format!("probe train {}", options.train), options.train_windows, &viewing, &capture)?;
     // Every k-th window is held out, so both halves spread over the set.
     let stride = train.len() / options.held_out.max(1);
     let (mut fit, mut held_out) = (Vec::new(), Vec::new());
@@ -351,7 +372,7 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
     for part in parse_parts(&options.val)? {
         let set = manifest.scoring_windows(&part)?;
         let name = part.to_string();
-        let scored = samples(&set, &name, set.windows.len(), options.cells, &encoder, &capture)?;
+        let scored = samples(&set, &name, set.windows.len(), &viewing, &capture)?;
         let constant = vec![train_mean.clone(); scored.len()];
         let probe_scores = kinds
             .iter()
@@ -379,7 +400,16 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
         sets.push(SetScores { set: name, windows: scored.len(), train_mean, probes: probe_scores, capture: capture_scores });
     }
     let report = ImageProbeReport {
-        command: format!("{} --train-windows {} --held-out {} --cells {} --configuration {}", command("eval", "image-probe"), options.train_windows, options.held_out, options.cells, options.configuration),
+        command: format!(
+            "{} --train-windows {} --held-out {} --cells {} --configuration {} --pitch-min {} --pitch-max {}",
+            command("eval", "image-probe"),
+            options.train_windows,
+            options.held_out,
+            options.cells,
+            options.configuration,
+            options.pitch_min,
+            options.pitch_max
+        ),
         image_model: options.image_model.display().to_string(),
         train: options.train.clone(),
         fit_windows: fit.len(),
@@ -388,6 +418,7 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
         sets,
         capture_encoder: options.encoder.display().to_string(),
         capture_configuration: options.configuration.clone(),
+        pitch_degrees: [options.pitch_min, options.pitch_max],
         seconds: started.elapsed().as_secs_f64(),
     };
     write_report(&options.reports, &options.name, &report, &markdown(&report))?;
@@ -397,8 +428,8 @@ pub fn run(options: &ImageProbeOptions) -> Result<ImageProbeReport> {
 
 fn markdown(report: &ImageProbeReport) -> String {
     let mut out = format!(
-        "# What a head camera's view tells the image features\n\nGenerated by `{}`.\n\nA ridge probe from the features of a window's rendered view (its middle real frame, a random look) to the hands, elbows, knees, ankles and pelvis relative to the head, in the body's heading frame; fitted on {} windows of `{}`, its strength chosen on {} more held out. `pooled` is the map's global average (1280 numbers, the image token's feature until this probe); the grid averages it over regions of the view, so it keeps where things are (a frame's feature now: `image::FEATURE_GRID`). Mean joint error, mm (lower is better), beside predicting the fitted windows' mean.\n",
-        report.command, report.fit_windows, report.train, report.held_out_windows
+        "# What a head camera's view tells the image features\n\nGenerated by `{}`.\n\nA ridge probe from the features of a window's rendered view (its middle real frame, a random look, the camera pitched {}-{} degrees below the horizon) to the hands, elbows, knees, ankles and pelvis relative to the head, in the body's heading frame; fitted on {} windows of `{}`, its strength chosen on {} more held out. `pooled` is the map's global average (1280 numbers, the image token's feature until this probe); the grid averages it over regions of the view, so it keeps where things are (a frame's feature now: `image::FEATURE_GRID`). Mean joint error, mm (lower is better), beside predicting the fitted windows' mean.\n",
+        report.command, report.pitch_degrees[0], report.pitch_degrees[1], report.fit_windows, report.train, report.held_out_windows
     );
     for set in &report.sets {
         out += &format!("\n## {} ({} windows)\n\n", set.set, set.windows);

@@ -64,7 +64,14 @@ fn skin(rng: &mut impl Rng) -> Vec3 {
 }
 
 impl ViewStyle {
+    /// A look drawn at random, the camera pitched within [`PITCH_DEGREES`].
     pub fn random(rng: &mut impl Rng) -> Self {
+        Self::random_pitched(rng, PITCH_DEGREES)
+    }
+
+    /// [`Self::random`] with the camera pitched within `pitch_degrees` below the horizon (the
+    /// same draws, so the default range gives the same looks).
+    pub fn random_pitched(rng: &mut impl Rng, pitch_degrees: std::ops::Range<f32>) -> Self {
         let ground = match rng.random_range(0..3) {
             0 => GroundTexture::Checker { tile: rng.random_range(0.2..1.0) },
             1 => GroundTexture::Stripes { width: rng.random_range(0.05..0.5), angle: rng.random_range(0.0..std::f32::consts::PI) },
@@ -88,7 +95,7 @@ impl ViewStyle {
         let azimuth: f32 = rng.random_range(0.0..std::f32::consts::TAU);
         let sky_tint = colour(rng) * 0.3;
         Self {
-            pitch: rng.random_range(PITCH_DEGREES).to_radians(),
+            pitch: rng.random_range(pitch_degrees).to_radians(),
             fov: rng.random_range(FOV_DEGREES).to_radians(),
             skin: skin(rng),
             top: colour(rng),
