@@ -232,8 +232,8 @@ impl MotionCapture {
     /// caches its own.
     #[wasm_bindgen(constructor)]
     pub fn new(
-        #[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] encoder: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] prior: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "Uint8Array | null")] encoder: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "Uint8Array | null")] prior: JsValue,
     ) -> Result<MotionCapture, JsError> {
         let (encoder, prior): (Cow<[u8]>, Cow<[u8]>) = match (optional_bytes(&encoder, "encoder")?, optional_bytes(&prior, "prior")?) {
             (Some(encoder), Some(prior)) => (encoder.into(), prior.into()),
@@ -256,7 +256,7 @@ impl MotionCapture {
     pub fn load_feedback_encoder(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Uint8Array")] encoder: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "Uint8Array | null | undefined")] prior: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "Uint8Array | null")] prior: JsValue,
     ) -> Result<(), JsError> {
         let encoder = bytes_of(&encoder, "encoder")?;
         let prior: Cow<[u8]> = match optional_bytes(&prior, "prior")? {
@@ -327,8 +327,8 @@ impl MotionCapture {
         #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] acceleration: JsValue,
         #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] orientation: JsValue,
         iterations: f64,
-        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null | undefined")] description: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[] | null | undefined")] image: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "Float32Array | number[] | null")] description: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "Float32Array | number[] | null")] image: JsValue,
     ) -> Result<CapturedWindow, JsError> {
         let slots = text_of(&slots, "slots")?;
         let (acceleration, orientation) = (floats_of(&acceleration, "acceleration")?, floats_of(&orientation, "orientation")?);
@@ -368,7 +368,7 @@ impl TextEmbedder {
     /// With no argument, the table embedded in the package (`weights/text-static.bin`); or a
     /// table file's bytes.
     #[wasm_bindgen(constructor)]
-    pub fn new(#[wasm_bindgen(unchecked_param_type = "Uint8Array | null")] table: JsValue) -> Result<TextEmbedder, JsError> {
+    pub fn new(#[wasm_bindgen(unchecked_optional_param_type = "Uint8Array | null")] table: JsValue) -> Result<TextEmbedder, JsError> {
         let table = match table.is_null_or_undefined() {
             true => embedded_text_table(),
             false => StaticTextEncoder::from_bytes(&bytes_of(&table, "table")?),
