@@ -20,3 +20,13 @@ export function readSpSwHar(file) {
     return { t: Number(f[6]), acc: f.slice(0, 3).map(Number), gyro: f.slice(3, 6).map(Number), label: f[7] };
   });
 }
+
+/** How the phone sat in the pocket in `execution`, from executions_info.csv, as the session's
+ *  mounting names it: "front" is the screen facing out, "back" towards the leg, "_inv" upside down. */
+export function spSwHarPhoneMounting(dataDir, execution) {
+  const names = { front: "top-up-screen-out", back: "top-up-screen-in", front_inv: "top-down-screen-out", back_inv: "top-down-screen-in" };
+  const row = fs.readFileSync(path.join(dataDir, "executions_info.csv"), "utf8").split("\n").map((line) => line.split(",")).find((f) => f[0] === execution);
+  const mounting = row && names[row[1]];
+  if (!mounting) throw new Error(`executions_info.csv: no phone orientation for ${execution}`);
+  return mounting;
+}

@@ -508,7 +508,15 @@ export interface SessionOptions {
   maxGapMs?: number;
   /** Test-time optimisation of every window; leave out for capture alone. */
   optimise?: { iterations?: number; timeBudgetMs?: number } | null;
+  /** How each device is worn, which gives its heading at calibration (each orientation filter
+   *  without a magnetometer has its own): e.g. { RP: "top-down-screen-in" }. Default: "watch" on
+   *  LW and RW, "top-up-screen-out" (a front pocket, top up, screen facing out) on LP, RP and H. */
+  mounting?: { [slot: string]: Mounting };
 }
+
+/** A device's placement: a phone top up or down, its screen facing out of the body or towards it;
+ *  or a watch on the back of the wrist, worn the usual way. */
+export type Mounting = "top-up-screen-out" | "top-up-screen-in" | "top-down-screen-out" | "top-down-screen-in" | "watch";
 
 /** What LiveSession.status() returns. */
 export interface SessionStatus {
@@ -672,7 +680,8 @@ impl LiveSession {
     }
 
     /// Heading reset: the wearer stood still, arms hanging, facing forward for the last `seconds`;
-    /// `facingDegrees` is the compass heading they faced, if known (else the first device's).
+    /// `facingDegrees` is the compass heading they faced when every device reports against
+    /// north (else each device's heading comes from its mounting, `SessionOptions.mounting`).
     #[wasm_bindgen(js_name = calibrateStanding)]
     pub fn calibrate_standing(&mut self, seconds: f64, facing_degrees: Option<f32>) -> Result<(), JsError> {
         self.session.calibrate(Pose::Standing, seconds, facing_degrees).map_err(js_error)

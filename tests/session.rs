@@ -236,12 +236,7 @@ fn a_forearm_raised_through_the_orientation_filter_rises_in_the_models_input() {
     let mut outputs = Vec::new();
     for i in 0..500 {
         let t = i as f64 * dt;
-        let (now, next) = (device(t), device(t + dt));
-        // The gyroscope: the device-frame rotation between samples; the accelerometer: gravity
-        // felt in the device frame (the wrist turns about a fixed elbow, slowly: no more).
-        let step = Quat::from_mat3(&(now.transpose() * next));
-        let rate = step.to_scaled_axis() / dt as f32;
-        let felt = now.transpose() * Vec3::Y * GRAVITY;
+        let (felt, rate) = raw_sample(&device, t, dt);
         let quaternion = filter.update(start_ms + t * 1000.0, felt, rate).unwrap();
         session.push(slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
         if i == 90 {
@@ -266,6 +261,75 @@ fn a_forearm_raised_through_the_orientation_filter_rises_in_the_models_input() {
     let worst = errors.iter().copied().fold(0.0, f32::max);
     assert!(!errors.is_empty());
     assert!(mean < 5.0 && worst < 15.0, "the input's forearm elevation is off by {mean:.1} degrees on average ({worst:.1} at worst)");
+}
+
+/// What a device without an orientation channel reads at time `t` (s) of its motion `device(t)`
+/// (device-to-world), sampled every `dt`: the accelerometer's gravity felt in the device frame
+/// (the motion is slow: nothing more) and the gyroscope's device-frame rate to the next sample.
+fn raw_sample(device: &impl Fn(f64) -> Mat3, t: f64, dt: f64) -> (Vec3, Vec3) {
+    let (now, next) = (device(t), device(t + dt));
+    let step = Quat::from_mat3(&(now.transpose() * next));
+    (now.transpose() * Vec3::Y * GRAVITY, step.to_scaled_axis() / dt as f32)
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_seated_calibration_reads_each_device_in_its_own_heading() {
+    // sp-sw-har's devices as a page feeds them: a phone in the right pocket (on the thigh's
+    // side, rolled 40 degrees about its long axis) and a watch on the left wrist, each through
+    // its own OrientationFilter, so each has a heading of its own. Seated for 1.2 s (thighs
+    // level, hands on them), calibrated seated, then the person stands up over a second and
+    // stands, arms hanging: the thigh and the forearm must hang in the model's input. Before,
+    // one heading (from the phone's screen) was taken for both, and a pocket's screen on a
+    // seated thigh faces sideways: the thigh stayed level while the person stood.
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o::sensors::mounting::Mounting;
+    use ego4o::sensors::orientation_filter::OrientationFilter;
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let slots = [Slot::RightHip, Slot::LeftWrist];
+    // The bones' angle from hanging: level while seated, easing down from 1.2 s to 2.2 s.
+    let lift = |t: f64| (std::f64::consts::FRAC_PI_4 * (1.0 + ((t - 1.2).clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
+    let direction = |t: f64| Vec3::new(0.0, -lift(t).cos(), lift(t).sin());
+    let worn = [Mounting::TopUpScreenOut.device_in_bone(slots[0]) * Mat3::from_rotation_y(40f32.to_radians()), Mounting::Watch.device_in_bone(slots[1]) * Mat3::from_rotation_x(0.2)];
+    let devices: Vec<_> = slots.iter().zip(worn).map(|(slot, mounting)| {
+        let rest = rest_direction(slot.bone().1);
+        move |t: f64| Mat3::from_quat(rotation_between(rest, direction(t))) * mounting
+    }).collect();
+    let mut session = CaptureSession::new("RP+LW", PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
+    let mut filters = [OrientationFilter::default(), OrientationFilter::default()];
+    let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
+    let mut outputs = Vec::new();
+    for i in 0..500 {
+        let t = i as f64 * dt;
+        for (k, slot) in slots.iter().enumerate() {
+            let (felt, rate) = raw_sample(&devices[k], t, dt);
+            let quaternion = filters[k].update(start_ms + t * 1000.0, felt, rate).unwrap();
+            session.push(*slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
+        }
+        if i == 110 {
+            session.calibrate(Pose::Seated, 0.8, None).unwrap();
+        }
+        if i > 110 && i % 50 == 0 {
+            outputs.push(session.step(&pipeline).unwrap());
+        }
+    }
+    outputs.push(session.finish(&pipeline).unwrap());
+    for slot in slots {
+        let rest = rest_direction(slot.bone().1);
+        let mut hanging = Vec::new();
+        for input in outputs.iter().flat_map(|o| &o.inputs) {
+            let signal = input.window.signals[slot].as_ref().unwrap();
+            for (k, bone) in signal.orientation.iter().enumerate().take(input.frames) {
+                // Frames count from the calibration (the newest sample then, 1.1 s); standing
+                // from 2.2 s.
+                if 1.1 + (input.start + k) as f64 * 0.05 > 2.4 {
+                    hanging.push((*bone * rest).angle_between(Vec3::NEG_Y).to_degrees());
+                }
+            }
+        }
+        let mean = hanging.iter().sum::<f32>() / hanging.len() as f32;
+        assert!(hanging.len() > 20 && mean < 10.0, "standing, the {slot:?} bone reads {mean:.0} degrees from hanging in the model's input");
+    }
 }
 
 /// Two seconds standing still, arms hanging, as the devices of `wearing` report it.
@@ -371,6 +435,14 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     assert!(SessionConfig::from_json(r#"{"slots": "LP", "format": {"accelerationUnit": "G"}}"#).unwrap_err().to_string().contains("unknown variant `G`"));
     let unknown_slot = SessionConfig::from_json(r#"{"slots": "LP", "formats": {"XX": {}}}"#).unwrap().start();
     assert!(unknown_slot.unwrap_err().to_string().contains("unknown sensor slot 'XX'"));
+    // How the devices are worn: a preset or two axes at right angles, by slot.
+    let worn = SessionConfig::from_json(r#"{"slots": "RP+LW", "mounting": {"RP": "top-down-screen-in", "LW": {"axes": {"down": "+x", "out": "-z"}}}}"#).unwrap();
+    assert!(worn.start().is_ok());
+    let start_error = |json: &str| SessionConfig::from_json(json).and_then(|config| config.start()).unwrap_err().to_string();
+    assert!(start_error(r#"{"slots": "RP", "mounting": {"RP": "sideways"}}"#).contains("unknown variant `sideways`"));
+    assert!(start_error(r#"{"slots": "RP", "mounting": {"RP": {"axes": {"down": "+x", "out": "-x"}}}}"#).contains("right angles"));
+    assert!(start_error(r#"{"slots": "RP", "mounting": {"RP": {"axes": {"down": "+w", "out": "-x"}}}}"#).contains("unknown variant `+w`"));
+    assert!(start_error(r#"{"slots": "RP", "mounting": {"XX": "watch"}}"#).contains("unknown sensor slot 'XX'"));
     let options = SessionOptions { hop_frames: 0, ..SessionOptions::default() };
     assert!(CaptureSession::new("LP", PerSlot::filled(StreamFormat::default()), options).unwrap_err().to_string().contains("hopFrames"));
 

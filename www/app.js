@@ -326,7 +326,7 @@ async function onStart() {
     } else {
       $("relay").hidden = true;
     }
-    const pipeline = new Pipeline(capture, { slots: plan.slots.join("+"), formats }, devices);
+    const pipeline = new Pipeline(capture, { slots: plan.slots.join("+"), formats, mounting: phoneMounting(plan.slots) }, devices);
     if (source) source.attach((t, acc, ori, arrivedAt) => pipeline.push(plan.phone, t, acc, ori, arrivedAt));
     if (relaySession) {
       const routes = { wristmotion: plan.watch || undefined, headphone: plan.head ? "H" : undefined, phone: plan.phone && !browserPhone ? plan.phone : undefined };
@@ -397,6 +397,12 @@ async function onCalibrate(pose) {
 // ---------------------------------------------------------------------------------------------
 // Replay
 
+/** How the phone sits in its pocket (the page's choice), for the session's calibration: a phone's
+ *  heading comes from it. Other devices keep the library's usual mounting. */
+function phoneMounting(slots) {
+  return Object.fromEntries(slots.filter((slot) => slot === "LP" || slot === "RP").map((slot) => [slot, $("phone-mounting").value]));
+}
+
 function slotFor(kind) {
   if (kind === "phone") return $("phone-slot").value || "RP";
   if (kind === "wristmotion") return $("watch-slot").value || "LW";
@@ -404,7 +410,7 @@ function slotFor(kind) {
   throw new Error(`no place for ${kind}`);
 }
 
-async function replay(streams, { speed, calibration, slots, description }) {
+async function replay(streams, { speed, calibration, slots, mounting, description }) {
   stopRun();
   clearMessage();
   const used = slots ?? streams.map((s) => slotFor(s.kind));
@@ -412,7 +418,7 @@ async function replay(streams, { speed, calibration, slots, description }) {
   if (dup) throw new Error(`Two devices of the recording go to the ${SLOT_NAMES[dup]}: change the places above.`);
   const formats = Object.fromEntries(streams.map((s, i) => [used[i], s.format]));
   const devices = Object.fromEntries(streams.map((s, i) => [used[i], `${s.kind} (${s.file})`]));
-  const pipeline = new Pipeline(capture, { slots: used.join("+"), formats }, devices);
+  const pipeline = new Pipeline(capture, { slots: used.join("+"), formats, mounting: mounting ?? phoneMounting(used) }, devices);
   const slotOf = new Map(streams.map((s, i) => [s, used[i]]));
   const t0 = Math.max(...streams.map((s) => s.rows[0].t));
   let calibrated = !calibration;
@@ -480,6 +486,7 @@ async function onDemo() {
       speed: Number($("replay-speed").value),
       calibration: demo.calibration,
       slots: demo.devices.map((d) => d.slot),
+      mounting: demo.mounting,
       description: demo.name,
     });
   } catch (error) {

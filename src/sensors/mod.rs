@@ -3,6 +3,7 @@
 //! formats at the boundary, resampling on timestamps).
 
 pub mod calibration;
+pub mod mounting;
 pub mod noise;
 pub mod orientation_filter;
 pub mod resample;

@@ -59,6 +59,7 @@ function options() {
   if (random() < 0.3) o.maxGapMs = maybe(() => pick([50, 250, 10_000, 1e300]));
   if (random() < 0.3) o.optimise = maybe(() => ({ iterations: pick([0, 5, 20, 1e9]), timeBudgetMs: pick([1, 50, -1]) }));
   if (random() < 0.2) o.format = maybe(() => ({ accelerationUnit: pick(["g", "m/s2", "G"]), includesGravity: pick([true, false]) }));
+  if (random() < 0.2) o.mounting = maybe(() => ({ [pick(["RP", "LW", "XX", ""])]: pick(["watch", "top-down-screen-in", "sideways", { axes: { down: pick(["+x", "-y", "+w"]), out: pick(["+x", "+z"]) } }, 3, null]) }));
   if (random() < 0.1) o[pick(["hop", "slot", "x"])] = 1;
   return o;
 }

@@ -11,7 +11,7 @@ import path from "node:path";
 import assert from "node:assert";
 import { fileURLToPath } from "node:url";
 import { MotionCapture, OrientationFilter } from "../../pkg/node.js";
-import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
+import { readSpSwHar, spSwHarFile, spSwHarPhoneMounting } from "../../scripts/sp-sw-har.mjs";
 import { throwsWith } from "./expect.mjs";
 
 const root = path.join(path.dirname(fileURLToPath(import.meta.url)), "..", "..");
@@ -33,7 +33,8 @@ for (const execution of executions) {
   const start = Math.max(devices.RP[0].t, devices.LW[0].t);
   const end = Math.min(devices.RP.at(-1).t, devices.LW.at(-1).t);
   const filters = { RP: new OrientationFilter(), LW: new OrientationFilter() };
-  const session = capture.startSession(options);
+  // The phone sat in the pocket as executions_info.csv says, which gives its heading.
+  const session = capture.startSession({ ...options, mounting: { RP: spSwHarPhoneMounting(data, execution) } });
   const frames = [];
   const labels = [];
   let calibrated = false;

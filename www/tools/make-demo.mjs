@@ -6,7 +6,7 @@
 import { writeFileSync, mkdirSync, existsSync } from "node:fs";
 import { fileURLToPath } from "node:url";
 import path from "node:path";
-import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
+import { readSpSwHar, spSwHarFile, spSwHarPhoneMounting } from "../../scripts/sp-sw-har.mjs";
 
 const root = fileURLToPath(new URL("../..", import.meta.url));
 const data = process.argv[2] ?? path.join(root, "data/sp-sw-har/DATA");
@@ -41,6 +41,8 @@ const demo = {
   credit: "sp-sw-har: Matey-Sanz et al., Data in Brief 2023, CC BY 4.0",
   note: "phone taken to be in the right pocket and the watch on the left wrist (the data does not say which)",
   calibration: { pose: "seated", atMs: firstMoving, seconds: +Math.min(1.0, seated - 0.05).toFixed(3) },
+  // How the phone sat in the pocket (executions_info.csv), which gives its heading at calibration.
+  mounting: { RP: spSwHarPhoneMounting(data, execution) },
   labels,
   devices: [
     { slot: "RP", kind: "phone", t: phone.t, acc: phone.acc, gyro: phone.gyro },

@@ -9,6 +9,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use super::utd_mhad::InertialSample;
+use ego4o::sensors::mounting::Mounting;
 use crate::Result;
 
 const HEADER: &str = "x_acc,y_acc,z_acc,x_gyro,y_gyro,z_gyro,timestamp,label";
@@ -57,11 +58,38 @@ pub struct LabelledSample {
     pub activity: Activity,
 }
 
-/// The execution ids (`s01_01`, ...) listed in `executions_info.csv` under `root`.
-pub fn executions(root: &Path) -> Result<Vec<String>> {
+/// One execution as `executions_info.csv` lists it.
+#[derive(Clone, Debug)]
+pub struct Execution {
+    /// `s01_01`, ...
+    pub id: String,
+    /// How the phone sat in the pocket (`front` is screen out, `back` screen towards the leg,
+    /// `_inv` upside down).
+    pub phone: Mounting,
+}
+
+/// The executions listed in `executions_info.csv` under `root`; an unknown phone orientation is
+/// an error naming the line.
+pub fn executions(root: &Path) -> Result<Vec<Execution>> {
     let path = root.join("executions_info.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e} (run scripts/unpack-data)", path.display()))?;
-    Ok(text.lines().skip(1).filter_map(|line| line.split(',').next()).filter(|id| !id.is_empty()).map(str::to_string).collect())
+    text.lines()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, line)| !line.is_empty())
+        .map(|(index, line)| {
+            let mut fields = line.split(',');
+            let (id, orientation) = (fields.next().unwrap_or_default(), fields.next().unwrap_or_default());
+            let phone = match orientation {
+                "front" => Mounting::TopUpScreenOut,
+                "front_inv" => Mounting::TopDownScreenOut,
+                "back" => Mounting::TopUpScreenIn,
+                "back_inv" => Mounting::TopDownScreenIn,
+                _ => return Err(format!("{} line {}: unknown phone orientation '{orientation}'", path.display(), index + 1).into()),
+            };
+            Ok(Execution { id: id.to_string(), phone })
+        })
+        .collect()
 }
 
 /// The CSV of one device of an execution.

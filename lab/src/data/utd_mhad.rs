@@ -10,12 +10,29 @@ use serde::Serialize;
 
 use super::files::load_array;
 use crate::Result;
-use ego4o::capture::session::Pose;
+use ego4o::capture::session::{Pose, SessionOptions};
+use ego4o::sensors::mounting::{DeviceAxis, Mounting};
 use ego4o::motion::JointSequence;
 use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::Slot;
 use ego4o::sensors::stream::GRAVITY;
+
+/// How the IMU sat on the wrist and on the thigh. The dataset does not say; it is read from the
+/// adaptation subjects' (1-4) recordings: standing, a hanging wrist's and thigh's `+x` reads
+/// gravity downwards (-0.96 to -1.11 g); seated, the thigh's `-y` is up, so `-y` faced forward
+/// when standing. The wrist's out axis is chosen on subjects 1-4 (docs/real-devices.md).
+#[derive(Clone, Copy, Debug)]
+pub struct Placement {
+    pub wrist: Mounting,
+    pub thigh: Mounting,
+}
+
+impl Default for Placement {
+    fn default() -> Self {
+        Self { wrist: Mounting::Axes { down: DeviceAxis::PlusX, out: DeviceAxis::MinusZ }, thigh: Mounting::Axes { down: DeviceAxis::PlusX, out: DeviceAxis::MinusY } }
+    }
+}
 
 /// The IMU's sample rate, Hz.
 pub const INERTIAL_HZ: f64 = 50.0;
@@ -152,6 +169,13 @@ impl Trial {
     /// Where the sensor is worn: the right wrist, or the right thigh (the right pocket's slot).
     pub fn slot(&self) -> Slot {
         if self.action <= 21 { Slot::RightWrist } else { Slot::RightHip }
+    }
+
+    /// The session options that replay this trial: its device worn as `placement` says.
+    pub fn session_options(&self, placement: &Placement) -> SessionOptions {
+        let mut options = SessionOptions::default();
+        options.mounting[self.slot()] = if self.action <= 21 { placement.wrist } else { placement.thigh };
+        options
     }
 
     /// The pose the trial opens in, which a calibration at its start holds: seated for "sit to

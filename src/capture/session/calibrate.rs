@@ -1,14 +1,16 @@
 //! Calibration (`shared/docs/sensors-and-devices.md`): held still in a known pose, each device's
 //! mean orientation becomes its reference, so its bone reads as that pose; the heading the body
-//! faced becomes the world's +Z.
+//! faced becomes the world's +Z, in each device's own world (an orientation filter without a
+//! magnetometer has a heading of its own).
 
 use glam::{Mat3, Quat, Vec3};
 
 use super::ingest::Ingest;
 use crate::motion::representation::rotation_between;
 use crate::motion::skeleton::rest_direction;
-use crate::sensors::Slot;
 use crate::sensors::calibration::{Calibration, mean_rotation};
+use crate::sensors::mounting::Mounting;
+use crate::sensors::{PerSlot, Slot};
 use crate::sensors::resample::WorldSample;
 use crate::sensors::stream::{GRAVITY, StreamFormat};
 use crate::{Error, Result};
@@ -27,12 +29,12 @@ pub enum Pose {
     Seated,
 }
 
-/// What a calibration found: each device's offset from its bone, and the turn from the
-/// earth-derived world to the body's (a turn about Y).
+/// What a calibration found: each device's offset from its bone, and the turn from each
+/// device's earth-derived world to the body's (a turn about Y).
 #[derive(Clone, Debug, Default)]
 pub(super) struct BodyFrame {
     pub calibration: Calibration,
-    pub facing: Quat,
+    pub facing: PerSlot<Quat>,
 }
 
 /// The device orientation a calibration pose gives each bone (the virtual IMUs' convention:
@@ -41,7 +43,8 @@ fn pose_bone(slot: Slot, pose: Pose) -> Mat3 {
     let child = slot.bone().1;
     let along = |direction: Vec3| Mat3::from_quat(rotation_between(rest_direction(child), direction));
     match (pose, slot) {
-        (Pose::Standing, Slot::LeftWrist | Slot::RightWrist) => along(Vec3::NEG_Y),
+        (Pose::TPose, Slot::LeftWrist) => along(Vec3::X),
+        (Pose::TPose, Slot::RightWrist) => along(Vec3::NEG_X),
         (Pose::Seated, Slot::LeftWrist | Slot::RightWrist | Slot::LeftHip | Slot::RightHip) => along(Vec3::Z),
         _ => Mat3::IDENTITY,
     }
@@ -53,13 +56,22 @@ fn yaw_of(direction: Vec3) -> f32 {
 }
 
 /// Calibrates every worn device from its last `seconds` of samples, held in `pose`; `facing` is
-/// the compass heading (degrees) the body faces, or `None` to take it from the first worn
-/// device's screen normal.
-pub(super) fn calibrate(ingest: &Ingest, pose: Pose, seconds: f64, facing: Option<f32>) -> Result<BodyFrame> {
+/// the compass heading (degrees) the body faces when the devices share the earth's north, or
+/// `None` to take each device's heading from how it is worn (`mounting`).
+pub(super) fn calibrate(ingest: &Ingest, pose: Pose, seconds: f64, facing: Option<f32>, mounting: &PerSlot<Mounting>) -> Result<BodyFrame> {
     if !(seconds.is_finite() && seconds > 0.0 && seconds * 1000.0 <= CALIBRATION_MEMORY_MS) {
         return Err(Error::Stream(format!("calibrate over 0 to {} s, not {seconds}", CALIBRATION_MEMORY_MS / 1000.0)));
     }
-    let mut held = Vec::new();
+    let compass = match facing {
+        Some(degrees) if degrees.is_finite() => {
+            // Clockwise from north, north being the world's -Z.
+            let radians = degrees.to_radians();
+            Some(Quat::from_rotation_y(-yaw_of(Vec3::new(radians.sin(), 0.0, -radians.cos()))))
+        }
+        Some(degrees) => return Err(Error::Stream(format!("facing {degrees} is not a heading in degrees"))),
+        None => None,
+    };
+    let mut body = BodyFrame::default();
     for &slot in ingest.slots() {
         let buffer = ingest.buffer(slot);
         let last = buffer.last_time_ms().ok_or_else(|| Error::Stream(format!("slot {} has no samples to calibrate from", slot.code())))?;
@@ -69,28 +81,23 @@ pub(super) fn calibrate(ingest: &Ingest, pose: Pose, seconds: f64, facing: Optio
         }
         check_still(slot, &samples, ingest.format(slot))?;
         let orientations: Vec<Mat3> = samples.iter().map(|s| Mat3::from_quat(s.orientation)).collect();
-        held.push((slot, mean_rotation(&orientations)?));
+        let device = mean_rotation(&orientations)?;
+        let bone = pose_bone(slot, pose);
+        let turn = compass.unwrap_or_else(|| heading_matching(device, bone * mounting[slot].device_in_bone(slot)));
+        body.calibration.calibrate(slot, &[Mat3::from_quat(turn) * device], bone)?;
+        body.facing[slot] = turn;
     }
-    let yaw = match facing {
-        Some(degrees) if degrees.is_finite() => {
-            // Compass heading: clockwise from north, north being the world's -Z.
-            let radians = degrees.to_radians();
-            yaw_of(Vec3::new(radians.sin(), 0.0, -radians.cos()))
-        }
-        Some(degrees) => return Err(Error::Stream(format!("facing {degrees} is not a heading in degrees"))),
-        None => {
-            let device = held[0].1;
-            let normal = device * Vec3::Z;
-            let direction = if normal.y.abs() < 0.9 { normal } else { device * Vec3::Y };
-            yaw_of(direction)
-        }
-    };
-    let facing = Quat::from_rotation_y(-yaw);
-    let mut calibration = Calibration::default();
-    for (slot, device) in held {
-        calibration.calibrate(slot, &[Mat3::from_quat(facing) * device], pose_bone(slot, pose))?;
-    }
-    Ok(BodyFrame { calibration, facing })
+    Ok(body)
+}
+
+/// The turn about Y that brings `device` (an orientation in its filter's world) closest to
+/// `expected` (the same device in the body's world): the tilt is measured, only the heading is
+/// chosen, so a device worn a little off its mounting still calibrates its tilt exactly.
+fn heading_matching(device: Mat3, expected: Mat3) -> Quat {
+    // The yaw maximising trace(Y(yaw)^T T), T = expected * device^-1.
+    let t = expected * device.transpose();
+    let yaw = (t.z_axis.x - t.x_axis.z).atan2(t.x_axis.x + t.z_axis.z);
+    Quat::from_rotation_y(yaw)
 }
 
 /// Refuses a calibration segment that is not held still, or whose accelerations show the wrong

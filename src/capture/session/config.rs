@@ -7,6 +7,7 @@ use serde::Deserialize;
 use super::CaptureSession;
 use crate::optimise::OptimiseOptions;
 use crate::optimise::refine::MAX_ITERATIONS;
+use crate::sensors::mounting::Mounting;
 use crate::sensors::stream::StreamFormat;
 use crate::sensors::{PerSlot, Slot};
 use crate::{Error, Result};
@@ -21,11 +22,13 @@ pub struct SessionOptions {
     pub max_gap_ms: f64,
     /// Test-time optimisation of every window; `None` is capture alone.
     pub optimise: Option<OptimiseOptions>,
+    /// How each device is worn, which gives its heading at calibration.
+    pub mounting: PerSlot<Mounting>,
 }
 
 impl Default for SessionOptions {
     fn default() -> Self {
-        Self { hop_frames: 16, lag_frames: 16, max_gap_ms: 250.0, optimise: None }
+        Self { hop_frames: 16, lag_frames: 16, max_gap_ms: 250.0, optimise: None, mounting: PerSlot::from_fn(Mounting::usual) }
     }
 }
 
@@ -46,6 +49,10 @@ pub struct SessionConfig {
     pub max_gap_ms: Option<f64>,
     /// Test-time optimisation of every window; absent or `null` turns it off.
     pub optimise: Option<OptimiseConfig>,
+    /// How devices are worn, by slot code (`{"RP": "top-down-screen-in"}`); unnamed slots take
+    /// [`Mounting::usual`].
+    #[serde(default)]
+    pub mounting: BTreeMap<String, Mounting>,
 }
 
 /// The optimisation a page asks for; unset fields take the library's defaults.
@@ -69,6 +76,11 @@ impl SessionConfig {
             formats[Slot::from_code(code)?] = *format;
         }
         let defaults = SessionOptions::default();
+        let mut mounting = defaults.mounting;
+        for (code, worn) in &self.mounting {
+            worn.check()?;
+            mounting[Slot::from_code(code)?] = *worn;
+        }
         if let Some(iterations) = self.optimise.and_then(|asked| asked.iterations)
             && iterations > MAX_ITERATIONS
         {
@@ -92,6 +104,7 @@ impl SessionConfig {
             lag_frames: self.lag_frames.unwrap_or(defaults.lag_frames),
             max_gap_ms: self.max_gap_ms.unwrap_or(defaults.max_gap_ms),
             optimise,
+            mounting,
         };
         CaptureSession::new(&self.slots, formats, options)
     }

@@ -9,6 +9,7 @@ use glam::{Quat, Vec3};
 
 use super::ingest::Ingest;
 use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES};
+use crate::sensors::PerSlot;
 use crate::sensors::resample::AtTime;
 
 /// One resampled frame, in the session's slot order.
@@ -82,9 +83,9 @@ impl Frames {
         index
     }
 
-    /// Makes every frame the samples cover, turned by `facing`, stopping at a hole longer than
-    /// `max_gap_ms`.
-    pub(super) fn resample(&mut self, ingest: &Ingest, facing: Quat, max_gap_ms: f64) -> Resampled {
+    /// Makes every frame the samples cover, each slot turned by its `facing`, stopping at a hole
+    /// longer than `max_gap_ms`.
+    pub(super) fn resample(&mut self, ingest: &Ingest, facing: &PerSlot<Quat>, max_gap_ms: f64) -> Resampled {
         if self.origin_ms.is_none() {
             self.origin_ms = ingest.common_start_ms();
         }
@@ -100,7 +101,7 @@ impl Frames {
                         self.frames.clear();
                         return Resampled::Gap;
                     }
-                    AtTime::Sample(sample) => frame.push((facing * sample.acceleration, facing * sample.orientation)),
+                    AtTime::Sample(sample) => frame.push((facing[slot] * sample.acceleration, facing[slot] * sample.orientation)),
                 }
             }
             self.frames.push_back(frame);

@@ -209,10 +209,11 @@ impl CaptureSession {
     }
 
     /// Calibrates every worn device from its last `seconds` of samples, held in `pose`; `facing`
-    /// is the compass heading (degrees) the body faces, or `None` to take it from the first worn
-    /// device's screen normal. Starts the motion afresh at the origin.
+    /// is the compass heading (degrees) the body faces when every device reports against the
+    /// earth's north, or `None` to take each device's heading from its mounting
+    /// ([`SessionOptions::mounting`]). Starts the motion afresh at the origin.
     pub fn calibrate(&mut self, pose: Pose, seconds: f64, facing: Option<f32>) -> Result<()> {
-        self.body = calibrate::calibrate(&self.ingest, pose, seconds, facing)?;
+        self.body = calibrate::calibrate(&self.ingest, pose, seconds, facing, &self.options.mounting)?;
         self.calibrated = true;
         self.frames = Frames::starting_at(Some(self.ingest.newest_ms()));
         self.next_window = 0;
@@ -328,7 +329,7 @@ impl CaptureSession {
     /// Makes the frames the samples cover; at a hole, gives out what is held and starts a new
     /// run of windows after it.
     fn resample(&mut self, output: &mut SessionOutput) {
-        while self.frames.resample(&self.ingest, self.body.facing, self.options.max_gap_ms) == Resampled::Gap {
+        while self.frames.resample(&self.ingest, &self.body.facing, self.options.max_gap_ms) == Resampled::Gap {
             self.gaps += 1;
             output.emit(&mut self.blender, usize::MAX);
             let after = self.frames.end();

@@ -8,11 +8,11 @@ use serde::Serialize;
 
 use super::{Calibration, FRAME_MS, Refused, replay};
 use crate::Result;
-use crate::data::sp_sw_har::{self, Activity, Device, LabelledSample};
+use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::Pose;
+use ego4o::capture::session::{Pose, SessionOptions};
 use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::Slot;
@@ -134,9 +134,10 @@ fn threshold(check: &str) -> f64 {
 }
 
 /// One execution: the phone taken to be in the right pocket and the watch on the left wrist (the
-/// data does not say which), a seated calibration over the end of the opening seated segment,
-/// then the labelled segments' checks, and the samples the session refused.
-fn spsw_execution(pipeline: &Pipeline, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<(Activity, Vec<(&'static str, f64, bool)>)>, usize)> {
+/// data does not say which), the phone worn as `executions_info.csv` says, a seated calibration
+/// over the end of the opening seated segment, then the labelled segments' checks, and the
+/// samples the session refused.
+fn spsw_execution(pipeline: &Pipeline, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<(Activity, Vec<(&'static str, f64, bool)>)>, usize)> {
     let (Some((first_phone, last_phone)), Some((first_watch, last_watch))) = (phone.first().zip(phone.last()), watch.first().zip(watch.last())) else {
         return Err("a device has no samples".into());
     };
@@ -149,7 +150,9 @@ fn spsw_execution(pipeline: &Pipeline, phone: &[LabelledSample], watch: &[Labell
     let samples = |rows: &[LabelledSample]| -> Vec<InertialSample> { rows.iter().map(|r| r.sample).filter(|s| s.time_ms >= start && s.time_ms <= end).collect() };
     let (phone_samples, watch_samples) = (samples(phone), samples(watch));
     let calibration = Calibration { pose: Pose::Seated, at_ms: stood, seconds: (seated_s - 0.05).min(1.0) };
-    let replayed = replay(pipeline, &[(Slot::RightHip, &phone_samples), (Slot::LeftWrist, &watch_samples)], calibration)?;
+    let mut options = SessionOptions::default();
+    options.mounting[Slot::RightHip] = execution.phone;
+    let replayed = replay(pipeline, &[(Slot::RightHip, &phone_samples), (Slot::LeftWrist, &watch_samples)], calibration, options)?;
     let label_at = |time_ms: f64| phone.iter().take_while(|row| row.sample.time_ms <= time_ms).last().map(|row| row.activity);
     let mut segments: Vec<(Activity, Vec<Posture>)> = Vec::new();
     for (i, frame) in replayed.frames.iter().enumerate() {
@@ -184,8 +187,8 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
     let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
     let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
     for execution in &executions {
-        let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, execution, device));
-        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| spsw_execution(pipeline, &phone, &watch));
+        let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
+        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| spsw_execution(pipeline, execution, &phone, &watch));
         match outcome {
             Ok((segments, refused)) => {
                 samples_refused += refused;
@@ -198,7 +201,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                     }
                 }
             }
-            Err(error) => spsw_refused.push(Refused { recording: execution.clone(), error: error.to_string() }),
+            Err(error) => spsw_refused.push(Refused { recording: execution.id.clone(), error: error.to_string() }),
         }
     }
     println!("sp-sw-har: {} executions scored, {} refused", executions.len() - spsw_refused.len(), spsw_refused.len());

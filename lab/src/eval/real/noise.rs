@@ -244,7 +244,7 @@ pub fn run(options: &NoiseOptions) -> Result<NoiseReport> {
     let executions = sp_sw_har::executions(&options.spsw)?;
     for execution in &executions {
         for (device, real) in [(Device::Phone, RealDevice::PhonePocket), (Device::Watch, RealDevice::Watch)] {
-            let rows = sp_sw_har::read_device(&sp_sw_har::device_file(&options.spsw, execution, device))?;
+            let rows = sp_sw_har::read_device(&sp_sw_har::device_file(&options.spsw, &execution.id, device))?;
             add(real, &rows.iter().map(|r| r.sample).collect::<Vec<_>>())?;
         }
     }

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::{Calibration, FRAME_MS, Refused, Replayed, holds_still, replay};
 use crate::Result;
-use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, Recording, Trial};
+use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, Placement, Recording, Trial};
 use crate::eval::metrics::{aligned_pose_error, procrustes};
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
@@ -193,11 +193,12 @@ pub struct SensorPairs {
 /// [`SensorPairs`] of every trial of `subjects` that the session can calibrate, through
 /// `pipeline`'s session as [`utd_trial`] replays them.
 pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Result<SensorPairs> {
+    let placement = Placement::default();
     let mut pairs = SensorPairs { inputs: Vec::new(), features: Vec::new(), trials: 0, refused: Vec::new() };
     for trial in utd_mhad::trials(root, subjects)? {
         let paired = trial.load().and_then(|recording| {
             let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
-            let replayed = replay(pipeline, &[(trial.slot(), &recording.inertial)], calibration)?;
+            let replayed = replay(pipeline, &[(trial.slot(), &recording.inertial)], calibration, trial.session_options(&placement))?;
             let truth = recording.smpl_motion()?;
             // Session frame i lies at origin + 50 i ms, truth frame j at 50 j ms.
             let offset = (replayed.origin_ms / FRAME_MS).round() as usize;
@@ -229,12 +230,12 @@ pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Resul
 
 /// Captures one trial from its sensor and from a motionless one, and scores both and the held
 /// first frame over the frames the session gave out.
-fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording) -> Result<UtdTrial> {
-    let slot = trial.slot();
+fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording, placement: &Placement) -> Result<UtdTrial> {
+    let (slot, options) = (trial.slot(), trial.session_options(placement));
     let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
-    let sensor = replay(pipeline, &[(slot, &recording.inertial)], calibration)?;
+    let sensor = replay(pipeline, &[(slot, &recording.inertial)], calibration, options)?;
     let still = motionless(&recording.inertial, calibration);
-    let still = replay(pipeline, &[(slot, &still)], calibration)?;
+    let still = replay(pipeline, &[(slot, &still)], calibration, options)?;
     let span = recording.span_ms();
     // Frames both captures gave out, within the recording.
     let frames: Vec<usize> = (0..sensor.frames.len().min(still.frames.len()))
@@ -323,14 +324,14 @@ pub(super) struct UtdScores {
     pub samples_refused: usize,
 }
 
-/// Every trial of `subjects` under `root`: the groups' and actions' scores, and the trials the
-/// session refused.
-pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Result<UtdScores> {
+/// Every trial of `subjects` under `root`, its device worn as `placement` says: the groups' and
+/// actions' scores, and the trials the session refused.
+pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], placement: &Placement) -> Result<UtdScores> {
     let mut scored = Vec::new();
     let mut utd_refused = Vec::new();
     let trials = utd_mhad::trials(root, subjects)?;
     for trial in &trials {
-        match trial.load().and_then(|recording| utd_trial(pipeline, trial, &recording)) {
+        match trial.load().and_then(|recording| utd_trial(pipeline, trial, &recording, placement)) {
             Ok(result) => scored.push(result),
             Err(error) => utd_refused.push(Refused { recording: trial.name(), error: error.to_string() }),
         }
