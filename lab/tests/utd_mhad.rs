@@ -55,3 +55,35 @@ fn the_kinect_motion_of_the_adaptation_subjects_is_a_training_set() {
     let windows = ego4o_lab::data::dataset::load_windows(&files, 64, false).unwrap();
     assert_eq!(windows.windows.len(), 1, "a 3 s trial is one padded window");
 }
+
+#[test]
+fn the_sensors_placement_is_what_the_adaptation_subjects_show() {
+    // At the opening of each trial of subjects 1-4 (the first 0.2 s), the accelerometer feels
+    // gravity upwards: standing, along the bone's up (the placement's down axis reversed) on the
+    // wrist and the thigh; seated (sit to stand), the thigh level, along the axis the placement
+    // says faces forward when standing. Checked per group, so that the few seated trials cannot
+    // hide a thigh's forward axis the wrong way round.
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o_lab::data::utd_mhad::Placement;
+    use glam::{Mat3, Vec3};
+    let placement = Placement::default();
+    let all = trials(&root(), &[1, 2, 3, 4]).unwrap();
+    let groups: [(&str, fn(u32) -> bool); 3] = [("wrist", |a| a <= 21), ("thigh standing", |a| a > 21 && a != 24), ("thigh seated", |a| a == 24)];
+    for (group, holds) in groups {
+        let mut agreement = Vec::new();
+        for trial in all.iter().filter(|t| holds(t.action)) {
+            let recording = trial.load().unwrap();
+            let felt = recording.inertial[..10].iter().map(|s| s.acceleration).sum::<Vec3>().normalize();
+            let slot = trial.slot();
+            let mounting = if slot == Slot::RightWrist { placement.wrist } else { placement.thigh };
+            let bone = if trial.action == 24 { Mat3::from_quat(rotation_between(rest_direction(slot.bone().1), Vec3::Z)) } else { Mat3::IDENTITY };
+            // The world's up in the device's frame: (R_bone * M)^T * Y.
+            let up = (bone * mounting.device_in_bone(slot)).transpose() * Vec3::Y;
+            agreement.push((trial.name(), felt.dot(up)));
+        }
+        let mean = agreement.iter().map(|(_, a)| a).sum::<f32>() / agreement.len() as f32;
+        let off: Vec<&(String, f32)> = agreement.iter().filter(|(_, a)| *a < 0.7).collect();
+        assert!(agreement.len() >= 14 && mean > 0.85 && off.len() * 5 < agreement.len(), "{group}: gravity along the placement's up, {mean:.2} on average over {} trials; off by more than 45 degrees: {off:?}", agreement.len());
+    }
+}
