@@ -276,24 +276,28 @@ fn raw_sample(device: &impl Fn(f64) -> Mat3, t: f64, dt: f64) -> (Vec3, Vec3) {
 fn a_seated_calibration_reads_each_device_in_its_own_heading() {
     // sp-sw-har's devices as a page feeds them: a phone in the right pocket (on the thigh's
     // side, rolled 40 degrees about its long axis) and a watch on the left wrist, each through
-    // its own OrientationFilter, so each has a heading of its own. Seated for 1.2 s (thighs
-    // level, hands on them), calibrated seated, then the person stands up over a second and
+    // its own OrientationFilter, so each has a heading of its own. Seated for 1.2 s (hands on
+    // the thighs), calibrated seated, then the person stands up over a second and
     // stands, arms hanging: the thigh and the forearm must hang in the model's input. Before,
     // one heading (from the phone's screen) was taken for both, and a pocket's screen on a
-    // seated thigh faces sideways: the thigh stayed level while the person stood.
+    // seated thigh faces sideways: the thigh stayed up while the person stood.
     use ego4o::motion::representation::rotation_between;
     use ego4o::motion::skeleton::rest_direction;
     use ego4o::sensors::mounting::Mounting;
     use ego4o::sensors::orientation_filter::OrientationFilter;
     let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
     let slots = [Slot::RightHip, Slot::LeftWrist];
-    // The bones' angle from hanging: level while seated, easing down from 1.2 s to 2.2 s.
-    let lift = |t: f64| (std::f64::consts::FRAC_PI_4 * (1.0 + ((t - 1.2).clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
-    let direction = |t: f64| Vec3::new(0.0, -lift(t).cos(), lift(t).sin());
+    // The bones' angle from hanging as seated (the thigh sloping to the knee as the seated
+    // calibration takes it, the forearm level), easing down from 1.2 s to 2.2 s.
+    let seated = [ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG.to_radians(), std::f32::consts::FRAC_PI_2];
+    let ease = |t: f64| (0.5 * (1.0 + ((t - 1.2).clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
     let worn = [Mounting::TopUpScreenOut.device_in_bone(slots[0]) * Mat3::from_rotation_y(40f32.to_radians()), Mounting::Watch.device_in_bone(slots[1]) * Mat3::from_rotation_x(0.2)];
-    let devices: Vec<_> = slots.iter().zip(worn).map(|(slot, mounting)| {
+    let devices: Vec<_> = slots.iter().zip(worn).zip(seated).map(|((slot, mounting), seated)| {
         let rest = rest_direction(slot.bone().1);
-        move |t: f64| Mat3::from_quat(rotation_between(rest, direction(t))) * mounting
+        move |t: f64| {
+            let lift = seated * ease(t);
+            Mat3::from_quat(rotation_between(rest, Vec3::new(0.0, -lift.cos(), lift.sin()))) * mounting
+        }
     }).collect();
     let mut session = CaptureSession::new("RP+LW", PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
     let mut filters = [OrientationFilter::default(), OrientationFilter::default()];

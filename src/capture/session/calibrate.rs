@@ -25,7 +25,8 @@ pub enum Pose {
     Standing,
     /// The rest T-pose: arms out to the sides.
     TPose,
-    /// Seated upright facing forward, thighs level, hands on the thighs.
+    /// Seated upright on a chair facing forward, hands on the thighs, the thighs sloping down to
+    /// the knees as people sit ([`SEATED_THIGH_FROM_HANGING_DEG`]).
     Seated,
 }
 
@@ -37,6 +38,12 @@ pub(super) struct BodyFrame {
     pub facing: PerSlot<Quat>,
 }
 
+/// A seated thigh's angle from hanging, degrees: not level (90) but sloping down to the knee.
+/// Measured on UTD-MHAD's adaptation subjects (1-4): their thigh sensor turns by a median 76
+/// degrees (63-81 over 16 trials) from sitting to standing, from the accelerometer's gravity
+/// alone.
+pub const SEATED_THIGH_FROM_HANGING_DEG: f32 = 76.0;
+
 /// The device orientation a calibration pose gives each bone (the virtual IMUs' convention:
 /// the rotation from the bone's rest direction).
 fn pose_bone(slot: Slot, pose: Pose) -> Mat3 {
@@ -45,7 +52,11 @@ fn pose_bone(slot: Slot, pose: Pose) -> Mat3 {
     match (pose, slot) {
         (Pose::TPose, Slot::LeftWrist) => along(Vec3::X),
         (Pose::TPose, Slot::RightWrist) => along(Vec3::NEG_X),
-        (Pose::Seated, Slot::LeftWrist | Slot::RightWrist | Slot::LeftHip | Slot::RightHip) => along(Vec3::Z),
+        (Pose::Seated, Slot::LeftWrist | Slot::RightWrist) => along(Vec3::Z),
+        (Pose::Seated, Slot::LeftHip | Slot::RightHip) => {
+            let angle = SEATED_THIGH_FROM_HANGING_DEG.to_radians();
+            along(Vec3::new(0.0, -angle.cos(), angle.sin()))
+        }
         _ => Mat3::IDENTITY,
     }
 }

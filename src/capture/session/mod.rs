@@ -20,7 +20,7 @@ mod windows;
 use glam::Vec3;
 use serde::Serialize;
 
-pub use calibrate::Pose;
+pub use calibrate::{Pose, SEATED_THIGH_FROM_HANGING_DEG};
 pub use config::{OptimiseConfig, SessionConfig, SessionOptions};
 
 use super::{Pipeline, WindowContext};
