@@ -693,7 +693,8 @@ impl LiveSession {
         self.session.calibrate(Pose::TPose, seconds, facing_degrees).map_err(js_error)
     }
 
-    /// As `calibrateStanding`, seated upright with the thighs level and the hands on them.
+    /// As `calibrateStanding`, seated upright on a chair with the hands on the thighs (taken to slope
+    /// down to the knees, 76 degrees from hanging, as people sit).
     #[wasm_bindgen(js_name = calibrateSeated)]
     pub fn calibrate_seated(&mut self, seconds: f64, facing_degrees: Option<f32>) -> Result<(), JsError> {
         self.session.calibrate(Pose::Seated, seconds, facing_degrees).map_err(js_error)
