@@ -36,6 +36,8 @@ const hooks = {
   stepMs: [],
   errors: [],
   calibrated: false,
+  /** The live session's mounting option (how the phone sits in its pocket). */
+  mounting: null,
   replay: null,
   relay: null,
   jointNames: [],
@@ -326,7 +328,9 @@ async function onStart() {
     } else {
       $("relay").hidden = true;
     }
-    const pipeline = new Pipeline(capture, { slots: plan.slots.join("+"), formats, mounting: phoneMounting(plan.slots) }, devices);
+    const mounting = phoneMounting(plan.slots);
+    hooks.mounting = mounting;
+    const pipeline = new Pipeline(capture, { slots: plan.slots.join("+"), formats, mounting }, devices);
     if (source) source.attach((t, acc, ori, arrivedAt) => pipeline.push(plan.phone, t, acc, ori, arrivedAt));
     if (relaySession) {
       const routes = { wristmotion: plan.watch || undefined, headphone: plan.head ? "H" : undefined, phone: plan.phone && !browserPhone ? plan.phone : undefined };
@@ -591,6 +595,7 @@ window.ego4o = {
   get lastFrameAt() { return hooks.lastFrameAt; },
   get lastJoints() { return hooks.lastJoints && Array.from(hooks.lastJoints); },
   get calibrated() { return hooks.calibrated; },
+  get mounting() { return hooks.mounting; },
   get replay() { return hooks.replay; },
   get relay() { const r = hooks.relay; return r && { messages: r.messages, samples: r.samples, dropped: r.dropped, lastSeq: r.lastSeq }; },
   get jointNames() { return hooks.jointNames; },

@@ -23,7 +23,7 @@ import os from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { writeReport, REPORT_JSON, REPORTS_DIR } from "./report.mjs";
-import { readSpSwHar, spSwHarFile } from "../../scripts/sp-sw-har.mjs";
+import { readSpSwHar, spSwHarFile, spSwHarPhoneMounting } from "../../scripts/sp-sw-har.mjs";
 
 const root = fileURLToPath(new URL("../..", import.meta.url));
 const argv = process.argv.slice(2);
@@ -339,10 +339,14 @@ try {
   await page.selectOption("#phone-slot", "RP");
   await page.selectOption("#phone-source", "browser");
   await page.selectOption("#watch-slot", "LW");
+  // How the recording's phone sat in the pocket (executions_info.csv), as its wearer would say.
+  const phoneMounting = spSwHarPhoneMounting(DATA, EXECUTION);
+  await page.selectOption("#phone-mounting", phoneMounting);
   await page.click("#start");
   await page.waitForFunction(() => window.ego4o.state === "live" || window.ego4o.errors.length > 0, null, { timeout: 30000 });
-  const started = await page.evaluate(() => ({ state: window.ego4o.state, asked: window.__asked, permission: window.ego4o.permission, source: window.ego4o.source, pushUrl: window.ego4o.pushUrl, shown: document.getElementById("push-url").textContent, errors: window.ego4o.errors }));
+  const started = await page.evaluate(() => ({ state: window.ego4o.state, asked: window.__asked, permission: window.ego4o.permission, source: window.ego4o.source, pushUrl: window.ego4o.pushUrl, shown: document.getElementById("push-url").textContent, errors: window.ego4o.errors, mounting: window.ego4o.mounting }));
   check("Start goes live", started.state === "live", JSON.stringify(started));
+  check("how the phone sits in the pocket reaches the session", started.mounting?.RP === phoneMounting && Object.keys(started.mounting).length === 1, JSON.stringify(started.mounting));
   check("the iOS permission requests were made from the tap and granted", started.asked === 2 && started.permission === "granted", `${started.asked} requests, ${started.permission}`);
   check("no Generic Sensor here: devicemotion + deviceorientation", started.source === "devicemotion + deviceorientation", started.source);
   check("the push URL is absolute and shown", /^http:\/\/127\.0\.0\.1:\d+\/api\/push\/\S+$/.test(started.pushUrl ?? "") && started.shown === started.pushUrl, started.pushUrl);
