@@ -330,7 +330,7 @@ async function onStart() {
     }
     const mounting = phoneMounting(plan.slots);
     hooks.mounting = mounting;
-    const pipeline = new Pipeline(capture, { slots: plan.slots.join("+"), formats, mounting }, devices);
+    const pipeline = new Pipeline(capture, { slots: plan.slots.join("+"), formats, mounting, optimise: SESSION_OPTIMISE }, devices);
     if (source) source.attach((t, acc, ori, arrivedAt) => pipeline.push(plan.phone, t, acc, ori, arrivedAt));
     if (relaySession) {
       const routes = { wristmotion: plan.watch || undefined, headphone: plan.head ? "H" : undefined, phone: plan.phone && !browserPhone ? plan.phone : undefined };
@@ -401,6 +401,11 @@ async function onCalibrate(pose) {
 // ---------------------------------------------------------------------------------------------
 // Replay
 
+/** Test-time optimisation of every window, as `eval real` measures the page (docs/real-devices.md):
+ *  with it a real phone and watch stand up, walk and turn far more often. Its cost, about 25 ms of
+ *  one core per window natively (reports/optim-budget.md), comes every 0.8 s. */
+const SESSION_OPTIMISE = { iterations: 5 };
+
 /** How the phone sits in its pocket (the page's choice), for the session's calibration: a phone's
  *  heading comes from it. Other devices keep the library's usual mounting. */
 function phoneMounting(slots) {
@@ -422,7 +427,7 @@ async function replay(streams, { speed, calibration, slots, mounting, descriptio
   if (dup) throw new Error(`Two devices of the recording go to the ${SLOT_NAMES[dup]}: change the places above.`);
   const formats = Object.fromEntries(streams.map((s, i) => [used[i], s.format]));
   const devices = Object.fromEntries(streams.map((s, i) => [used[i], `${s.kind} (${s.file})`]));
-  const pipeline = new Pipeline(capture, { slots: used.join("+"), formats, mounting: mounting ?? phoneMounting(used) }, devices);
+  const pipeline = new Pipeline(capture, { slots: used.join("+"), formats, mounting: mounting ?? phoneMounting(used), optimise: SESSION_OPTIMISE }, devices);
   const slotOf = new Map(streams.map((s, i) => [s, used[i]]));
   const t0 = Math.max(...streams.map((s) => s.rows[0].t));
   let calibrated = !calibration;

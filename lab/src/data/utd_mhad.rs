@@ -171,9 +171,9 @@ impl Trial {
         if self.action <= 21 { Slot::RightWrist } else { Slot::RightHip }
     }
 
-    /// The session options that replay this trial: its device worn as `placement` says.
-    pub fn session_options(&self, placement: &Placement) -> SessionOptions {
-        let mut options = SessionOptions::default();
+    /// The session options that replay this trial: `base`, its device worn as `placement` says.
+    pub fn session_options(&self, base: SessionOptions, placement: &Placement) -> SessionOptions {
+        let mut options = base;
         options.mounting[self.slot()] = if self.action <= 21 { placement.wrist } else { placement.thigh };
         options
     }

@@ -134,10 +134,11 @@ fn threshold(check: &str) -> f64 {
 }
 
 /// One execution: the phone taken to be in the right pocket and the watch on the left wrist (the
-/// data does not say which), the phone worn as `executions_info.csv` says, a seated calibration
+/// data does not say which), the phone worn as `executions_info.csv` says, sessions with `base`
+/// options, a seated calibration
 /// over the end of the opening seated segment, then the labelled segments' checks, and the
 /// samples the session refused.
-fn spsw_execution(pipeline: &Pipeline, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<(Activity, Vec<(&'static str, f64, bool)>)>, usize)> {
+fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<(Activity, Vec<(&'static str, f64, bool)>)>, usize)> {
     let (Some((first_phone, last_phone)), Some((first_watch, last_watch))) = (phone.first().zip(phone.last()), watch.first().zip(watch.last())) else {
         return Err("a device has no samples".into());
     };
@@ -150,7 +151,7 @@ fn spsw_execution(pipeline: &Pipeline, execution: &Execution, phone: &[LabelledS
     let samples = |rows: &[LabelledSample]| -> Vec<InertialSample> { rows.iter().map(|r| r.sample).filter(|s| s.time_ms >= start && s.time_ms <= end).collect() };
     let (phone_samples, watch_samples) = (samples(phone), samples(watch));
     let calibration = Calibration { pose: Pose::Seated, at_ms: stood, seconds: (seated_s - 0.05).min(1.0) };
-    let mut options = SessionOptions::default();
+    let mut options = base;
     options.mounting[Slot::RightHip] = execution.phone;
     let replayed = replay(pipeline, &[(Slot::RightHip, &phone_samples), (Slot::LeftWrist, &watch_samples)], calibration, options)?;
     let label_at = |time_ms: f64| phone.iter().take_while(|row| row.sample.time_ms <= time_ms).last().map(|row| row.activity);
@@ -178,7 +179,7 @@ pub(super) struct LabelScores {
 
 /// `executions` of sp-sw-har under `root` (all, or this many spread over the list): each label's
 /// checks, and the executions the session refused.
-pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<usize>) -> Result<LabelScores> {
+pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<usize>, base: SessionOptions) -> Result<LabelScores> {
     let mut executions = sp_sw_har::executions(root)?;
     if let Some(count) = count.filter(|&c| c > 0 && c < executions.len()) {
         let stride = executions.len() as f64 / count as f64;
@@ -188,7 +189,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
     let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
-        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| spsw_execution(pipeline, execution, &phone, &watch));
+        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| spsw_execution(pipeline, base, execution, &phone, &watch));
         match outcome {
             Ok((segments, refused)) => {
                 samples_refused += refused;

@@ -12,7 +12,7 @@ use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, P
 use crate::eval::metrics::{aligned_pose_error, procrustes};
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::Pose;
+use ego4o::capture::session::{Pose, SessionOptions};
 use ego4o::motion::skeleton::{JOINT_COUNT, rest_direction};
 use ego4o::motion::representation::Features;
 use ego4o::motion::window::{MIN_PADDED_FRAMES, MOTION_FPS, WINDOW_FRAMES, padded_windows};
@@ -198,7 +198,7 @@ pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Resul
     for trial in utd_mhad::trials(root, subjects)? {
         let paired = trial.load().and_then(|recording| {
             let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
-            let replayed = replay(pipeline, &[(trial.slot(), &recording.inertial)], calibration, trial.session_options(&placement))?;
+            let replayed = replay(pipeline, &[(trial.slot(), &recording.inertial)], calibration, trial.session_options(SessionOptions::default(), &placement))?;
             let truth = recording.smpl_motion()?;
             // Session frame i lies at origin + 50 i ms, truth frame j at 50 j ms.
             let offset = (replayed.origin_ms / FRAME_MS).round() as usize;
@@ -230,8 +230,8 @@ pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Resul
 
 /// Captures one trial from its sensor and from a motionless one, and scores both and the held
 /// first frame over the frames the session gave out.
-fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording, placement: &Placement) -> Result<UtdTrial> {
-    let (slot, options) = (trial.slot(), trial.session_options(placement));
+fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording, base: SessionOptions, placement: &Placement) -> Result<UtdTrial> {
+    let (slot, options) = (trial.slot(), trial.session_options(base, placement));
     let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
     let sensor = replay(pipeline, &[(slot, &recording.inertial)], calibration, options)?;
     let still = motionless(&recording.inertial, calibration);
@@ -324,14 +324,14 @@ pub(super) struct UtdScores {
     pub samples_refused: usize,
 }
 
-/// Every trial of `subjects` under `root`, its device worn as `placement` says: the groups' and
-/// actions' scores, and the trials the session refused.
-pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], placement: &Placement) -> Result<UtdScores> {
+/// Every trial of `subjects` under `root` through sessions with `base` options, its device worn
+/// as `placement` says: the groups' and actions' scores, and the trials the session refused.
+pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], base: SessionOptions, placement: &Placement) -> Result<UtdScores> {
     let mut scored = Vec::new();
     let mut utd_refused = Vec::new();
     let trials = utd_mhad::trials(root, subjects)?;
     for trial in &trials {
-        match trial.load().and_then(|recording| utd_trial(pipeline, trial, &recording, placement)) {
+        match trial.load().and_then(|recording| utd_trial(pipeline, trial, &recording, base, placement)) {
             Ok(result) => scored.push(result),
             Err(error) => utd_refused.push(Refused { recording: trial.name(), error: error.to_string() }),
         }
