@@ -336,6 +336,62 @@ fn a_seated_calibration_reads_each_device_in_its_own_heading() {
     }
 }
 
+#[wasm_bindgen_test(unsupported = test)]
+fn a_t_pose_calibration_reads_the_arms_out_to_the_sides() {
+    // A watch on each wrist through its own OrientationFilter: arms out to the sides for 1.2 s
+    // (calibrated in the T-pose), then lowered to hanging over a second. The forearms must hang
+    // in the model's input; before, the T-pose was read as arms hanging, so lowered arms read
+    // as raised by 90 degrees.
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o::sensors::mounting::Mounting;
+    use ego4o::sensors::orientation_filter::OrientationFilter;
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let slots = [Slot::LeftWrist, Slot::RightWrist];
+    let ease = |t: f64| (0.5 * (1.0 + ((t - 1.2).clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
+    let devices: Vec<_> = slots.iter().map(|&slot| {
+        let (rest, side) = (rest_direction(slot.bone().1), if slot == Slot::LeftWrist { 1.0 } else { -1.0 });
+        let mounting = Mounting::Watch.device_in_bone(slot);
+        move |t: f64| {
+            let out = std::f32::consts::FRAC_PI_2 * ease(t);
+            Mat3::from_quat(rotation_between(rest, Vec3::new(side * out.sin(), -out.cos(), 0.0))) * mounting
+        }
+    }).collect();
+    let mut session = CaptureSession::new("LW+RW", PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
+    let mut filters = [OrientationFilter::default(), OrientationFilter::default()];
+    let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
+    let mut outputs = Vec::new();
+    for i in 0..450 {
+        let t = i as f64 * dt;
+        for (k, slot) in slots.iter().enumerate() {
+            let (felt, rate) = raw_sample(&devices[k], t, dt);
+            let quaternion = filters[k].update(start_ms + t * 1000.0, felt, rate).unwrap();
+            session.push(*slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
+        }
+        if i == 110 {
+            session.calibrate(Pose::TPose, 0.8, None).unwrap();
+        }
+        if i > 110 && i % 50 == 0 {
+            outputs.push(session.step(&pipeline).unwrap());
+        }
+    }
+    outputs.push(session.finish(&pipeline).unwrap());
+    for slot in slots {
+        let rest = rest_direction(slot.bone().1);
+        let hanging: Vec<f32> = outputs
+            .iter()
+            .flat_map(|o| &o.inputs)
+            .flat_map(|input| {
+                let signal = input.window.signals[slot].as_ref().unwrap();
+                // Frames count from the calibration (1.1 s); the arms hang from 2.2 s.
+                (0..input.frames).filter(move |k| 1.1 + (input.start + k) as f64 * 0.05 > 2.4).map(move |k| (signal.orientation[k] * rest).angle_between(Vec3::NEG_Y).to_degrees())
+            })
+            .collect();
+        let mean = hanging.iter().sum::<f32>() / hanging.len() as f32;
+        assert!(hanging.len() > 20 && mean < 10.0, "lowered, the {slot:?} forearm reads {mean:.0} degrees from hanging in the model's input");
+    }
+}
+
 /// Two seconds standing still, arms hanging, as the devices of `wearing` report it.
 fn stand(session: &mut CaptureSession, slots: &[Slot], wearing: Wearing, start_ms: f64) {
     for i in 0..200 {
