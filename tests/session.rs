@@ -272,92 +272,16 @@ fn raw_sample(device: &impl Fn(f64) -> Mat3, t: f64, dt: f64) -> (Vec3, Vec3) {
     (now.transpose() * Vec3::Y * GRAVITY, step.to_scaled_axis() / dt as f32)
 }
 
-#[wasm_bindgen_test(unsupported = test)]
-fn a_seated_calibration_reads_each_device_in_its_own_heading() {
-    // sp-sw-har's devices as a page feeds them: a phone in the right pocket (on the thigh's
-    // side, rolled 40 degrees about its long axis) and a watch on the left wrist, each through
-    // its own OrientationFilter, so each has a heading of its own. Seated for 1.2 s (hands on
-    // the thighs), calibrated seated, then the person stands up over a second and
-    // stands, arms hanging: the thigh and the forearm must hang in the model's input. Before,
-    // one heading (from the phone's screen) was taken for both, and a pocket's screen on a
-    // seated thigh faces sideways: the thigh stayed up while the person stood.
-    use ego4o::motion::representation::rotation_between;
+/// Two devices' motions `devices[k](t)` (device-to-world, t in s) through an OrientationFilter
+/// each, at 100 Hz for 4.5 s, calibrated in `pose` at 1.1 s over the 0.8 s before; the bones move
+/// from 1.2 s to 2.2 s. Returns each slot's mean angle from hanging (degrees) in the model's input
+/// from 2.4 s on, and how many frames that is.
+fn hanging_after_moving(slots: [Slot; 2], devices: [&dyn Fn(f64) -> Mat3; 2], pose: Pose) -> [(f32, usize); 2] {
     use ego4o::motion::skeleton::rest_direction;
-    use ego4o::sensors::mounting::Mounting;
     use ego4o::sensors::orientation_filter::OrientationFilter;
     let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
-    let slots = [Slot::RightHip, Slot::LeftWrist];
-    // The bones' angle from hanging as seated (the thigh sloping to the knee as the seated
-    // calibration takes it, the forearm level), easing down from 1.2 s to 2.2 s.
-    let seated = [ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG.to_radians(), std::f32::consts::FRAC_PI_2];
-    let ease = |t: f64| (0.5 * (1.0 + ((t - 1.2).clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
-    let worn = [Mounting::TopUpScreenOut.device_in_bone(slots[0]) * Mat3::from_rotation_y(40f32.to_radians()), Mounting::Watch.device_in_bone(slots[1]) * Mat3::from_rotation_x(0.2)];
-    let devices: Vec<_> = slots.iter().zip(worn).zip(seated).map(|((slot, mounting), seated)| {
-        let rest = rest_direction(slot.bone().1);
-        move |t: f64| {
-            let lift = seated * ease(t);
-            Mat3::from_quat(rotation_between(rest, Vec3::new(0.0, -lift.cos(), lift.sin()))) * mounting
-        }
-    }).collect();
-    let mut session = CaptureSession::new("RP+LW", PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
-    let mut filters = [OrientationFilter::default(), OrientationFilter::default()];
-    let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
-    let mut outputs = Vec::new();
-    for i in 0..500 {
-        let t = i as f64 * dt;
-        for (k, slot) in slots.iter().enumerate() {
-            let (felt, rate) = raw_sample(&devices[k], t, dt);
-            let quaternion = filters[k].update(start_ms + t * 1000.0, felt, rate).unwrap();
-            session.push(*slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
-        }
-        if i == 110 {
-            session.calibrate(Pose::Seated, 0.8, None).unwrap();
-        }
-        if i > 110 && i % 50 == 0 {
-            outputs.push(session.step(&pipeline).unwrap());
-        }
-    }
-    outputs.push(session.finish(&pipeline).unwrap());
-    for slot in slots {
-        let rest = rest_direction(slot.bone().1);
-        let mut hanging = Vec::new();
-        for input in outputs.iter().flat_map(|o| &o.inputs) {
-            let signal = input.window.signals[slot].as_ref().unwrap();
-            for (k, bone) in signal.orientation.iter().enumerate().take(input.frames) {
-                // Frames count from the calibration (the newest sample then, 1.1 s); standing
-                // from 2.2 s.
-                if 1.1 + (input.start + k) as f64 * 0.05 > 2.4 {
-                    hanging.push((*bone * rest).angle_between(Vec3::NEG_Y).to_degrees());
-                }
-            }
-        }
-        let mean = hanging.iter().sum::<f32>() / hanging.len() as f32;
-        assert!(hanging.len() > 20 && mean < 10.0, "standing, the {slot:?} bone reads {mean:.0} degrees from hanging in the model's input");
-    }
-}
-
-#[wasm_bindgen_test(unsupported = test)]
-fn a_t_pose_calibration_reads_the_arms_out_to_the_sides() {
-    // A watch on each wrist through its own OrientationFilter: arms out to the sides for 1.2 s
-    // (calibrated in the T-pose), then lowered to hanging over a second. The forearms must hang
-    // in the model's input; before, the T-pose was read as arms hanging, so lowered arms read
-    // as raised by 90 degrees.
-    use ego4o::motion::representation::rotation_between;
-    use ego4o::motion::skeleton::rest_direction;
-    use ego4o::sensors::mounting::Mounting;
-    use ego4o::sensors::orientation_filter::OrientationFilter;
-    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
-    let slots = [Slot::LeftWrist, Slot::RightWrist];
-    let ease = |t: f64| (0.5 * (1.0 + ((t - 1.2).clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
-    let devices: Vec<_> = slots.iter().map(|&slot| {
-        let (rest, side) = (rest_direction(slot.bone().1), if slot == Slot::LeftWrist { 1.0 } else { -1.0 });
-        let mounting = Mounting::Watch.device_in_bone(slot);
-        move |t: f64| {
-            let out = std::f32::consts::FRAC_PI_2 * ease(t);
-            Mat3::from_quat(rotation_between(rest, Vec3::new(side * out.sin(), -out.cos(), 0.0))) * mounting
-        }
-    }).collect();
-    let mut session = CaptureSession::new("LW+RW", PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
+    let codes: Vec<&str> = slots.iter().map(|s| s.code()).collect();
+    let mut session = CaptureSession::new(&codes.join("+"), PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
     let mut filters = [OrientationFilter::default(), OrientationFilter::default()];
     let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
     let mut outputs = Vec::new();
@@ -369,26 +293,83 @@ fn a_t_pose_calibration_reads_the_arms_out_to_the_sides() {
             session.push(*slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
         }
         if i == 110 {
-            session.calibrate(Pose::TPose, 0.8, None).unwrap();
+            session.calibrate(pose, 0.8, None).unwrap();
         }
         if i > 110 && i % 50 == 0 {
             outputs.push(session.step(&pipeline).unwrap());
         }
     }
     outputs.push(session.finish(&pipeline).unwrap());
-    for slot in slots {
+    slots.map(|slot| {
         let rest = rest_direction(slot.bone().1);
-        let hanging: Vec<f32> = outputs
-            .iter()
-            .flat_map(|o| &o.inputs)
-            .flat_map(|input| {
-                let signal = input.window.signals[slot].as_ref().unwrap();
-                // Frames count from the calibration (1.1 s); the arms hang from 2.2 s.
-                (0..input.frames).filter(move |k| 1.1 + (input.start + k) as f64 * 0.05 > 2.4).map(move |k| (signal.orientation[k] * rest).angle_between(Vec3::NEG_Y).to_degrees())
-            })
-            .collect();
-        let mean = hanging.iter().sum::<f32>() / hanging.len() as f32;
-        assert!(hanging.len() > 20 && mean < 10.0, "lowered, the {slot:?} forearm reads {mean:.0} degrees from hanging in the model's input");
+        let mut angles = Vec::new();
+        for input in outputs.iter().flat_map(|o| &o.inputs) {
+            let signal = input.window.signals[slot].as_ref().unwrap();
+            // Frames count from the calibration (the newest sample then, 1.1 s).
+            for (k, bone) in signal.orientation.iter().enumerate().take(input.frames) {
+                if 1.1 + (input.start + k) as f64 * 0.05 > 2.4 {
+                    angles.push((*bone * rest).angle_between(Vec3::NEG_Y).to_degrees());
+                }
+            }
+        }
+        (angles.iter().sum::<f32>() / angles.len().max(1) as f32, angles.len())
+    })
+}
+
+/// Eases from 1 (at 1.2 s) to 0 (at 2.2 s).
+fn lowering(t: f64) -> f32 {
+    (0.5 * (1.0 + ((t - 1.2).clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_seated_calibration_reads_each_device_in_its_own_heading() {
+    // sp-sw-har's devices as a page feeds them: a phone in the right pocket (on the thigh's
+    // side, rolled 40 degrees about its long axis) and a watch on the left wrist, each through
+    // its own OrientationFilter, so each has a heading of its own. Seated (hands on the
+    // thighs, the thigh sloping to the knee as the seated calibration takes it), calibrated
+    // seated, then the person stands up and stands, arms hanging: the thigh and the forearm
+    // must hang in the model's input. Before, one heading (from the phone's screen) was taken
+    // for both, and a pocket's screen on a seated thigh faces sideways: the thigh stayed up
+    // while the person stood.
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o::sensors::mounting::Mounting;
+    let slots = [Slot::RightHip, Slot::LeftWrist];
+    let seated = [ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG.to_radians(), std::f32::consts::FRAC_PI_2];
+    let worn = [Mounting::TopUpScreenOut.device_in_bone(slots[0]) * Mat3::from_rotation_y(40f32.to_radians()), Mounting::Watch.device_in_bone(slots[1]) * Mat3::from_rotation_x(0.2)];
+    let device = |k: usize| {
+        let rest = rest_direction(slots[k].bone().1);
+        move |t: f64| {
+            let lift = seated[k] * lowering(t);
+            Mat3::from_quat(rotation_between(rest, Vec3::new(0.0, -lift.cos(), lift.sin()))) * worn[k]
+        }
+    };
+    let (thigh, forearm) = (device(0), device(1));
+    for (slot, (mean, frames)) in slots.iter().zip(hanging_after_moving(slots, [&thigh, &forearm], Pose::Seated)) {
+        assert!(frames > 20 && mean < 10.0, "standing, the {slot:?} bone reads {mean:.0} degrees from hanging in the model's input");
+    }
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_t_pose_calibration_reads_the_arms_out_to_the_sides() {
+    // A watch on each wrist through its own OrientationFilter: arms out to the sides
+    // (calibrated in the T-pose), then lowered to hanging. The forearms must hang in the
+    // model's input; before, the T-pose was read as arms hanging, so lowered arms read as
+    // raised by 90 degrees.
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o::sensors::mounting::Mounting;
+    let slots = [Slot::LeftWrist, Slot::RightWrist];
+    let device = |slot: Slot, side: f32| {
+        let (rest, mounting) = (rest_direction(slot.bone().1), Mounting::Watch.device_in_bone(slot));
+        move |t: f64| {
+            let out = std::f32::consts::FRAC_PI_2 * lowering(t);
+            Mat3::from_quat(rotation_between(rest, Vec3::new(side * out.sin(), -out.cos(), 0.0))) * mounting
+        }
+    };
+    let (left, right) = (device(slots[0], 1.0), device(slots[1], -1.0));
+    for (slot, (mean, frames)) in slots.iter().zip(hanging_after_moving(slots, [&left, &right], Pose::TPose)) {
+        assert!(frames > 20 && mean < 10.0, "lowered, the {slot:?} forearm reads {mean:.0} degrees from hanging in the model's input");
     }
 }
 
