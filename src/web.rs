@@ -515,8 +515,13 @@ export interface SessionOptions {
 }
 
 /** A device's placement: a phone top up or down, its screen facing out of the body or towards it;
- *  or a watch on the back of the wrist, worn the usual way. */
-export type Mounting = "top-up-screen-out" | "top-up-screen-in" | "top-down-screen-out" | "top-down-screen-in" | "watch";
+ *  a watch on the back of the wrist, worn the usual way; or any device by its axis pointing down
+ *  the limb (towards the knee or the hand) and its axis pointing out of the body, at right angles. */
+export type Mounting = "top-up-screen-out" | "top-up-screen-in" | "top-down-screen-out" | "top-down-screen-in" | "watch"
+  | { axes: { down: DeviceAxis; out: DeviceAxis } };
+
+/** One of a device's axes, signed (x to the screen's right, y to its top, z out of the screen). */
+export type DeviceAxis = "+x" | "-x" | "+y" | "-y" | "+z" | "-z";
 
 /** What LiveSession.status() returns. */
 export interface SessionStatus {

@@ -486,6 +486,9 @@ fn bad_samples_get_clear_errors_and_lose_nothing() {
     assert!(start_error(r#"{"slots": "RP", "mounting": {"XX": "watch"}}"#).contains("unknown sensor slot 'XX'"));
     let options = SessionOptions { hop_frames: 0, ..SessionOptions::default() };
     assert!(CaptureSession::new("LP", PerSlot::filled(StreamFormat::default()), options).unwrap_err().to_string().contains("hopFrames"));
+    let mut options = SessionOptions::default();
+    options.mounting[Slot::LeftHip] = ego4o::sensors::mounting::Mounting::Axes { down: ego4o::sensors::mounting::DeviceAxis::PlusX, out: ego4o::sensors::mounting::DeviceAxis::MinusX };
+    assert!(CaptureSession::new("LP", PerSlot::filled(StreamFormat::default()), options).unwrap_err().to_string().contains("right angles"));
 
     // Calibrating with samples in g declared as m/s^2 says so.
     let mut in_g = phone_session("LP");

@@ -5,6 +5,7 @@
 
 use glam::{Mat3, Vec3};
 use serde::Deserialize;
+use serde::de::IntoDeserializer;
 
 use super::Slot;
 use crate::{Error, Result};
@@ -58,12 +59,11 @@ impl DeviceAxis {
             DeviceAxis::MinusZ => Vec3::NEG_Z,
         }
     }
+}
 
-    fn parse(text: &str) -> Option<Self> {
-        let all = [DeviceAxis::PlusX, DeviceAxis::MinusX, DeviceAxis::PlusY, DeviceAxis::MinusY, DeviceAxis::PlusZ, DeviceAxis::MinusZ];
-        let names = ["+x", "-x", "+y", "-y", "+z", "-z"];
-        names.iter().position(|n| *n == text).map(|i| all[i])
-    }
+/// A unit variant of `T` by its serde name (a preset's or an axis's, as the page writes it).
+fn by_name<'a, T: Deserialize<'a>>(name: &'a str) -> Option<T> {
+    T::deserialize(IntoDeserializer::<serde::de::value::Error>::into_deserializer(name)).ok()
 }
 
 impl std::str::FromStr for Mounting {
@@ -71,20 +71,13 @@ impl std::str::FromStr for Mounting {
 
     /// A preset's name (`top-up-screen-out`, ..., `watch`) or `down:+x,out:-y`.
     fn from_str(text: &str) -> Result<Self> {
-        let presets = [
-            ("top-up-screen-out", Mounting::TopUpScreenOut),
-            ("top-up-screen-in", Mounting::TopUpScreenIn),
-            ("top-down-screen-out", Mounting::TopDownScreenOut),
-            ("top-down-screen-in", Mounting::TopDownScreenIn),
-            ("watch", Mounting::Watch),
-        ];
-        if let Some((_, preset)) = presets.iter().find(|(name, _)| *name == text) {
-            return Ok(*preset);
-        }
-        let axes = text.strip_prefix("down:").and_then(|rest| rest.split_once(",out:"));
-        let mounting = axes.and_then(|(down, out)| Some(Mounting::Axes { down: DeviceAxis::parse(down)?, out: DeviceAxis::parse(out)? }));
-        let wrong = || Error::Shape(format!("mounting '{text}' is neither a preset (top-up-screen-out, top-up-screen-in, top-down-screen-out, top-down-screen-in, watch) nor down:<axis>,out:<axis> with axes +x, -x, +y, -y, +z, -z"));
-        let mounting = mounting.ok_or_else(wrong)?;
+        let axes = || {
+            let (down, out) = text.strip_prefix("down:")?.split_once(",out:")?;
+            Some(Mounting::Axes { down: by_name(down)?, out: by_name(out)? })
+        };
+        let mounting = by_name(text).or_else(axes).ok_or_else(|| {
+            Error::Shape(format!("mounting '{text}' is neither a preset (top-up-screen-out, top-up-screen-in, top-down-screen-out, top-down-screen-in, watch) nor down:<axis>,out:<axis> with axes +x, -x, +y, -y, +z, -z"))
+        })?;
         mounting.check()?;
         Ok(mounting)
     }

@@ -21,7 +21,8 @@ use ego4o::sensors::stream::GRAVITY;
 /// How the IMU sat on the wrist and on the thigh. The dataset does not say; it is read from the
 /// adaptation subjects' (1-4) recordings: standing, a hanging wrist's and thigh's `+x` reads
 /// gravity downwards (-0.96 to -1.11 g); seated, the thigh's `-y` is up, so `-y` faced forward
-/// when standing. The wrist's out axis is chosen on subjects 1-4 (docs/real-devices.md).
+/// when standing; on the wrist, `-z` is up when the forearm is held forward palm down (pushing,
+/// knocking), so `-z` is the back of the wrist (docs/real-devices.md).
 #[derive(Clone, Copy, Debug)]
 pub struct Placement {
     pub wrist: Mounting,
@@ -174,7 +175,8 @@ impl Trial {
     /// The session options that replay this trial: `base`, its device worn as `placement` says.
     pub fn session_options(&self, base: SessionOptions, placement: &Placement) -> SessionOptions {
         let mut options = base;
-        options.mounting[self.slot()] = if self.action <= 21 { placement.wrist } else { placement.thigh };
+        let slot = self.slot();
+        options.mounting[slot] = if slot == Slot::RightWrist { placement.wrist } else { placement.thigh };
         options
     }
 

@@ -78,7 +78,6 @@ impl SessionConfig {
         let defaults = SessionOptions::default();
         let mut mounting = defaults.mounting;
         for (code, worn) in &self.mounting {
-            worn.check()?;
             mounting[Slot::from_code(code)?] = *worn;
         }
         if let Some(iterations) = self.optimise.and_then(|asked| asked.iterations)

@@ -181,6 +181,9 @@ impl CaptureSession {
         if !(options.max_gap_ms > 0.0 && options.max_gap_ms <= MAX_GAP_LIMIT_MS) {
             return Err(Error::Stream(format!("maxGapMs {} must be above 0 and at most {MAX_GAP_LIMIT_MS}", options.max_gap_ms)));
         }
+        for mounting in options.mounting.values() {
+            mounting.check()?;
+        }
         Ok(Self {
             options,
             ingest,

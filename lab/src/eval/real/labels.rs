@@ -135,9 +135,8 @@ fn threshold(check: &str) -> f64 {
 
 /// One execution: the phone taken to be in the right pocket and the watch on the left wrist (the
 /// data does not say which), the phone worn as `executions_info.csv` says, sessions with `base`
-/// options, a seated calibration
-/// over the end of the opening seated segment, then the labelled segments' checks, and the
-/// samples the session refused.
+/// options, a seated calibration over the end of the opening seated segment, then the labelled
+/// segments' checks, and the samples the session refused.
 fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<(Activity, Vec<(&'static str, f64, bool)>)>, usize)> {
     let (Some((first_phone, last_phone)), Some((first_watch, last_watch))) = (phone.first().zip(phone.last()), watch.first().zip(watch.last())) else {
         return Err("a device has no samples".into());
