@@ -87,3 +87,26 @@ fn the_sensors_placement_is_what_the_adaptation_subjects_show() {
         assert!(agreement.len() >= 14 && mean > 0.85 && off.len() * 5 < agreement.len(), "{group}: gravity along the placement's up, {mean:.2} on average over {} trials; off by more than 45 degrees: {off:?}", agreement.len());
     }
 }
+
+#[test]
+fn the_seated_thigh_angle_is_what_the_adaptation_subjects_show() {
+    // `SEATED_THIGH_FROM_HANGING_DEG`: in "sit to stand" (action 24) of subjects 1-4 the thigh
+    // sensor turns from the trial's opening (seated) to its end (standing) by the seated thigh's
+    // angle from hanging, read from the accelerometer's gravity alone (the first and last 0.2 s).
+    use ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG;
+    use glam::Vec3;
+    let mut turns: Vec<f32> = trials(&root(), &[1, 2, 3, 4])
+        .unwrap()
+        .iter()
+        .filter(|t| t.action == 24)
+        .map(|trial| {
+            let inertial = trial.load().unwrap().inertial;
+            let gravity = |samples: &[ego4o_lab::data::utd_mhad::InertialSample]| samples.iter().map(|s| s.acceleration).sum::<Vec3>();
+            gravity(&inertial[..10]).angle_between(gravity(&inertial[inertial.len() - 10..])).to_degrees()
+        })
+        .collect();
+    turns.sort_by(f32::total_cmp);
+    let median = (turns[turns.len() / 2 - 1] + turns[turns.len() / 2]) / 2.0;
+    assert_eq!(turns.len(), 16);
+    assert!((median - SEATED_THIGH_FROM_HANGING_DEG).abs() < 1.5, "the thigh turns a median {median:.1} degrees (range {:.0}-{:.0}); the seated calibration takes {SEATED_THIGH_FROM_HANGING_DEG}", turns[0], turns[15]);
+}
