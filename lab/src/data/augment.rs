@@ -1,6 +1,6 @@
-//! Training-time widenings of the motion the models see (the coverage ablation): time warps and
-//! smooth bone perturbations made from a clip's joints as it is loaded, and part recombination
-//! (another window's arms on a window's body) over the loaded windows. Body-proportion jitter is
+//! Training-time widenings of the motion the models see (the coverage ablation): time warps,
+//! smooth bone perturbations and seated copies made from a clip's joints as it is loaded, and part
+//! recombination (another window's arms on a window's body) over the loaded windows. Body-proportion jitter is
 //! not among them: the 263-dim features retarget every clip to one uniform skeleton, which undoes
 //! it.
 
@@ -26,6 +26,11 @@ pub enum Augmentation {
     BonePerturbation,
     /// Each window also with another training window's arms, and its arms on another's body.
     PartRecombination,
+    /// One clip in [`SEATED_EVERY`] also seated: its upper body as it moved, on a lower body
+    /// sitting on a chair ([`seated`]). No data set here has people seated on a chair (UTD-MHAD's
+    /// Kinect folds a seated thigh down), so a pocketed phone on a seated thigh meets a pose the
+    /// models never learnt.
+    Seated,
 }
 
 impl FromStr for Augmentation {
@@ -35,8 +40,9 @@ impl FromStr for Augmentation {
             "time-warp" => Ok(Augmentation::TimeWarp),
             "bone-perturbation" => Ok(Augmentation::BonePerturbation),
             "part-recombination" => Ok(Augmentation::PartRecombination),
+            "seated" => Ok(Augmentation::Seated),
             other => Err(Error::Shape(format!(
-                "unknown augmentation '{other}' (time-warp, bone-perturbation, part-recombination)"
+                "unknown augmentation '{other}' (time-warp, bone-perturbation, part-recombination, seated)"
             ))),
         }
     }
@@ -86,6 +92,106 @@ pub fn perturbed_bones(joints: &JointSequence, max_degrees: f32, rng: &mut Small
     JointSequence::new(joints.fps, positions)
 }
 
+/// One clip in this many gets a seated copy (by its name), so most of a set stays standing.
+pub const SEATED_EVERY: u64 = 3;
+
+/// A seated thigh's angle from hanging, degrees: the range drawn per clip (people sit from
+/// sloping thighs on a high seat to level ones; UTD-MHAD's adaptation subjects show 63-81).
+const SEATED_THIGH_DEGREES: std::ops::Range<f32> = 65.0..92.0;
+
+/// The horizontal unit vector a pose faces (SMPL: the left hip on +X when facing +Z).
+fn facing(pose: &[Vec3]) -> Vec3 {
+    ((pose[1] - pose[2]).cross(Vec3::Y) * Vec3::new(1.0, 0.0, 1.0)).normalize_or(Vec3::Z)
+}
+
+/// The turn about the vertical from facing +Z to facing as `pose` does.
+fn heading(pose: &[Vec3]) -> Quat {
+    let f = facing(pose);
+    Quat::from_rotation_y(f.x.atan2(f.z))
+}
+
+/// `from` turned towards `to` by the share `s` of the turn between them (unit vectors).
+fn towards(from: Vec3, to: Vec3, s: f32) -> Vec3 {
+    Quat::IDENTITY.slerp(Quat::from_rotation_arc(from, to), s) * from
+}
+
+/// Frames a seated copy takes to sit down or stand up: 1 to 1.8 s at 20 fps.
+const TRANSITION_FRAMES: std::ops::Range<usize> = 20..36;
+
+/// The clip on a chair, seated throughout, or sitting down or standing up partway (one of the
+/// three at random): while seated the pelvis stays where the body sat (or stands up), facing as
+/// it did then; the hips and upper body move about the pelvis as in the clip (turned with it);
+/// each thigh is forward and sloping down to the knee (a random angle per clip, splayed a little,
+/// swaying by a few degrees), each shin down to the floor (a random lean), the feet on the floor
+/// where the clip's feet were lowest. Sitting down and standing up turn each bone from the
+/// clip's pose to the seated one over 1 to 1.8 s. Bone lengths are the clip's own.
+pub fn seated(joints: &JointSequence, rng: &mut SmallRng) -> Result<JointSequence> {
+    let n = joints.frames();
+    if n == 0 {
+        return Err(Error::Shape("an empty clip cannot be seated".into()));
+    }
+    let span = rng.random_range(TRANSITION_FRAMES);
+    let smooth = |x: f32| {
+        let x = x.clamp(0.0, 1.0);
+        x * x * (3.0 - 2.0 * x)
+    };
+    // Each frame's share of seated (1) against the clip's own pose (0), and the frame whose place
+    // and heading the seat takes.
+    let (seatedness, anchor): (Vec<f32>, usize) = match rng.random_range(0..3) {
+        1 if n >= 3 * span => {
+            let start = rng.random_range(n / 5..n - 2 * span);
+            ((0..n).map(|t| smooth((t as f32 - start as f32) / span as f32)).collect(), start)
+        }
+        2 if n >= 3 * span => {
+            let end = rng.random_range(2 * span..n - n / 5);
+            ((0..n).map(|t| 1.0 - smooth((t as f32 - (end - span) as f32) / span as f32)).collect(), end)
+        }
+        _ => (vec![1.0; n], 0),
+    };
+    let seat = joints.frame(anchor);
+    let seat_turn = heading(seat);
+    let floor = joints.positions().chunks_exact(JOINT_COUNT).flat_map(|pose| [7, 8, 10, 11].map(|j| pose[j].y)).fold(f32::MAX, f32::min);
+    // (hip, knee, ankle, foot, side: +1 left, -1 right)
+    let legs = [(1, 4, 7, 10, 1.0f32), (2, 5, 8, 11, -1.0)];
+    let shapes: Vec<(f32, f32, f32, f32, f32)> = legs
+        .iter()
+        .map(|_| {
+            let thigh = rng.random_range(SEATED_THIGH_DEGREES).to_radians();
+            let splay = rng.random_range(0.0f32..15.0).to_radians();
+            let shin = rng.random_range(-10.0f32..20.0).to_radians();
+            let sway_hz = rng.random_range(0.1f32..0.5);
+            let phase = rng.random_range(0.0..std::f32::consts::TAU);
+            (thigh, splay, shin, sway_hz, phase)
+        })
+        .collect();
+    let sway = 4.0f32.to_radians();
+    let mut positions = Vec::with_capacity(joints.positions().len());
+    for frame in 0..n {
+        let (time, pose, s) = (frame as f32 / joints.fps, joints.frame(frame), seatedness[frame]);
+        let about_pelvis = Quat::IDENTITY.slerp(seat_turn * heading(pose).inverse(), s);
+        let mut body = [Vec3::ZERO; JOINT_COUNT];
+        for joint in 1..JOINT_COUNT {
+            body[joint] = about_pelvis * (pose[joint] - pose[0]);
+        }
+        for (&(hip, knee, ankle, foot, side), &(thigh, splay, shin, sway_hz, phase)) in legs.iter().zip(&shapes) {
+            let thigh = thigh + sway * (std::f32::consts::TAU * sway_hz * time + phase).sin();
+            let seated_thigh = seat_turn * Vec3::new(side * splay.sin() * thigh.sin(), -thigh.cos(), splay.cos() * thigh.sin());
+            let seated_shin = seat_turn * Vec3::new(0.0, -shin.cos(), shin.sin());
+            let seated_foot = seat_turn * (heading(seat).inverse() * (seat[foot] - seat[ankle])).normalize_or(Vec3::Z);
+            let (thigh_bone, shin_bone, foot_bone) = (body[knee] - body[hip], body[ankle] - body[knee], body[foot] - body[ankle]);
+            body[knee] = body[hip] + towards(thigh_bone.normalize_or(Vec3::NEG_Y), seated_thigh, s) * thigh_bone.length();
+            body[ankle] = body[knee] + towards(shin_bone.normalize_or(Vec3::NEG_Y), seated_shin, s) * shin_bone.length();
+            body[foot] = body[ankle] + towards(foot_bone.normalize_or(Vec3::Z), seated_foot, s) * foot_bone.length();
+        }
+        // Seated at all, the body stays where it sits; its height puts the feet on the floor.
+        let lowest = [7, 8, 10, 11].map(|j| body[j].y).into_iter().fold(f32::MAX, f32::min);
+        let place = if s > 0.0 { seat[0] } else { pose[0] };
+        let pelvis = Vec3::new(place.x, pose[0].y + s * (floor - lowest - pose[0].y), place.z);
+        positions.extend(body.iter().map(|p| *p + pelvis));
+    }
+    JointSequence::new(joints.fps, positions)
+}
+
 /// The feature dims of both arms (collar, shoulder, elbow, wrist).
 fn arm_dims() -> Vec<usize> {
     [BodyPart::LeftArm, BodyPart::RightArm].iter().flat_map(|p| p.dims()).collect()
@@ -119,13 +225,18 @@ mod tests {
 
     /// A body standing with its arms swinging, 65 frames at 20 fps.
     fn swinging(height: f32) -> JointSequence {
+        swinging_for(height, 65)
+    }
+
+    /// ...for `frames` frames.
+    fn swinging_for(height: f32, frames: usize) -> JointSequence {
         let rest: Vec<Vec3> = ego4o::motion::skeleton::REST_DIRECTIONS
             .iter()
             .zip(ego4o::motion::skeleton::CANONICAL_BONE_LENGTHS)
             .map(|(d, l)| Vec3::from_array(*d) * l)
             .collect();
         let mut positions = Vec::new();
-        for t in 0..65 {
+        for t in 0..frames {
             let mut pose = [Vec3::ZERO; JOINT_COUNT];
             pose[0] = Vec3::new(0.0, height, 0.01 * t as f32);
             for j in 1..JOINT_COUNT {
@@ -135,6 +246,52 @@ mod tests {
             positions.extend_from_slice(&pose);
         }
         JointSequence::new(20.0, positions).unwrap()
+    }
+
+    #[test]
+    fn seated_copies_sit_on_the_clip_s_floor_and_sit_down_or_stand_up() {
+        let walk = swinging_for(0.9, 140);
+        let floor = walk.positions().chunks_exact(JOINT_COUNT).flat_map(|p| [7, 8, 10, 11].map(|j| p[j].y)).fold(f32::MAX, f32::min);
+        let is_seated = |pose: &[Vec3]| {
+            [(1, 4), (2, 5)].iter().all(|&(hip, knee)| {
+                let from_hanging = (pose[knee] - pose[hip]).normalize().angle_between(Vec3::NEG_Y).to_degrees();
+                (60.0..97.0).contains(&from_hanging) && (pose[knee] - pose[hip]).z > 0.0
+            })
+        };
+        let mut kinds = std::collections::HashSet::new();
+        for seed in 0..12 {
+            let sitting = seated(&walk, &mut SmallRng::seed_from_u64(seed)).unwrap();
+            let last = sitting.frames() - 1;
+            for t in 0..sitting.frames() {
+                let (a, b) = (walk.frame(t), sitting.frame(t));
+                for j in 1..JOINT_COUNT {
+                    let p = PARENTS[j].unwrap();
+                    assert!(((a[j] - a[p]).length() - (b[j] - b[p]).length()).abs() < 1e-4, "seed {seed}, frame {t}, bone {j}");
+                }
+                // The arms swing about the pelvis as they did (the clip walks straight: no turn).
+                assert!(((b[21] - b[0]) - (a[21] - a[0])).length() < 1e-4);
+            }
+            let (first, end) = (is_seated(sitting.frame(0)), is_seated(sitting.frame(last)));
+            for (t, seated_there) in [(0, first), (last, end)] {
+                let (a, b) = (walk.frame(t), sitting.frame(t));
+                if seated_there {
+                    assert!(a[0].y - b[0].y > 0.15, "seated, the pelvis sits {} m lower", a[0].y - b[0].y);
+                    let lowest = [7, 8, 10, 11].map(|j| b[j].y).into_iter().fold(f32::MAX, f32::min);
+                    assert!((lowest - floor).abs() < 1e-4);
+                } else {
+                    assert!((a[0] - b[0]).length() < 1e-4 || t == last, "standing, the clip's own pose");
+                }
+            }
+            // Seated, the body does not travel: the walk's 1.4 m shrinks.
+            let travel = ((sitting.frame(last)[0] - sitting.frame(0)[0]) * Vec3::new(1.0, 0.0, 1.0)).length();
+            match (first, end) {
+                (true, true) => assert!(travel < 1e-4),
+                (false, true) | (true, false) => assert!(travel > 0.1 && travel < 1.3, "seed {seed}: travelled {travel} m"),
+                (false, false) => panic!("seed {seed}: never seated"),
+            }
+            kinds.insert((first, end));
+        }
+        assert_eq!(kinds.len(), 3, "seated throughout, sitting down and standing up all occur");
     }
 
     #[test]

@@ -9,7 +9,7 @@ use sha2::{Digest, Sha256};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
-use super::augment::{Augmentation, BONE_PERTURBATION_DEGREES, TIME_WARPS, perturbed_bones, time_warped, with_arms_of};
+use super::augment::{Augmentation, BONE_PERTURBATION_DEGREES, SEATED_EVERY, TIME_WARPS, perturbed_bones, seated, time_warped, with_arms_of};
 use super::files::{load_amc, load_bvh, load_joints};
 use super::manifest::DEFAULT_AMC_FPS;
 use ego4o::motion::JointSequence;
@@ -49,6 +49,9 @@ pub enum WindowOrigin {
     Mirrored,
     /// Arms of one window on another's body: no one clip's labels hold.
     Recombined,
+    /// The clip's upper body on a seated lower body (mirrored or not): its labels (walking,
+    /// running, a style) no longer hold.
+    Seated,
 }
 
 /// Windows of one split with what was skipped and a hash of the source files.
@@ -193,18 +196,23 @@ pub fn load_motion(file: &MotionFile) -> Result<JointSequence> {
 fn clip_windows(file: &MotionFile, hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<Option<Vec<(PaddedWindow, WindowOrigin)>>> {
     let joints = load_motion(file)?;
     let mut clips = vec![joints.clone()];
+    // Seeds each clip's random copies by its name.
+    let name_hash = file.name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
     if augment.contains(&Augmentation::TimeWarp) {
         for pace in TIME_WARPS {
             clips.push(time_warped(&joints, pace)?);
         }
     }
     if augment.contains(&Augmentation::BonePerturbation) {
-        let seed = file.name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
-        clips.push(perturbed_bones(&joints, BONE_PERTURBATION_DEGREES, &mut SmallRng::seed_from_u64(seed))?);
+        clips.push(perturbed_bones(&joints, BONE_PERTURBATION_DEGREES, &mut SmallRng::seed_from_u64(name_hash))?);
     }
     let mut clips: Vec<(JointSequence, WindowOrigin)> = clips.into_iter().map(|c| (c, WindowOrigin::Recorded)).collect();
+    if augment.contains(&Augmentation::Seated) && name_hash % SEATED_EVERY == 0 {
+        clips.push((seated(&joints, &mut SmallRng::seed_from_u64(name_hash ^ 0x5eed))?, WindowOrigin::Seated));
+    }
     if mirror {
-        clips.extend(clips.iter().map(|(c, _)| (c.mirrored(), WindowOrigin::Mirrored)).collect::<Vec<_>>());
+        let mirrored_origin = |origin: WindowOrigin| if origin == WindowOrigin::Recorded { WindowOrigin::Mirrored } else { origin };
+        clips.extend(clips.iter().map(|(c, origin)| (c.mirrored(), mirrored_origin(*origin))).collect::<Vec<_>>());
     }
     let mut cut = Vec::new();
     for (clip, origin) in &clips {
@@ -226,7 +234,7 @@ pub fn load_windows(files: &[MotionFile], hop: usize, mirror: bool) -> Result<Wi
 }
 
 /// [`load_windows`] with the clip-level augmentations of `augment` (time warps, bone
-/// perturbations); part recombination works on windows ([`WindowSet::recombine_arms`]).
+/// perturbations, seated copies); part recombination works on windows ([`WindowSet::recombine_arms`]).
 pub fn load_augmented_windows(files: &[MotionFile], hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<WindowSet> {
     let middle = files.len() / 2;
     let results: Vec<Result<Vec<(&MotionFile, Option<Vec<(PaddedWindow, WindowOrigin)>>, Vec<u8>)>>> = std::thread::scope(|scope| {

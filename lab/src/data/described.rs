@@ -56,13 +56,13 @@ pub fn described_windows(set: &WindowSet, prior: &VqVaeBundle) -> Result<Vec<Des
 }
 
 /// What window `i`'s clip labels say of it: side-swapped for a mirrored window, none for a
-/// recombined one (or a clip without Bandai's labels).
+/// recombined or seated one (or a clip without Bandai's labels).
 pub fn window_labels(set: &WindowSet, i: usize) -> Option<ClipLabels> {
     let labels = ClipLabels::of_clip(&set.clips[i])?;
     match set.origins[i] {
         WindowOrigin::Recorded => Some(labels),
         WindowOrigin::Mirrored => Some(labels.mirrored()),
-        WindowOrigin::Recombined => None,
+        WindowOrigin::Recombined | WindowOrigin::Seated => None,
     }
 }
 

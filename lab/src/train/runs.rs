@@ -52,8 +52,8 @@ pub struct RunOptions {
     #[arg(long, default_value = DEFAULT_MANIFEST)]
     pub manifest: PathBuf,
     /// What to train on, `<dataset>:<split>` joined by commas; `*N` after a part makes
-    /// training draw its windows N times as often, `+time-warp`, `+bone-perturbation` and
-    /// `+part-recombination` augment it (`bandai:train,hdm05:train*20+time-warp`).
+    /// training draw its windows N times as often, `+time-warp`, `+bone-perturbation`,
+    /// `+part-recombination` and `+seated` augment it (`bandai:train,hdm05:train*20+time-warp`).
     #[arg(long, default_value = "bandai:train")]
     pub train: String,
     /// What to validate on, joined by commas: each set is scored on its own and checkpoints are

@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, replay};
+use super::{Calibration, FRAME_MS, Refused, elevation_deg, input_elevations, replay};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
@@ -44,6 +44,17 @@ pub struct Check {
     pub threshold: f64,
 }
 
+/// The right thigh's angle from hanging over one label's segments, degrees (segment means,
+/// averaged): in the model's input (from the pocketed phone through calibration) and in the
+/// captured body. A real thigh hangs (0) standing, swings about a few degrees forward of it
+/// walking, and is near level (76, [`ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG`]) seated.
+#[derive(Clone, Debug, Serialize)]
+pub struct ThighAngle {
+    pub segments: usize,
+    pub input_deg: f64,
+    pub output_deg: f64,
+}
+
 /// The body measures of one frame that the label checks read.
 #[derive(Clone, Copy, Debug)]
 struct Posture {
@@ -56,6 +67,8 @@ struct Posture {
     pelvis: Vec3,
     /// Left ankle ahead of the right along the facing, m.
     left_ahead: f32,
+    /// The right thigh's angle from hanging, degrees.
+    thigh_degrees: f32,
 }
 
 fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
@@ -68,6 +81,7 @@ fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
         facing,
         pelvis: pose[0],
         left_ahead: (pose[7] - pose[8]).dot(facing),
+        thigh_degrees: (180.0 - elevation_deg(pose[2], pose[5])) as f32,
     }
 }
 
@@ -133,11 +147,21 @@ fn threshold(check: &str) -> f64 {
     }
 }
 
+/// One labelled segment's checks and where its right thigh pointed.
+struct Segment {
+    activity: Activity,
+    checks: Vec<(&'static str, f64, bool)>,
+    /// The right thigh's mean angle from hanging, degrees: in the model's input (what calibration
+    /// made of the pocketed phone) and in the captured body.
+    thigh_input_deg: f64,
+    thigh_output_deg: f64,
+}
+
 /// One execution: the phone taken to be in the right pocket and the watch on the left wrist (the
 /// data does not say which), the phone worn as `executions_info.csv` says, sessions with `base`
 /// options, a seated calibration over the end of the opening seated segment, then the labelled
 /// segments' checks, and the samples the session refused.
-fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<(Activity, Vec<(&'static str, f64, bool)>)>, usize)> {
+fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<Segment>, usize)> {
     let (Some((first_phone, last_phone)), Some((first_watch, last_watch))) = (phone.first().zip(phone.last()), watch.first().zip(watch.last())) else {
         return Err("a device has no samples".into());
     };
@@ -154,16 +178,31 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
     options.mounting[Slot::RightHip] = execution.phone;
     let replayed = replay(pipeline, &[(Slot::RightHip, &phone_samples), (Slot::LeftWrist, &watch_samples)], calibration, options)?;
     let label_at = |time_ms: f64| phone.iter().take_while(|row| row.sample.time_ms <= time_ms).last().map(|row| row.activity);
-    let mut segments: Vec<(Activity, Vec<Posture>)> = Vec::new();
+    let mut segments: Vec<(Activity, Vec<Posture>, Vec<usize>)> = Vec::new();
     for (i, frame) in replayed.frames.iter().enumerate() {
         let time = replayed.origin_ms + i as f64 * FRAME_MS;
         let (Some(pose), Some(activity)) = (frame, label_at(time)) else { continue };
         match segments.last_mut() {
-            Some((current, postures)) if *current == activity => postures.push(posture(pose)),
-            _ => segments.push((activity, vec![posture(pose)])),
+            Some((current, postures, frames)) if *current == activity => {
+                postures.push(posture(pose));
+                frames.push(i);
+            }
+            _ => segments.push((activity, vec![posture(pose)], vec![i])),
         }
     }
-    let checked = segments.into_iter().filter(|(_, p)| p.len() >= MIN_SEGMENT_FRAMES).map(|(activity, p)| (activity, checks(activity, &p))).collect();
+    let checked = segments
+        .into_iter()
+        .filter(|(_, p, _)| p.len() >= MIN_SEGMENT_FRAMES)
+        .map(|(activity, postures, frames)| {
+            let inputs: Vec<f64> = input_elevations(&replayed, &frames, Slot::RightHip).into_iter().filter(|d| d.is_finite()).map(|d| 180.0 - d).collect();
+            Segment {
+                activity,
+                checks: checks(activity, &postures),
+                thigh_input_deg: inputs.iter().sum::<f64>() / inputs.len().max(1) as f64,
+                thigh_output_deg: postures.iter().map(|p| p.thigh_degrees as f64).sum::<f64>() / postures.len() as f64,
+            }
+        })
+        .collect();
     Ok((checked, replayed.refused))
 }
 
@@ -171,6 +210,8 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
 pub(super) struct LabelScores {
     pub executions: usize,
     pub checks: OrderedMap<String, OrderedMap<String, Check>>,
+    /// Per label, where the right thigh pointed.
+    pub thigh: OrderedMap<String, ThighAngle>,
     pub refused: Vec<Refused>,
     /// Samples the sessions of the scored executions refused.
     pub samples_refused: usize,
@@ -185,6 +226,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
         executions = (0..count).map(|i| executions[(i as f64 * stride) as usize].clone()).collect();
     }
     let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
+    let mut by_thigh: Vec<(Activity, Vec<(f64, f64)>)> = Vec::new();
     let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
@@ -192,12 +234,17 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
         match outcome {
             Ok((segments, refused)) => {
                 samples_refused += refused;
-                for (activity, results) in segments {
-                    for (check, value, passes) in results {
-                        match by_check.iter_mut().find(|(key, _)| *key == (activity, check)) {
+                for segment in segments {
+                    for (check, value, passes) in segment.checks {
+                        match by_check.iter_mut().find(|(key, _)| *key == (segment.activity, check)) {
                             Some((_, values)) => values.push((value, passes)),
-                            None => by_check.push(((activity, check), vec![(value, passes)])),
+                            None => by_check.push(((segment.activity, check), vec![(value, passes)])),
                         }
+                    }
+                    let angles = (segment.thigh_input_deg, segment.thigh_output_deg);
+                    match by_thigh.iter_mut().find(|(activity, _)| *activity == segment.activity) {
+                        Some((_, values)) => values.push(angles),
+                        None => by_thigh.push((segment.activity, vec![angles])),
                     }
                 }
             }
@@ -220,5 +267,14 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
             None => spsw.push((activity.label().to_string(), OrderedMap(vec![(check.to_string(), summary)]))),
         }
     }
-    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), refused: spsw_refused, samples_refused })
+    by_thigh.sort_by_key(|(activity, _)| *activity);
+    let thigh = by_thigh
+        .into_iter()
+        .map(|(activity, values)| {
+            let n = values.len() as f64;
+            let angle = ThighAngle { segments: values.len(), input_deg: values.iter().map(|v| v.0).sum::<f64>() / n, output_deg: values.iter().map(|v| v.1).sum::<f64>() / n };
+            (activity.label().to_string(), angle)
+        })
+        .collect();
+    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), thigh: OrderedMap(thigh), refused: spsw_refused, samples_refused })
 }

@@ -23,7 +23,7 @@ use crate::data::utd_mhad::{self, InertialSample};
 use crate::report::{OrderedMap, command, table, write_report};
 use ego4o::capture::Pipeline;
 use ego4o::capture::session::{CaptureSession, Pose, SessionOptions, SessionOutput, WindowInput};
-use ego4o::motion::skeleton::JOINT_COUNT;
+use ego4o::motion::skeleton::{JOINT_COUNT, rest_direction};
 use ego4o::optimise::OptimiseOptions;
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::mounting::Mounting;
@@ -31,7 +31,7 @@ use ego4o::sensors::orientation_filter::OrientationFilter;
 use ego4o::sensors::stream::{OrientationFormat, StreamFormat};
 use ego4o::sensors::{PerSlot, Slot};
 
-pub use labels::Check;
+pub use labels::{Check, ThighAngle};
 pub use utd::{SensorPairs, TrialScores, UtdGroup, sensor_pairs};
 
 /// L-BFGS iterations per window, as the PWA's sessions run them (`www/app.js`,
@@ -132,6 +132,25 @@ fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibratio
     Ok(Replayed { origin_ms, frames, inputs, refused })
 }
 
+/// A bone's angle from vertical, degrees.
+fn elevation_deg(parent: Vec3, child: Vec3) -> f64 {
+    ((child - parent).normalize_or(Vec3::NEG_Y).y.clamp(-1.0, 1.0) as f64).acos().to_degrees()
+}
+
+/// The sensed bone's elevation in the model's input at each of `frames` (session frame indices),
+/// from the newest window covering it.
+fn input_elevations(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<f64> {
+    let child = slot.bone().1;
+    frames
+        .iter()
+        .map(|&frame| {
+            let covering = replayed.inputs.iter().rev().find(|input| input.start <= frame && frame < input.start + input.frames);
+            let orientation = covering.and_then(|input| input.window.signals[slot].as_ref().map(|signal| signal.orientation[frame - input.start]));
+            orientation.map_or(f64::NAN, |bone| elevation_deg(Vec3::ZERO, bone * rest_direction(child)))
+        })
+        .collect()
+}
+
 /// Whether a device holds still over `stretch` of its raw samples: a mean rate under `max_rate`
 /// (rad/s, bias included) and its acceleration's magnitude varying less than
 /// `max_acceleration_std` (m/s^2).
@@ -185,6 +204,8 @@ pub struct RealReport {
     pub spsw_executions: usize,
     /// Per label, per check.
     pub spsw: OrderedMap<String, OrderedMap<String, Check>>,
+    /// Per label, the right thigh's angle from hanging in the model's input and in the output.
+    pub spsw_thigh: OrderedMap<String, ThighAngle>,
     pub spsw_refused: Vec<Refused>,
     pub spsw_samples_refused: usize,
 }
@@ -209,6 +230,7 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
         utd_samples_refused: utd.samples_refused,
         spsw_executions: labels.executions,
         spsw: labels.checks,
+        spsw_thigh: labels.thigh,
         spsw_refused: labels.refused,
         spsw_samples_refused: labels.samples_refused,
     };
@@ -263,6 +285,7 @@ impl RealReport {
             .iter()
             .flat_map(|(label, checks)| checks.iter().map(move |(check, c)| vec![label.clone(), check.clone(), c.segments.to_string(), format!("{:.0}%", 100.0 * c.agree), format!("{:.2}", c.mean), format!("{}", c.threshold)]))
             .collect();
+        let thigh: Vec<Vec<String>> = self.spsw_thigh.iter().map(|(label, t)| vec![label.clone(), t.segments.to_string(), format!("{:.0}", t.input_deg), format!("{:.0}", t.output_deg)]).collect();
         let refused = |list: &[Refused]| -> String {
             if list.is_empty() {
                 return "none".to_string();
@@ -287,7 +310,11 @@ impl RealReport {
              opening seated segment; each labelled segment of at least 0.5 s checked: `pelvis_low` (pelvis above the lowest foot\n\
              joint, m, below the threshold), `knees_bent` (mean knee flexion, degrees), `rises` / `lowers` (pelvis height change, m),\n\
              `forward` (pelvis progression along the hips' facing, m/s), `feet_alternate` (times the leading ankle swaps),\n\
-             `turns` (heading change, degrees).\n\n{}\nSamples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
+             `turns` (heading change, degrees).\n\n{}\n\
+             The right thigh's angle from hanging, degrees, segment means averaged per label: in the model's input (the\n\
+             pocketed phone through calibration) and in the captured body. A real thigh hangs (0) standing, swings about a\n\
+             little forward of it walking, and slopes to the knee (about 76) seated.\n\n{}\n\
+             Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
             command("eval", "real"),
             self.encoder,
             self.prior,
@@ -303,6 +330,7 @@ impl RealReport {
             refused(&self.utd_refused),
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold"], &checks),
+            table(&["label", "segments", "thigh in input", "thigh in output"], &thigh),
             self.spsw_samples_refused,
             refused(&self.spsw_refused),
         )

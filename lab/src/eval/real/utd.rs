@@ -6,14 +6,14 @@ use std::path::Path;
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, Replayed, holds_still, replay};
+use super::{Calibration, FRAME_MS, Refused, Replayed, elevation_deg, holds_still, input_elevations, replay};
 use crate::Result;
 use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, Placement, Recording, Trial};
 use crate::eval::metrics::{aligned_pose_error, procrustes};
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
 use ego4o::capture::session::{Pose, SessionOptions};
-use ego4o::motion::skeleton::{JOINT_COUNT, rest_direction};
+use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::representation::Features;
 use ego4o::motion::window::{MIN_PADDED_FRAMES, MOTION_FPS, WINDOW_FRAMES, padded_windows};
 use ego4o::sensors::{ImuWindow, Slot};
@@ -60,11 +60,6 @@ pub struct TrialScores {
     /// Mean difference between the sensed bone's (forearm's or thigh's) angle from vertical and
     /// the truth's, degrees: free of heading, so it needs no alignment.
     pub bone_elevation_error_deg: f64,
-}
-
-/// A bone's angle from vertical, degrees.
-fn elevation_deg(parent: Vec3, child: Vec3) -> f64 {
-    ((child - parent).normalize_or(Vec3::NEG_Y).y.clamp(-1.0, 1.0) as f64).acos().to_degrees()
 }
 
 /// The sensed bone's mapped joints (parent, child).
@@ -148,20 +143,6 @@ struct UtdTrial {
     /// [`TrialScores::bone_elevation_error_deg`] of the model's input: the bone orientation the
     /// session gave the model (calibration and orientation filter), against the truth's.
     input_elevation_error_deg: f64,
-}
-
-/// The sensed bone's elevation in the model's input at each of `frames` (session frame indices),
-/// from the newest window covering it.
-fn input_elevations(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<f64> {
-    let child = slot.bone().1;
-    frames
-        .iter()
-        .map(|&frame| {
-            let covering = replayed.inputs.iter().rev().find(|input| input.start <= frame && frame < input.start + input.frames);
-            let orientation = covering.and_then(|input| input.window.signals[slot].as_ref().map(|signal| signal.orientation[frame - input.start]));
-            orientation.map_or(f64::NAN, |bone| elevation_deg(Vec3::ZERO, bone * rest_direction(child)))
-        })
-        .collect()
 }
 
 /// The first stretch of [`UTD_CALIBRATION_MS`] within the trial's opening [`OPENING_MS`] in which
