@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, elevation_deg, input_elevations, replay};
+use super::{Calibration, FRAME_MS, Refused, elevation_deg, input_directions, input_elevations, replay};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
@@ -53,6 +53,13 @@ pub struct ThighAngle {
     pub segments: usize,
     pub input_deg: f64,
     pub output_deg: f64,
+    /// The heading difference between the input's right thigh and left forearm, degrees (segment
+    /// means over the frames where both are more than 30 degrees from vertical, averaged): seated
+    /// with the hands on the thighs both point forward, so it shows how far the two devices'
+    /// headings have drifted apart.
+    pub thigh_to_forearm_deg: Option<f64>,
+    /// Segments with such frames.
+    pub segments_with_heading: usize,
 }
 
 /// The body measures of one frame that the label checks read.
@@ -155,6 +162,22 @@ struct Segment {
     /// made of the pocketed phone) and in the captured body.
     thigh_input_deg: f64,
     thigh_output_deg: f64,
+    /// Mean heading difference between the input thigh and forearm, degrees, over the frames
+    /// where both are far enough from vertical to have a heading; `None` where none are.
+    thigh_to_forearm_deg: Option<f64>,
+}
+
+/// The frames' heading differences between the input's right thigh and left forearm, degrees,
+/// where both bones are more than 30 degrees from vertical.
+fn thigh_to_forearm_headings(replayed: &super::Replayed, frames: &[usize]) -> Vec<f64> {
+    let (thighs, forearms) = (input_directions(replayed, frames, Slot::RightHip), input_directions(replayed, frames, Slot::LeftWrist));
+    let horizontal = |d: Vec3| Some(d * Vec3::new(1.0, 0.0, 1.0)).filter(|h| h.length() > 0.5);
+    thighs
+        .into_iter()
+        .zip(forearms)
+        .filter_map(|(thigh, forearm)| Some((horizontal(thigh?)?, horizontal(forearm?)?)))
+        .map(|(a, b)| a.angle_between(b).to_degrees() as f64)
+        .collect()
 }
 
 /// One execution: the phone taken to be in the right pocket and the watch on the left wrist (the
@@ -200,6 +223,7 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
                 checks: checks(activity, &postures),
                 thigh_input_deg: inputs.iter().sum::<f64>() / inputs.len().max(1) as f64,
                 thigh_output_deg: postures.iter().map(|p| p.thigh_degrees as f64).sum::<f64>() / postures.len() as f64,
+                thigh_to_forearm_deg: Some(thigh_to_forearm_headings(&replayed, &frames)).filter(|h| !h.is_empty()).map(|h| h.iter().sum::<f64>() / h.len() as f64),
             }
         })
         .collect();
@@ -226,7 +250,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
         executions = (0..count).map(|i| executions[(i as f64 * stride) as usize].clone()).collect();
     }
     let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
-    let mut by_thigh: Vec<(Activity, Vec<(f64, f64)>)> = Vec::new();
+    let mut by_thigh: Vec<(Activity, Vec<(f64, f64, Option<f64>)>)> = Vec::new();
     let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
@@ -241,7 +265,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                             None => by_check.push(((segment.activity, check), vec![(value, passes)])),
                         }
                     }
-                    let angles = (segment.thigh_input_deg, segment.thigh_output_deg);
+                    let angles = (segment.thigh_input_deg, segment.thigh_output_deg, segment.thigh_to_forearm_deg);
                     match by_thigh.iter_mut().find(|(activity, _)| *activity == segment.activity) {
                         Some((_, values)) => values.push(angles),
                         None => by_thigh.push((segment.activity, vec![angles])),
@@ -272,7 +296,14 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
         .into_iter()
         .map(|(activity, values)| {
             let n = values.len() as f64;
-            let angle = ThighAngle { segments: values.len(), input_deg: values.iter().map(|v| v.0).sum::<f64>() / n, output_deg: values.iter().map(|v| v.1).sum::<f64>() / n };
+            let headings: Vec<f64> = values.iter().filter_map(|v| v.2).collect();
+            let angle = ThighAngle {
+                segments: values.len(),
+                input_deg: values.iter().map(|v| v.0).sum::<f64>() / n,
+                output_deg: values.iter().map(|v| v.1).sum::<f64>() / n,
+                thigh_to_forearm_deg: Some(&headings).filter(|h| !h.is_empty()).map(|h| h.iter().sum::<f64>() / h.len() as f64),
+                segments_with_heading: headings.len(),
+            };
             (activity.label().to_string(), angle)
         })
         .collect();

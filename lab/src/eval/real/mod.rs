@@ -137,18 +137,25 @@ fn elevation_deg(parent: Vec3, child: Vec3) -> f64 {
     ((child - parent).normalize_or(Vec3::NEG_Y).y.clamp(-1.0, 1.0) as f64).acos().to_degrees()
 }
 
-/// The sensed bone's elevation in the model's input at each of `frames` (session frame indices),
-/// from the newest window covering it.
-fn input_elevations(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<f64> {
+/// The sensed bone's direction in the model's input at each of `frames` (session frame indices),
+/// from the newest window covering it (in that window's canonical frame); `None` where no window
+/// covers it or the slot is not worn.
+fn input_directions(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<Option<Vec3>> {
     let child = slot.bone().1;
     frames
         .iter()
         .map(|&frame| {
             let covering = replayed.inputs.iter().rev().find(|input| input.start <= frame && frame < input.start + input.frames);
             let orientation = covering.and_then(|input| input.window.signals[slot].as_ref().map(|signal| signal.orientation[frame - input.start]));
-            orientation.map_or(f64::NAN, |bone| elevation_deg(Vec3::ZERO, bone * rest_direction(child)))
+            orientation.map(|bone| bone * rest_direction(child))
         })
         .collect()
+}
+
+/// The sensed bone's elevation in the model's input at each of `frames` ([`input_directions`]),
+/// NaN where there is none.
+fn input_elevations(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<f64> {
+    input_directions(replayed, frames, slot).into_iter().map(|d| d.map_or(f64::NAN, |d| elevation_deg(Vec3::ZERO, d))).collect()
 }
 
 /// Whether a device holds still over `stretch` of its raw samples: a mean rate under `max_rate`
@@ -285,7 +292,14 @@ impl RealReport {
             .iter()
             .flat_map(|(label, checks)| checks.iter().map(move |(check, c)| vec![label.clone(), check.clone(), c.segments.to_string(), format!("{:.0}%", 100.0 * c.agree), format!("{:.2}", c.mean), format!("{}", c.threshold)]))
             .collect();
-        let thigh: Vec<Vec<String>> = self.spsw_thigh.iter().map(|(label, t)| vec![label.clone(), t.segments.to_string(), format!("{:.0}", t.input_deg), format!("{:.0}", t.output_deg)]).collect();
+        let thigh: Vec<Vec<String>> = self
+            .spsw_thigh
+            .iter()
+            .map(|(label, t)| {
+                let heading = t.thigh_to_forearm_deg.map_or("-".to_string(), |h| format!("{h:.0} ({})", t.segments_with_heading));
+                vec![label.clone(), t.segments.to_string(), format!("{:.0}", t.input_deg), format!("{:.0}", t.output_deg), heading]
+            })
+            .collect();
         let refused = |list: &[Refused]| -> String {
             if list.is_empty() {
                 return "none".to_string();
@@ -313,7 +327,9 @@ impl RealReport {
              `turns` (heading change, degrees).\n\n{}\n\
              The right thigh's angle from hanging, degrees, segment means averaged per label: in the model's input (the\n\
              pocketed phone through calibration) and in the captured body. A real thigh hangs (0) standing, swings about a\n\
-             little forward of it walking, and slopes to the knee (about 76) seated.\n\n{}\n\
+             little forward of it walking, and slopes to the knee (about 76) seated. The heading difference between the\n\
+             input's thigh and forearm, where both are more than 30 degrees from vertical: seated with the hands on the\n\
+             thighs both point forward (0 at calibration), so it shows how far the devices' headings drift apart.\n\n{}\n\
              Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
             command("eval", "real"),
             self.encoder,
@@ -330,7 +346,7 @@ impl RealReport {
             refused(&self.utd_refused),
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold"], &checks),
-            table(&["label", "segments", "thigh in input", "thigh in output"], &thigh),
+            table(&["label", "segments", "thigh in input", "thigh in output", "thigh to forearm heading in input (segments)"], &thigh),
             self.spsw_samples_refused,
             refused(&self.spsw_refused),
         )
