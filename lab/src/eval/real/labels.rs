@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, elevation_deg, input_directions, input_elevations, replay};
+use super::{Calibration, FRAME_MS, Refused, elevation_deg, input_directions, input_elevations, input_samples, replay};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
@@ -60,6 +60,10 @@ pub struct ThighAngle {
     pub thigh_to_forearm_deg: Option<f64>,
     /// Segments with such frames.
     pub segments_with_heading: usize,
+    /// The pocketed phone's linear acceleration in the input (gravity removed), m/s^2, segment
+    /// means averaged: near 0 for a seated or standing body, unless the filter's tilt leaks
+    /// gravity into it.
+    pub phone_acceleration_m_s2: f64,
 }
 
 /// The body measures of one frame that the label checks read.
@@ -165,6 +169,8 @@ struct Segment {
     /// Mean heading difference between the input thigh and forearm, degrees, over the frames
     /// where both are far enough from vertical to have a heading; `None` where none are.
     thigh_to_forearm_deg: Option<f64>,
+    /// The phone's mean linear acceleration in the input, m/s^2 (gravity removed).
+    phone_acceleration: f64,
 }
 
 /// The frames' heading differences between the input's right thigh and left forearm, degrees,
@@ -223,6 +229,10 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
                 checks: checks(activity, &postures),
                 thigh_input_deg: inputs.iter().sum::<f64>() / inputs.len().max(1) as f64,
                 thigh_output_deg: postures.iter().map(|p| p.thigh_degrees as f64).sum::<f64>() / postures.len() as f64,
+                phone_acceleration: {
+                    let accelerations: Vec<f64> = input_samples(&replayed, &frames, Slot::RightHip).into_iter().flatten().map(|(a, _)| a.length() as f64).collect();
+                    accelerations.iter().sum::<f64>() / accelerations.len().max(1) as f64
+                },
                 thigh_to_forearm_deg: Some(thigh_to_forearm_headings(&replayed, &frames)).filter(|h| !h.is_empty()).map(|h| h.iter().sum::<f64>() / h.len() as f64),
             }
         })
@@ -250,7 +260,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
         executions = (0..count).map(|i| executions[(i as f64 * stride) as usize].clone()).collect();
     }
     let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
-    let mut by_thigh: Vec<(Activity, Vec<(f64, f64, Option<f64>)>)> = Vec::new();
+    let mut by_thigh: Vec<(Activity, Vec<(f64, f64, Option<f64>, f64)>)> = Vec::new();
     let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
@@ -265,7 +275,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                             None => by_check.push(((segment.activity, check), vec![(value, passes)])),
                         }
                     }
-                    let angles = (segment.thigh_input_deg, segment.thigh_output_deg, segment.thigh_to_forearm_deg);
+                    let angles = (segment.thigh_input_deg, segment.thigh_output_deg, segment.thigh_to_forearm_deg, segment.phone_acceleration);
                     match by_thigh.iter_mut().find(|(activity, _)| *activity == segment.activity) {
                         Some((_, values)) => values.push(angles),
                         None => by_thigh.push((segment.activity, vec![angles])),
@@ -303,6 +313,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                 output_deg: values.iter().map(|v| v.1).sum::<f64>() / n,
                 thigh_to_forearm_deg: Some(&headings).filter(|h| !h.is_empty()).map(|h| h.iter().sum::<f64>() / h.len() as f64),
                 segments_with_heading: headings.len(),
+                phone_acceleration_m_s2: values.iter().map(|v| v.3).sum::<f64>() / n,
             };
             (activity.label().to_string(), angle)
         })

@@ -14,7 +14,7 @@ mod utd;
 
 use std::path::PathBuf;
 
-use glam::Vec3;
+use glam::{Mat3, Vec3};
 use serde::Serialize;
 
 use super::inputs::CaptureWeights;
@@ -137,19 +137,25 @@ fn elevation_deg(parent: Vec3, child: Vec3) -> f64 {
     ((child - parent).normalize_or(Vec3::NEG_Y).y.clamp(-1.0, 1.0) as f64).acos().to_degrees()
 }
 
-/// The sensed bone's direction in the model's input at each of `frames` (session frame indices),
-/// from the newest window covering it (in that window's canonical frame); `None` where no window
-/// covers it or the slot is not worn.
-fn input_directions(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<Option<Vec3>> {
-    let child = slot.bone().1;
+/// The slot's signal in the model's input at each of `frames` (session frame indices), from the
+/// newest window covering it (in that window's canonical frame): its linear acceleration and its
+/// bone's orientation; `None` where no window covers it or the slot is not worn.
+fn input_samples(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<Option<(Vec3, Mat3)>> {
     frames
         .iter()
         .map(|&frame| {
-            let covering = replayed.inputs.iter().rev().find(|input| input.start <= frame && frame < input.start + input.frames);
-            let orientation = covering.and_then(|input| input.window.signals[slot].as_ref().map(|signal| signal.orientation[frame - input.start]));
-            orientation.map(|bone| bone * rest_direction(child))
+            let covering = replayed.inputs.iter().rev().find(|input| input.start <= frame && frame < input.start + input.frames)?;
+            let signal = covering.window.signals[slot].as_ref()?;
+            let k = frame - covering.start;
+            Some((signal.acceleration[k], signal.orientation[k]))
         })
         .collect()
+}
+
+/// The sensed bone's direction in the model's input at each of `frames` ([`input_samples`]).
+fn input_directions(replayed: &Replayed, frames: &[usize], slot: Slot) -> Vec<Option<Vec3>> {
+    let child = slot.bone().1;
+    input_samples(replayed, frames, slot).into_iter().map(|s| s.map(|(_, bone)| bone * rest_direction(child))).collect()
 }
 
 /// The sensed bone's elevation in the model's input at each of `frames` ([`input_directions`]),
@@ -297,7 +303,7 @@ impl RealReport {
             .iter()
             .map(|(label, t)| {
                 let heading = t.thigh_to_forearm_deg.map_or("-".to_string(), |h| format!("{h:.0} ({})", t.segments_with_heading));
-                vec![label.clone(), t.segments.to_string(), format!("{:.0}", t.input_deg), format!("{:.0}", t.output_deg), heading]
+                vec![label.clone(), t.segments.to_string(), format!("{:.0}", t.input_deg), format!("{:.0}", t.output_deg), heading, format!("{:.2}", t.phone_acceleration_m_s2)]
             })
             .collect();
         let refused = |list: &[Refused]| -> String {
@@ -329,7 +335,8 @@ impl RealReport {
              pocketed phone through calibration) and in the captured body. A real thigh hangs (0) standing, swings about a\n\
              little forward of it walking, and slopes to the knee (about 76) seated. The heading difference between the\n\
              input's thigh and forearm, where both are more than 30 degrees from vertical: seated with the hands on the\n\
-             thighs both point forward (0 at calibration), so it shows how far the devices' headings drift apart.\n\n{}\n\
+             thighs both point forward (0 at calibration), so it shows how far the devices' headings drift apart. The\n\
+             phone's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\n{}\n\
              Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
             command("eval", "real"),
             self.encoder,
@@ -346,7 +353,7 @@ impl RealReport {
             refused(&self.utd_refused),
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold"], &checks),
-            table(&["label", "segments", "thigh in input", "thigh in output", "thigh to forearm heading in input (segments)"], &thigh),
+            table(&["label", "segments", "thigh in input", "thigh in output", "thigh to forearm heading in input (segments)", "phone's linear acceleration in input (m/s^2)"], &thigh),
             self.spsw_samples_refused,
             refused(&self.spsw_refused),
         )
