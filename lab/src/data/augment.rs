@@ -164,6 +164,12 @@ pub fn seated(joints: &JointSequence, rng: &mut SmallRng) -> Result<JointSequenc
             (thigh, splay, shin, sway_hz, phase)
         })
         .collect();
+    // Seated, each shin and foot keeps one direction; only the thighs sway.
+    let still_bones: Vec<(Vec3, Vec3)> = legs
+        .iter()
+        .zip(&shapes)
+        .map(|(&(_, _, ankle, foot, _), &(_, _, shin, _, _))| (seat_turn * Vec3::new(0.0, -shin.cos(), shin.sin()), (seat[foot] - seat[ankle]).normalize_or(Vec3::Z)))
+        .collect();
     let sway = 4.0f32.to_radians();
     let mut positions = Vec::with_capacity(joints.positions().len());
     for frame in 0..n {
@@ -173,11 +179,9 @@ pub fn seated(joints: &JointSequence, rng: &mut SmallRng) -> Result<JointSequenc
         for joint in 1..JOINT_COUNT {
             body[joint] = about_pelvis * (pose[joint] - pose[0]);
         }
-        for (&(hip, knee, ankle, foot, side), &(thigh, splay, shin, sway_hz, phase)) in legs.iter().zip(&shapes) {
+        for ((&(hip, knee, ankle, foot, side), &(thigh, splay, _, sway_hz, phase)), &(seated_shin, seated_foot)) in legs.iter().zip(&shapes).zip(&still_bones) {
             let thigh = thigh + sway * (std::f32::consts::TAU * sway_hz * time + phase).sin();
             let seated_thigh = seat_turn * Vec3::new(side * splay.sin() * thigh.sin(), -thigh.cos(), splay.cos() * thigh.sin());
-            let seated_shin = seat_turn * Vec3::new(0.0, -shin.cos(), shin.sin());
-            let seated_foot = seat_turn * (heading(seat).inverse() * (seat[foot] - seat[ankle])).normalize_or(Vec3::Z);
             let (thigh_bone, shin_bone, foot_bone) = (body[knee] - body[hip], body[ankle] - body[knee], body[foot] - body[ankle]);
             body[knee] = body[hip] + towards(thigh_bone.normalize_or(Vec3::NEG_Y), seated_thigh, s) * thigh_bone.length();
             body[ankle] = body[knee] + towards(shin_bone.normalize_or(Vec3::NEG_Y), seated_shin, s) * shin_bone.length();

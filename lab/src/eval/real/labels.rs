@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, elevation_deg, input_directions, input_elevations, input_samples, replay};
+use super::{Calibration, FRAME_MS, Refused, Replayed, from_hanging_deg, input_directions, input_samples, mean, replay};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
@@ -47,7 +47,8 @@ pub struct Check {
 /// The right thigh's angle from hanging over one label's segments, degrees (segment means,
 /// averaged): in the model's input (from the pocketed phone through calibration) and in the
 /// captured body. A real thigh hangs (0) standing, swings about a few degrees forward of it
-/// walking, and is near level (76, [`ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG`]) seated.
+/// walking, and slopes to the knee (about 76, [`ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG`])
+/// seated.
 #[derive(Clone, Debug, Serialize)]
 pub struct ThighAngle {
     pub segments: usize,
@@ -92,7 +93,7 @@ fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
         facing,
         pelvis: pose[0],
         left_ahead: (pose[7] - pose[8]).dot(facing),
-        thigh_degrees: (180.0 - elevation_deg(pose[2], pose[5])) as f32,
+        thigh_degrees: from_hanging_deg(pose[5] - pose[2]) as f32,
     }
 }
 
@@ -162,20 +163,21 @@ fn threshold(check: &str) -> f64 {
 struct Segment {
     activity: Activity,
     checks: Vec<(&'static str, f64, bool)>,
-    /// The right thigh's mean angle from hanging, degrees: in the model's input (what calibration
-    /// made of the pocketed phone) and in the captured body.
-    thigh_input_deg: f64,
-    thigh_output_deg: f64,
-    /// Mean heading difference between the input thigh and forearm, degrees, over the frames
-    /// where both are far enough from vertical to have a heading; `None` where none are.
+    thigh: SegmentThigh,
+}
+
+/// One segment's means of what [`ThighAngle`] averages over a label's segments.
+struct SegmentThigh {
+    input_deg: f64,
+    output_deg: f64,
+    /// `None` where no frame has both bones far enough from vertical to have a heading.
     thigh_to_forearm_deg: Option<f64>,
-    /// The phone's mean linear acceleration in the input, m/s^2 (gravity removed).
-    phone_acceleration: f64,
+    phone_acceleration_m_s2: f64,
 }
 
 /// The frames' heading differences between the input's right thigh and left forearm, degrees,
 /// where both bones are more than 30 degrees from vertical.
-fn thigh_to_forearm_headings(replayed: &super::Replayed, frames: &[usize]) -> Vec<f64> {
+fn thigh_to_forearm_headings(replayed: &Replayed, frames: &[usize]) -> Vec<f64> {
     let (thighs, forearms) = (input_directions(replayed, frames, Slot::RightHip), input_directions(replayed, frames, Slot::LeftWrist));
     let horizontal = |d: Vec3| Some(d * Vec3::new(1.0, 0.0, 1.0)).filter(|h| h.length() > 0.5);
     thighs
@@ -223,18 +225,14 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
         .into_iter()
         .filter(|(_, p, _)| p.len() >= MIN_SEGMENT_FRAMES)
         .map(|(activity, postures, frames)| {
-            let inputs: Vec<f64> = input_elevations(&replayed, &frames, Slot::RightHip).into_iter().filter(|d| d.is_finite()).map(|d| 180.0 - d).collect();
-            Segment {
-                activity,
-                checks: checks(activity, &postures),
-                thigh_input_deg: inputs.iter().sum::<f64>() / inputs.len().max(1) as f64,
-                thigh_output_deg: postures.iter().map(|p| p.thigh_degrees as f64).sum::<f64>() / postures.len() as f64,
-                phone_acceleration: {
-                    let accelerations: Vec<f64> = input_samples(&replayed, &frames, Slot::RightHip).into_iter().flatten().map(|(a, _)| a.length() as f64).collect();
-                    accelerations.iter().sum::<f64>() / accelerations.len().max(1) as f64
-                },
-                thigh_to_forearm_deg: Some(thigh_to_forearm_headings(&replayed, &frames)).filter(|h| !h.is_empty()).map(|h| h.iter().sum::<f64>() / h.len() as f64),
-            }
+            let phone = input_samples(&replayed, &frames, Slot::RightHip);
+            let thigh = SegmentThigh {
+                input_deg: mean(input_directions(&replayed, &frames, Slot::RightHip).into_iter().flatten().map(from_hanging_deg)).unwrap_or(0.0),
+                output_deg: mean(postures.iter().map(|p| p.thigh_degrees as f64)).unwrap_or(0.0),
+                thigh_to_forearm_deg: mean(thigh_to_forearm_headings(&replayed, &frames)),
+                phone_acceleration_m_s2: mean(phone.into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0),
+            };
+            Segment { activity, checks: checks(activity, &postures), thigh }
         })
         .collect();
     Ok((checked, replayed.refused))
@@ -260,7 +258,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
         executions = (0..count).map(|i| executions[(i as f64 * stride) as usize].clone()).collect();
     }
     let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
-    let mut by_thigh: Vec<(Activity, Vec<(f64, f64, Option<f64>, f64)>)> = Vec::new();
+    let mut by_thigh: Vec<(Activity, Vec<SegmentThigh>)> = Vec::new();
     let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
@@ -275,10 +273,9 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                             None => by_check.push(((segment.activity, check), vec![(value, passes)])),
                         }
                     }
-                    let angles = (segment.thigh_input_deg, segment.thigh_output_deg, segment.thigh_to_forearm_deg, segment.phone_acceleration);
                     match by_thigh.iter_mut().find(|(activity, _)| *activity == segment.activity) {
-                        Some((_, values)) => values.push(angles),
-                        None => by_thigh.push((segment.activity, vec![angles])),
+                        Some((_, values)) => values.push(segment.thigh),
+                        None => by_thigh.push((segment.activity, vec![segment.thigh])),
                     }
                 }
             }
@@ -305,15 +302,14 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
     let thigh = by_thigh
         .into_iter()
         .map(|(activity, values)| {
-            let n = values.len() as f64;
-            let headings: Vec<f64> = values.iter().filter_map(|v| v.2).collect();
+            let average = |f: fn(&SegmentThigh) -> f64| mean(values.iter().map(f)).unwrap_or(0.0);
             let angle = ThighAngle {
                 segments: values.len(),
-                input_deg: values.iter().map(|v| v.0).sum::<f64>() / n,
-                output_deg: values.iter().map(|v| v.1).sum::<f64>() / n,
-                thigh_to_forearm_deg: Some(&headings).filter(|h| !h.is_empty()).map(|h| h.iter().sum::<f64>() / h.len() as f64),
-                segments_with_heading: headings.len(),
-                phone_acceleration_m_s2: values.iter().map(|v| v.3).sum::<f64>() / n,
+                input_deg: average(|t| t.input_deg),
+                output_deg: average(|t| t.output_deg),
+                thigh_to_forearm_deg: mean(values.iter().filter_map(|t| t.thigh_to_forearm_deg)),
+                segments_with_heading: values.iter().filter(|t| t.thigh_to_forearm_deg.is_some()).count(),
+                phone_acceleration_m_s2: average(|t| t.phone_acceleration_m_s2),
             };
             (activity.label().to_string(), angle)
         })

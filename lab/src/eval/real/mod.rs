@@ -137,6 +137,17 @@ fn elevation_deg(parent: Vec3, child: Vec3) -> f64 {
     ((child - parent).normalize_or(Vec3::NEG_Y).y.clamp(-1.0, 1.0) as f64).acos().to_degrees()
 }
 
+/// A direction's angle from hanging straight down, degrees.
+fn from_hanging_deg(direction: Vec3) -> f64 {
+    180.0 - elevation_deg(Vec3::ZERO, direction)
+}
+
+/// The mean of `values`, `None` when there are none.
+fn mean(values: impl IntoIterator<Item = f64>) -> Option<f64> {
+    let (sum, count) = values.into_iter().fold((0.0, 0usize), |(sum, count), v| (sum + v, count + 1));
+    (count > 0).then(|| sum / count as f64)
+}
+
 /// The slot's signal in the model's input at each of `frames` (session frame indices), from the
 /// newest window covering it (in that window's canonical frame): its linear acceleration and its
 /// bone's orientation; `None` where no window covers it or the slot is not worn.
