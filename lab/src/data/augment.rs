@@ -115,6 +115,15 @@ fn towards(from: Vec3, to: Vec3, s: f32) -> Vec3 {
     Quat::IDENTITY.slerp(Quat::from_rotation_arc(from, to), s) * from
 }
 
+/// The share of a seated copy's arms that rest, the hand on the thigh: seated people mostly
+/// rest their hands (so a watch on a seated wearer points forward, as the seated calibration
+/// takes it), and the rest keep the clip's gestures.
+const RESTING_ARM_SHARE: f64 = 0.67;
+
+/// A resting forearm's angle from hanging, degrees (level is 90): from the elbow down to the
+/// thigh or across it.
+const RESTING_FOREARM_DEGREES: std::ops::Range<f32> = 55.0..100.0;
+
 /// Frames a seated copy takes to sit down or stand up: 1 to 1.8 s at 20 fps.
 const TRANSITION_FRAMES: std::ops::Range<usize> = 20..36;
 
@@ -123,7 +132,8 @@ const TRANSITION_FRAMES: std::ops::Range<usize> = 20..36;
 /// it did then; the hips and upper body move about the pelvis as in the clip (turned with it);
 /// each thigh is forward and sloping down to the knee (a random angle per clip, splayed a little,
 /// swaying by a few degrees), each shin down to the floor (a random lean), the feet on the floor
-/// where the clip's feet were lowest. Sitting down and standing up turn each bone from the
+/// where the clip's feet were lowest; each arm rests, the hand on the thigh, or moves as in the
+/// clip ([`RESTING_ARM_SHARE`]). Sitting down and standing up turn each bone from the
 /// clip's pose to the seated one over 1 to 1.8 s. Bone lengths are the clip's own.
 pub fn seated(joints: &JointSequence, rng: &mut SmallRng) -> Result<JointSequence> {
     let n = joints.frames();
@@ -164,6 +174,23 @@ pub fn seated(joints: &JointSequence, rng: &mut SmallRng) -> Result<JointSequenc
             (thigh, splay, shin, sway_hz, phase)
         })
         .collect();
+    // (shoulder, elbow, wrist, side): while seated an arm rests, its hand on the thigh, or goes
+    // on moving as in the clip.
+    let arms = [(16, 18, 20, 1.0f32), (17, 19, 21, -1.0)];
+    let resting_arms: Vec<Option<(Vec3, Vec3)>> = arms
+        .iter()
+        .map(|&(_, _, _, side)| {
+            rng.random_bool(RESTING_ARM_SHARE).then(|| {
+                let upper = rng.random_range(5.0f32..30.0).to_radians();
+                let abduction = rng.random_range(0.0f32..12.0).to_radians();
+                let forearm = rng.random_range(RESTING_FOREARM_DEGREES).to_radians();
+                let inward = rng.random_range(0.0f32..25.0).to_radians();
+                let upper_arm = Vec3::new(side * abduction.sin(), -upper.cos(), upper.sin()).normalize();
+                let lower_arm = Vec3::new(-side * inward.sin() * forearm.sin(), -forearm.cos(), inward.cos() * forearm.sin());
+                (seat_turn * upper_arm, seat_turn * lower_arm)
+            })
+        })
+        .collect();
     // Seated, each shin and foot keeps one direction; only the thighs sway.
     let still_bones: Vec<(Vec3, Vec3)> = legs
         .iter()
@@ -186,6 +213,12 @@ pub fn seated(joints: &JointSequence, rng: &mut SmallRng) -> Result<JointSequenc
             body[knee] = body[hip] + towards(thigh_bone.normalize_or(Vec3::NEG_Y), seated_thigh, s) * thigh_bone.length();
             body[ankle] = body[knee] + towards(shin_bone.normalize_or(Vec3::NEG_Y), seated_shin, s) * shin_bone.length();
             body[foot] = body[ankle] + towards(foot_bone.normalize_or(Vec3::Z), seated_foot, s) * foot_bone.length();
+        }
+        for (&(shoulder, elbow, wrist, _), resting) in arms.iter().zip(&resting_arms) {
+            let Some((upper_arm, lower_arm)) = resting else { continue };
+            let (upper_bone, lower_bone) = (body[elbow] - body[shoulder], body[wrist] - body[elbow]);
+            body[elbow] = body[shoulder] + towards(upper_bone.normalize_or(Vec3::NEG_Y), *upper_arm, s) * upper_bone.length();
+            body[wrist] = body[elbow] + towards(lower_bone.normalize_or(Vec3::NEG_Y), *lower_arm, s) * lower_bone.length();
         }
         // Seated at all, the body stays where it sits; its height puts the feet on the floor.
         let lowest = [7, 8, 10, 11].map(|j| body[j].y).into_iter().fold(f32::MAX, f32::min);
@@ -253,7 +286,7 @@ mod tests {
     }
 
     #[test]
-    fn seated_copies_sit_on_the_clip_s_floor_and_sit_down_or_stand_up() {
+    fn seated_copies_sit_on_the_clip_s_floor_rest_their_hands_and_sit_down_or_stand_up() {
         let walk = swinging_for(0.9, 140);
         let floor = walk.positions().chunks_exact(JOINT_COUNT).flat_map(|p| [7, 8, 10, 11].map(|j| p[j].y)).fold(f32::MAX, f32::min);
         let is_seated = |pose: &[Vec3]| {
@@ -262,7 +295,7 @@ mod tests {
                 (60.0..97.0).contains(&from_hanging) && (pose[knee] - pose[hip]).z > 0.0
             })
         };
-        let mut kinds = std::collections::HashSet::new();
+        let (mut kinds, mut arm_kinds) = (std::collections::HashSet::new(), std::collections::HashSet::new());
         for seed in 0..12 {
             let sitting = seated(&walk, &mut SmallRng::seed_from_u64(seed)).unwrap();
             let last = sitting.frames() - 1;
@@ -272,14 +305,21 @@ mod tests {
                     let p = PARENTS[j].unwrap();
                     assert!(((a[j] - a[p]).length() - (b[j] - b[p]).length()).abs() < 1e-4, "seed {seed}, frame {t}, bone {j}");
                 }
-                // The arms swing about the pelvis as they did (the clip walks straight: no turn).
-                assert!(((b[21] - b[0]) - (a[21] - a[0])).length() < 1e-4);
             }
             let (first, end) = (is_seated(sitting.frame(0)), is_seated(sitting.frame(last)));
             for (t, seated_there) in [(0, first), (last, end)] {
                 let (a, b) = (walk.frame(t), sitting.frame(t));
                 if seated_there {
                     assert!(a[0].y - b[0].y > 0.15, "seated, the pelvis sits {} m lower", a[0].y - b[0].y);
+                    // Each arm rests with the forearm forward, or swings about the pelvis as it
+                    // did (the clip walks straight: no turn).
+                    for (elbow, wrist) in [(18, 20), (19, 21)] {
+                        let forearm = b[wrist] - b[elbow];
+                        let resting = (50.0..105.0).contains(&forearm.normalize().angle_between(Vec3::NEG_Y).to_degrees()) && forearm.z > 0.0;
+                        let as_clip = ((b[wrist] - b[0]) - (a[wrist] - a[0])).length() < 1e-4;
+                        assert!(resting || as_clip, "seed {seed}, frame {t}: the forearm neither rests nor swings as it did");
+                        arm_kinds.insert(resting);
+                    }
                     let lowest = [7, 8, 10, 11].map(|j| b[j].y).into_iter().fold(f32::MAX, f32::min);
                     assert!((lowest - floor).abs() < 1e-4);
                 } else {
@@ -296,6 +336,7 @@ mod tests {
             kinds.insert((first, end));
         }
         assert_eq!(kinds.len(), 3, "seated throughout, sitting down and standing up all occur");
+        assert_eq!(arm_kinds.len(), 2, "seated arms both rest and move as in the clip");
     }
 
     #[test]

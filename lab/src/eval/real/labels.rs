@@ -65,6 +65,11 @@ pub struct ThighAngle {
     /// means averaged: near 0 for a seated or standing body, unless the filter's tilt leaks
     /// gravity into it.
     pub phone_acceleration_m_s2: f64,
+    /// The left forearm's angle from hanging (the watch's bone), degrees, segment means averaged:
+    /// in the model's input and in the captured body. Seated with the hands on the thighs it
+    /// points forward (90, level, at a seated calibration).
+    pub forearm_input_deg: f64,
+    pub forearm_output_deg: f64,
 }
 
 /// The body measures of one frame that the label checks read.
@@ -81,6 +86,8 @@ struct Posture {
     left_ahead: f32,
     /// The right thigh's angle from hanging, degrees.
     thigh_degrees: f32,
+    /// The left forearm's angle from hanging, degrees.
+    forearm_degrees: f32,
 }
 
 fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
@@ -94,6 +101,7 @@ fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
         pelvis: pose[0],
         left_ahead: (pose[7] - pose[8]).dot(facing),
         thigh_degrees: from_hanging_deg(pose[5] - pose[2]) as f32,
+        forearm_degrees: from_hanging_deg(pose[20] - pose[18]) as f32,
     }
 }
 
@@ -173,6 +181,8 @@ struct SegmentThigh {
     /// `None` where no frame has both bones far enough from vertical to have a heading.
     thigh_to_forearm_deg: Option<f64>,
     phone_acceleration_m_s2: f64,
+    forearm_input_deg: f64,
+    forearm_output_deg: f64,
 }
 
 /// The frames' heading differences between the input's right thigh and left forearm, degrees,
@@ -231,6 +241,8 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
                 output_deg: mean(postures.iter().map(|p| p.thigh_degrees as f64)).unwrap_or(0.0),
                 thigh_to_forearm_deg: mean(thigh_to_forearm_headings(&replayed, &frames)),
                 phone_acceleration_m_s2: mean(phone.into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0),
+                forearm_input_deg: mean(input_directions(&replayed, &frames, Slot::LeftWrist).into_iter().flatten().map(from_hanging_deg)).unwrap_or(0.0),
+                forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
             };
             Segment { activity, checks: checks(activity, &postures), thigh }
         })
@@ -310,6 +322,8 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                 thigh_to_forearm_deg: mean(values.iter().filter_map(|t| t.thigh_to_forearm_deg)),
                 segments_with_heading: values.iter().filter(|t| t.thigh_to_forearm_deg.is_some()).count(),
                 phone_acceleration_m_s2: average(|t| t.phone_acceleration_m_s2),
+                forearm_input_deg: average(|t| t.forearm_input_deg),
+                forearm_output_deg: average(|t| t.forearm_output_deg),
             };
             (activity.label().to_string(), angle)
         })

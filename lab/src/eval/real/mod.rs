@@ -314,7 +314,16 @@ impl RealReport {
             .iter()
             .map(|(label, t)| {
                 let heading = t.thigh_to_forearm_deg.map_or("-".to_string(), |h| format!("{h:.0} ({})", t.segments_with_heading));
-                vec![label.clone(), t.segments.to_string(), format!("{:.0}", t.input_deg), format!("{:.0}", t.output_deg), heading, format!("{:.2}", t.phone_acceleration_m_s2)]
+                vec![
+                    label.clone(),
+                    t.segments.to_string(),
+                    format!("{:.0}", t.input_deg),
+                    format!("{:.0}", t.output_deg),
+                    heading,
+                    format!("{:.2}", t.phone_acceleration_m_s2),
+                    format!("{:.0}", t.forearm_input_deg),
+                    format!("{:.0}", t.forearm_output_deg),
+                ]
             })
             .collect();
         let refused = |list: &[Refused]| -> String {
@@ -347,7 +356,9 @@ impl RealReport {
              little forward of it walking, and slopes to the knee (about 76) seated. The heading difference between the\n\
              input's thigh and forearm, where both are more than 30 degrees from vertical: seated with the hands on the\n\
              thighs both point forward (0 at calibration), so it shows how far the devices' headings drift apart. The\n\
-             phone's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\n{}\n\
+             phone's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\
+             The left forearm's (the watch's bone's) angle from hanging, in the input and the output: level (90) forward at\n\
+             a seated calibration, hands on the thighs.\n\n{}\n\
              Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
             command("eval", "real"),
             self.encoder,
@@ -364,7 +375,19 @@ impl RealReport {
             refused(&self.utd_refused),
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold"], &checks),
-            table(&["label", "segments", "thigh in input", "thigh in output", "thigh to forearm heading in input (segments)", "phone's linear acceleration in input (m/s^2)"], &thigh),
+            table(
+                &[
+                    "label",
+                    "segments",
+                    "thigh in input",
+                    "thigh in output",
+                    "thigh to forearm heading in input (segments)",
+                    "phone's linear acceleration in input (m/s^2)",
+                    "forearm in input",
+                    "forearm in output",
+                ],
+                &thigh
+            ),
             self.spsw_samples_refused,
             refused(&self.spsw_refused),
         )
