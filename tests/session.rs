@@ -351,6 +351,69 @@ fn a_seated_calibration_reads_each_device_in_its_own_heading() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn a_body_that_turns_round_and_sits_down_sits() {
+    // sp-sw-har's ending: seated and calibrated, the person stands up (1.2-2.2 s), turns round
+    // (2.6-3.6 s) and sits down again (3.8-4.8 s), a pocketed phone and a watch each through its
+    // own OrientationFilter. Every window that holds the sitting down began before the turn, so
+    // cut facing the way the body faced then, its seated thigh pointed backwards in the model's
+    // input, and the body stood (the phone and watch of sp-sw-har's last seated segments: the
+    // thigh 117 degrees off the window's forward, the captured one 49 from hanging against 80).
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o::sensors::mounting::Mounting;
+    use ego4o::sensors::orientation_filter::OrientationFilter;
+    let slots = [Slot::RightHip, Slot::LeftWrist];
+    let seated = [ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG.to_radians(), std::f32::consts::FRAC_PI_2];
+    let worn = [Mounting::TopUpScreenOut.device_in_bone(slots[0]), Mounting::Watch.device_in_bone(slots[1])];
+    let ease = |t: f64| (0.5 * (1.0 - (t.clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
+    let device = |k: usize| {
+        let rest = rest_direction(slots[k].bone().1);
+        move |t: f64| {
+            let lift = seated[k] * (1.0 - ease(t - 1.2) + ease(t - 3.8));
+            let turn = Mat3::from_rotation_y(std::f32::consts::PI * ease(t - 2.6));
+            turn * Mat3::from_quat(rotation_between(rest, Vec3::new(0.0, -lift.cos(), lift.sin()))) * worn[k]
+        }
+    };
+    let devices = [device(0), device(1)];
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let mut session = CaptureSession::new("RP+LW", PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
+    let mut filters = [OrientationFilter::default(), OrientationFilter::default()];
+    let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
+    let mut outputs = Vec::new();
+    for i in 0..800 {
+        let t = i as f64 * dt;
+        for (k, slot) in slots.iter().enumerate() {
+            let (felt, rate) = raw_sample(&devices[k], t, dt);
+            let quaternion = filters[k].update(start_ms + t * 1000.0, felt, rate).unwrap();
+            session.push(*slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
+        }
+        if i == 110 {
+            session.calibrate(Pose::Seated, 0.8, None).unwrap();
+        }
+        if i > 110 && i % 50 == 0 {
+            outputs.push(session.step(&pipeline).unwrap());
+        }
+    }
+    outputs.push(session.finish(&pipeline).unwrap());
+    // Frames count from the calibration (the newest sample then, 1.1 s); seated again from 4.8 s.
+    let seated_again = |frame: usize| 1.1 + frame as f64 * 0.05 > 5.5;
+    let thigh_rest = rest_direction(slots[0].bone().1);
+    for input in outputs.iter().flat_map(|o| &o.inputs) {
+        let signal = input.window.signals[Slot::RightHip].as_ref().unwrap();
+        for (k, bone) in signal.orientation.iter().enumerate().take(input.frames).filter(|(k, _)| seated_again(input.start + k)) {
+            let thigh = *bone * thigh_rest;
+            let off_forward = (thigh * Vec3::new(1.0, 0.0, 1.0)).angle_between(Vec3::Z).to_degrees();
+            assert!(off_forward < 30.0, "frame {}: the seated thigh points {off_forward:.0} degrees off the window's forward", input.start + k);
+        }
+    }
+    let joints = joints_of(&outputs);
+    let thighs: Vec<f32> = (0..joints.len() / 22).filter(|&f| seated_again(f)).map(|f| (joints[f * 22 + 5] - joints[f * 22 + 2]).angle_between(Vec3::NEG_Y).to_degrees()).collect();
+    assert!(thighs.len() > 40, "{} seated frames given out", thighs.len());
+    let mean = thighs.iter().sum::<f32>() / thighs.len() as f32;
+    assert!(mean > 50.0, "seated again, the captured thigh is {mean:.0} degrees from hanging");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn a_t_pose_calibration_reads_the_arms_out_to_the_sides() {
     // A watch on each wrist through its own OrientationFilter: arms out to the sides
     // (calibrated in the T-pose), then lowered to hanging. The forearms must hang in the

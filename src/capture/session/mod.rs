@@ -312,13 +312,14 @@ impl CaptureSession {
     /// Captures the window at absolute frame `start` into the blend, its first `frames` frames
     /// (all but at the end of a recording shorter than a window).
     fn capture_window(&mut self, start: usize, frames: usize, pipeline: &Pipeline, output: &mut SessionOutput) -> Result<()> {
-        let (window, heading) = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, start)?;
+        let windows::CutWindow { window, heading, turns } = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, start)?;
         let context = WindowContext { text: self.description.as_ref().map(|d| d.feature.as_slice()), image: self.view.as_deref() };
         let captured = pipeline.capture_window_in_context(&window, context, self.options.optimise.as_ref())?;
         output.encode_ms += captured.encode_ms;
         output.optimise_ms += captured.optimise_ms();
         output.stop = captured.stop();
         let mut positions = captured.joints().positions()[..frames * JOINT_COUNT].to_vec();
+        windows::follow_turns(&mut positions, &turns);
         let still = stillness::still_frames(&self.frames, start);
         stillness::hold_root_when_still(&mut positions, &still);
         self.blender.add_window(start, heading, &positions, &still);

@@ -1,29 +1,47 @@
 //! The model's input cut from the frames: a window turned to the heading the body has at its
 //! start, as the model saw canonical windows in training, with bone orientations and smoothed
-//! accelerations as the virtual IMUs give them.
+//! accelerations as the virtual IMUs give them. Where a thigh is worn, each frame is also turned
+//! back by the turn the body made since the window's start, as the thigh's device measures it,
+//! and the captured frames are turned by it again ([`follow_turns`]): the model's motion faces
+//! forward at a window's first frame and learnt no one who turns round and sits down, so before,
+//! a body that turned and sat within a window stood.
 
-use glam::{Mat3, Vec3};
+use glam::{Mat3, Quat, Vec3};
 
 use super::frames::{Frame, Frames};
 use crate::Result;
 use crate::motion::representation::rotation_between;
-use crate::motion::skeleton::rest_direction;
+use crate::motion::skeleton::{JOINT_COUNT, rest_direction};
 use crate::motion::window::{MOTION_FPS, WINDOW_FRAMES};
 use crate::sensors::calibration::Calibration;
 use crate::sensors::virtual_imu::{VirtualImuOptions, moving_average};
 use crate::sensors::{ImuSignal, ImuWindow, PerSlot, Slot};
 
-/// The window starting at absolute frame `start`, and the heading it was turned from (past the
-/// last frame made, [`Frames::held`]).
-pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibration, start: usize) -> Result<(ImuWindow, f32)> {
+/// Frames on each side of a frame over which the thighs give the body's turn there (0.45 s in
+/// all): a walking thigh rolls in and out with each step.
+const TURN_SMOOTHING_FRAMES: usize = 4;
+
+/// A window as the model reads it, and how to put what it captures back in the world.
+pub(super) struct CutWindow {
+    pub window: ImuWindow,
+    /// The heading the window was turned from, radians (the body's at its first frames).
+    pub heading: f32,
+    /// Each frame's turn since the window's first frame, radians (about +Y), undone in the model's
+    /// input: zero unless a thigh is worn.
+    pub turns: Vec<f32>,
+}
+
+/// The window starting at absolute frame `start` (past the last frame made, [`Frames::held`]).
+pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibration, start: usize) -> Result<CutWindow> {
     let frames: Vec<&Frame> = (start..start + WINDOW_FRAMES).map(|f| frames.held(f)).collect();
-    let heading = heading(slots, calibration, &frames[..4]);
-    let unturn = Mat3::from_rotation_y(-heading);
+    let heading = heading(&lateral(slots, calibration, &frames[..4], body_heading_weight));
+    let turns = turns(slots, calibration, &frames);
     let mut signals: PerSlot<Option<ImuSignal>> = Default::default();
     for (i, &slot) in slots.iter().enumerate() {
         let child = slot.bone().1;
         let mut signal = ImuSignal { acceleration: Vec::with_capacity(WINDOW_FRAMES), orientation: Vec::with_capacity(WINDOW_FRAMES) };
-        for frame in &frames {
+        for (frame, turn) in frames.iter().zip(&turns) {
+            let unturn = Mat3::from_rotation_y(-(heading + turn));
             let (acceleration, device) = frame[i];
             let bone = unturn * calibration.bone_orientation(slot, Mat3::from_quat(device));
             // The virtual IMUs carry no twist about the bone: keep the limb's direction only.
@@ -38,24 +56,73 @@ pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibrati
     }
     let window = ImuWindow { fps: MOTION_FPS, frames: WINDOW_FRAMES, signals };
     window.validate()?;
-    Ok((window, heading))
+    Ok(CutWindow { window, heading, turns })
 }
 
-/// The body's heading over `frames`: the horizontal left-right axis of the calibrated bones, the
-/// thighs and head first (a hanging forearm turns freely).
-fn heading(slots: &[Slot], calibration: &Calibration, frames: &[&Frame]) -> f32 {
+/// How much a slot's bone tells the body's heading: the thighs and head first (a hanging forearm
+/// turns freely).
+fn body_heading_weight(slot: Slot) -> f32 {
+    match slot {
+        Slot::LeftHip | Slot::RightHip | Slot::Head => 1.0,
+        Slot::LeftWrist | Slot::RightWrist => 0.05,
+    }
+}
+
+/// A body's turn is read from the thighs alone: a head turns to look about.
+fn turn_weight(slot: Slot) -> f32 {
+    match slot {
+        Slot::LeftHip | Slot::RightHip => 1.0,
+        Slot::LeftWrist | Slot::RightWrist | Slot::Head => 0.0,
+    }
+}
+
+/// The horizontal left-right axis of the calibrated bones over `frames`, summed with `weight`.
+fn lateral(slots: &[Slot], calibration: &Calibration, frames: &[&Frame], weight: fn(Slot) -> f32) -> Vec3 {
     let mut lateral = Vec3::ZERO;
     for (i, &slot) in slots.iter().enumerate() {
-        let weight = match slot {
-            Slot::LeftHip | Slot::RightHip | Slot::Head => 1.0,
-            Slot::LeftWrist | Slot::RightWrist => 0.05,
-        };
         for frame in frames {
             let bone = calibration.bone_orientation(slot, Mat3::from_quat(frame[i].1));
             let axis = bone * Vec3::X;
-            lateral += weight * Vec3::new(axis.x, 0.0, axis.z).normalize_or_zero();
+            lateral += weight(slot) * Vec3::new(axis.x, 0.0, axis.z).normalize_or_zero();
         }
     }
-    // A turn by h takes +X to (cos h, 0, -sin h).
+    lateral
+}
+
+/// The heading of a left-right axis: a turn by h takes +X to (cos h, 0, -sin h).
+fn heading(lateral: &Vec3) -> f32 {
     (-lateral.z).atan2(lateral.x)
+}
+
+/// Each frame's turn since the first, as the worn thighs show it (smoothed over
+/// [`TURN_SMOOTHING_FRAMES`] on each side, unwrapped past half a turn); zeros with no thigh worn.
+fn turns(slots: &[Slot], calibration: &Calibration, frames: &[&Frame]) -> Vec<f32> {
+    if !slots.iter().any(|&slot| turn_weight(slot) > 0.0) {
+        return vec![0.0; frames.len()];
+    }
+    let around = |f: usize| &frames[f.saturating_sub(TURN_SMOOTHING_FRAMES)..(f + TURN_SMOOTHING_FRAMES + 1).min(frames.len())];
+    let headings: Vec<f32> = (0..frames.len()).map(|f| heading(&lateral(slots, calibration, around(f), turn_weight))).collect();
+    let mut turned = 0.0;
+    let mut turns = vec![0.0];
+    for pair in headings.windows(2) {
+        let step = pair[1] - pair[0];
+        turned += step.sin().atan2(step.cos());
+        turns.push(turned);
+    }
+    turns
+}
+
+/// Turns captured canonical joints (`frames x 22`) by each frame's `turns` about +Y: each pose
+/// about its pelvis, and each step of the pelvis, so a body that walked forward in the model's
+/// turn-free window walks along the turned path.
+pub(super) fn follow_turns(positions: &mut [Vec3], turns: &[f32]) {
+    let (mut previous_root, mut placed_root) = (Vec3::ZERO, Vec3::ZERO);
+    for (k, (pose, &turn)) in positions.chunks_exact_mut(JOINT_COUNT).zip(turns).enumerate() {
+        let (root, turn) = (pose[0], Quat::from_rotation_y(turn));
+        placed_root = if k == 0 { root } else { placed_root + turn * (root - previous_root) };
+        previous_root = root;
+        for joint in pose.iter_mut() {
+            *joint = placed_root + turn * (*joint - root);
+        }
+    }
 }

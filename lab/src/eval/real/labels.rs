@@ -61,6 +61,11 @@ pub struct ThighAngle {
     pub thigh_to_forearm_deg: Option<f64>,
     /// Segments with such frames.
     pub segments_with_heading: usize,
+    /// The input's right thigh's heading from the forward of the window it lies in, degrees
+    /// (absolute; segment means over the frames where the thigh is more than 30 degrees from
+    /// vertical, averaged over the segments that have such frames): a window is cut facing
+    /// forward at its first frame, so a body that turned within it sits or steps off it.
+    pub thigh_from_window_forward_deg: Option<f64>,
     /// The pocketed phone's linear acceleration in the input (gravity removed), m/s^2, segment
     /// means averaged: near 0 for a seated or standing body, unless the filter's tilt leaks
     /// gravity into it.
@@ -180,16 +185,28 @@ struct SegmentThigh {
     output_deg: f64,
     /// `None` where no frame has both bones far enough from vertical to have a heading.
     thigh_to_forearm_deg: Option<f64>,
+    /// `None` where no frame has the thigh far enough from vertical.
+    thigh_from_window_forward_deg: Option<f64>,
     phone_acceleration_m_s2: f64,
     forearm_input_deg: f64,
     forearm_output_deg: f64,
+}
+
+/// A bone direction's horizontal part, where the bone is more than 30 degrees from vertical.
+fn horizontal(direction: Vec3) -> Option<Vec3> {
+    Some(direction * Vec3::new(1.0, 0.0, 1.0)).filter(|h| h.length() > 0.5)
+}
+
+/// The frames' headings of the input's right thigh from its window's forward (+Z), degrees,
+/// where the thigh is more than 30 degrees from vertical.
+fn thigh_from_window_forward(replayed: &Replayed, frames: &[usize]) -> Vec<f64> {
+    input_directions(replayed, frames, Slot::RightHip).into_iter().filter_map(|thigh| Some(horizontal(thigh?)?.angle_between(Vec3::Z).to_degrees() as f64)).collect()
 }
 
 /// The frames' heading differences between the input's right thigh and left forearm, degrees,
 /// where both bones are more than 30 degrees from vertical.
 fn thigh_to_forearm_headings(replayed: &Replayed, frames: &[usize]) -> Vec<f64> {
     let (thighs, forearms) = (input_directions(replayed, frames, Slot::RightHip), input_directions(replayed, frames, Slot::LeftWrist));
-    let horizontal = |d: Vec3| Some(d * Vec3::new(1.0, 0.0, 1.0)).filter(|h| h.length() > 0.5);
     thighs
         .into_iter()
         .zip(forearms)
@@ -240,6 +257,7 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
                 input_deg: mean(input_directions(&replayed, &frames, Slot::RightHip).into_iter().flatten().map(from_hanging_deg)).unwrap_or(0.0),
                 output_deg: mean(postures.iter().map(|p| p.thigh_degrees as f64)).unwrap_or(0.0),
                 thigh_to_forearm_deg: mean(thigh_to_forearm_headings(&replayed, &frames)),
+                thigh_from_window_forward_deg: mean(thigh_from_window_forward(&replayed, &frames)),
                 phone_acceleration_m_s2: mean(phone.into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0),
                 forearm_input_deg: mean(input_directions(&replayed, &frames, Slot::LeftWrist).into_iter().flatten().map(from_hanging_deg)).unwrap_or(0.0),
                 forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
@@ -321,6 +339,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                 output_deg: average(|t| t.output_deg),
                 thigh_to_forearm_deg: mean(values.iter().filter_map(|t| t.thigh_to_forearm_deg)),
                 segments_with_heading: values.iter().filter(|t| t.thigh_to_forearm_deg.is_some()).count(),
+                thigh_from_window_forward_deg: mean(values.iter().filter_map(|t| t.thigh_from_window_forward_deg)),
                 phone_acceleration_m_s2: average(|t| t.phone_acceleration_m_s2),
                 forearm_input_deg: average(|t| t.forearm_input_deg),
                 forearm_output_deg: average(|t| t.forearm_output_deg),

@@ -323,6 +323,7 @@ impl RealReport {
                     format!("{:.2}", t.phone_acceleration_m_s2),
                     format!("{:.0}", t.forearm_input_deg),
                     format!("{:.0}", t.forearm_output_deg),
+                    t.thigh_from_window_forward_deg.map_or("-".to_string(), |h| format!("{h:.0}")),
                 ]
             })
             .collect();
@@ -358,7 +359,8 @@ impl RealReport {
              thighs both point forward (0 at calibration), so it shows how far the devices' headings drift apart. The\n\
              phone's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\
              The left forearm's (the watch's bone's) angle from hanging, in the input and the output: level (90) forward at\n\
-             a seated calibration, hands on the thighs.\n\n{}\n\
+             a seated calibration, hands on the thighs. The input thigh's heading from the forward of the window it lies in\n\
+             (where it is more than 30 degrees from vertical): each window is cut facing forward at its first frame.\n\n{}\n\
              Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
             command("eval", "real"),
             self.encoder,
@@ -385,6 +387,7 @@ impl RealReport {
                     "phone's linear acceleration in input (m/s^2)",
                     "forearm in input",
                     "forearm in output",
+                    "thigh's heading from its window's forward in input",
                 ],
                 &thigh
             ),
