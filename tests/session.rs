@@ -273,11 +273,9 @@ fn raw_sample(device: &impl Fn(f64) -> Mat3, t: f64, dt: f64) -> (Vec3, Vec3) {
 }
 
 /// Two devices' motions `devices[k](t)` (device-to-world, t in s) through an OrientationFilter
-/// each, at 100 Hz for 4.5 s, calibrated in `pose` at 1.1 s over the 0.8 s before; the bones move
-/// from 1.2 s to 2.2 s. Returns each slot's mean angle from hanging (degrees) in the model's input
-/// from 2.4 s on, and how many frames that is.
-fn hanging_after_moving(slots: [Slot; 2], devices: [&dyn Fn(f64) -> Mat3; 2], pose: Pose) -> [(f32, usize); 2] {
-    use ego4o::motion::skeleton::rest_direction;
+/// each, at 100 Hz for `seconds`, calibrated in `pose` at 1.1 s over the 0.8 s before; everything
+/// the session gave out.
+fn filtered(slots: [Slot; 2], devices: [&dyn Fn(f64) -> Mat3; 2], pose: Pose, seconds: f64) -> Vec<SessionOutput> {
     use ego4o::sensors::orientation_filter::OrientationFilter;
     let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
     let codes: Vec<&str> = slots.iter().map(|s| s.code()).collect();
@@ -285,7 +283,7 @@ fn hanging_after_moving(slots: [Slot; 2], devices: [&dyn Fn(f64) -> Mat3; 2], po
     let mut filters = [OrientationFilter::default(), OrientationFilter::default()];
     let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
     let mut outputs = Vec::new();
-    for i in 0..450 {
+    for i in 0..(seconds / dt).round() as usize {
         let t = i as f64 * dt;
         for (k, slot) in slots.iter().enumerate() {
             let (felt, rate) = raw_sample(&devices[k], t, dt);
@@ -300,6 +298,14 @@ fn hanging_after_moving(slots: [Slot; 2], devices: [&dyn Fn(f64) -> Mat3; 2], po
         }
     }
     outputs.push(session.finish(&pipeline).unwrap());
+    outputs
+}
+
+/// [`filtered`] for 4.5 s, the bones moving from 1.2 s to 2.2 s: each slot's mean angle from
+/// hanging (degrees) in the model's input from 2.4 s on, and how many frames that is.
+fn hanging_after_moving(slots: [Slot; 2], devices: [&dyn Fn(f64) -> Mat3; 2], pose: Pose) -> [(f32, usize); 2] {
+    use ego4o::motion::skeleton::rest_direction;
+    let outputs = filtered(slots, devices, pose, 4.5);
     slots.map(|slot| {
         let rest = rest_direction(slot.bone().1);
         let mut angles = Vec::new();
@@ -361,7 +367,6 @@ fn a_body_that_turns_round_and_sits_down_sits() {
     use ego4o::motion::representation::rotation_between;
     use ego4o::motion::skeleton::rest_direction;
     use ego4o::sensors::mounting::Mounting;
-    use ego4o::sensors::orientation_filter::OrientationFilter;
     let slots = [Slot::RightHip, Slot::LeftWrist];
     let seated = [ego4o::capture::session::SEATED_THIGH_FROM_HANGING_DEG.to_radians(), std::f32::consts::FRAC_PI_2];
     let worn = [Mounting::TopUpScreenOut.device_in_bone(slots[0]), Mounting::Watch.device_in_bone(slots[1])];
@@ -374,27 +379,8 @@ fn a_body_that_turns_round_and_sits_down_sits() {
             turn * Mat3::from_quat(rotation_between(rest, Vec3::new(0.0, -lift.cos(), lift.sin()))) * worn[k]
         }
     };
-    let devices = [device(0), device(1)];
-    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
-    let mut session = CaptureSession::new("RP+LW", PerSlot::filled(phone_format()), SessionOptions::default()).unwrap();
-    let mut filters = [OrientationFilter::default(), OrientationFilter::default()];
-    let (start_ms, dt) = (1_700_000_000_000.0, 0.01);
-    let mut outputs = Vec::new();
-    for i in 0..800 {
-        let t = i as f64 * dt;
-        for (k, slot) in slots.iter().enumerate() {
-            let (felt, rate) = raw_sample(&devices[k], t, dt);
-            let quaternion = filters[k].update(start_ms + t * 1000.0, felt, rate).unwrap();
-            session.push(*slot, start_ms + t * 1000.0, &felt.to_array(), &quaternion.to_array()).unwrap();
-        }
-        if i == 110 {
-            session.calibrate(Pose::Seated, 0.8, None).unwrap();
-        }
-        if i > 110 && i % 50 == 0 {
-            outputs.push(session.step(&pipeline).unwrap());
-        }
-    }
-    outputs.push(session.finish(&pipeline).unwrap());
+    let (thigh, forearm) = (device(0), device(1));
+    let outputs = filtered(slots, [&thigh, &forearm], Pose::Seated, 8.0);
     // Frames count from the calibration (the newest sample then, 1.1 s); seated again from 4.8 s.
     let seated_again = |frame: usize| 1.1 + frame as f64 * 0.05 > 5.5;
     let thigh_rest = rest_direction(slots[0].bone().1);
