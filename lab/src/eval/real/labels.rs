@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, Replayed, from_hanging_deg, input_directions, input_samples, mean, replay};
+use super::{Calibration, FRAME_MS, Refused, Replayed, from_hanging_deg, input_directions, input_samples, mean, replay, std};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
@@ -75,6 +75,11 @@ pub struct ThighAngle {
     /// points forward (90, level, at a seated calibration).
     pub forearm_input_deg: f64,
     pub forearm_output_deg: f64,
+    /// How far the right thigh swings fore and aft, degrees: the standard deviation over each
+    /// segment of its pitch forward of hanging (along the window's forward in the input, the
+    /// hips' facing in the output), averaged; a walking thigh swings on both sides of hanging.
+    pub thigh_swing_input_deg: f64,
+    pub thigh_swing_output_deg: f64,
 }
 
 /// The body measures of one frame that the label checks read.
@@ -93,6 +98,19 @@ struct Posture {
     thigh_degrees: f32,
     /// The left forearm's angle from hanging, degrees.
     forearm_degrees: f32,
+    /// The right thigh's pitch forward of hanging along the hips' facing, degrees.
+    thigh_pitch_degrees: f32,
+}
+
+/// A bone's pitch forward of hanging along the horizontal `forward`, degrees (negative behind).
+fn pitch_deg(bone: Vec3, forward: Vec3) -> f64 {
+    (bone.dot(forward) as f64).atan2(-bone.y as f64).to_degrees()
+}
+
+/// The standard deviation of pitches, degrees (0 for none).
+fn swing(pitches: impl Iterator<Item = f32>) -> f64 {
+    let pitches: Vec<f32> = pitches.collect();
+    if pitches.is_empty() { 0.0 } else { std(&pitches) as f64 }
 }
 
 fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
@@ -107,6 +125,7 @@ fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
         left_ahead: (pose[7] - pose[8]).dot(facing),
         thigh_degrees: from_hanging_deg(pose[5] - pose[2]) as f32,
         forearm_degrees: from_hanging_deg(pose[20] - pose[18]) as f32,
+        thigh_pitch_degrees: pitch_deg(pose[5] - pose[2], facing) as f32,
     }
 }
 
@@ -190,6 +209,8 @@ struct SegmentThigh {
     phone_acceleration_m_s2: f64,
     forearm_input_deg: f64,
     forearm_output_deg: f64,
+    thigh_swing_input_deg: f64,
+    thigh_swing_output_deg: f64,
 }
 
 /// A bone direction's horizontal part, where the bone is more than 30 degrees from vertical.
@@ -261,6 +282,8 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
                 phone_acceleration_m_s2: mean(phone.into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0),
                 forearm_input_deg: mean(input_directions(&replayed, &frames, Slot::LeftWrist).into_iter().flatten().map(from_hanging_deg)).unwrap_or(0.0),
                 forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
+                thigh_swing_input_deg: swing(input_directions(&replayed, &frames, Slot::RightHip).into_iter().flatten().map(|d| pitch_deg(d, Vec3::Z) as f32)),
+                thigh_swing_output_deg: swing(postures.iter().map(|p| p.thigh_pitch_degrees)),
             };
             Segment { activity, checks: checks(activity, &postures), thigh }
         })
@@ -343,6 +366,8 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                 phone_acceleration_m_s2: average(|t| t.phone_acceleration_m_s2),
                 forearm_input_deg: average(|t| t.forearm_input_deg),
                 forearm_output_deg: average(|t| t.forearm_output_deg),
+                thigh_swing_input_deg: average(|t| t.thigh_swing_input_deg),
+                thigh_swing_output_deg: average(|t| t.thigh_swing_output_deg),
             };
             (activity.label().to_string(), angle)
         })

@@ -324,6 +324,7 @@ impl RealReport {
                     format!("{:.0}", t.forearm_input_deg),
                     format!("{:.0}", t.forearm_output_deg),
                     t.thigh_from_window_forward_deg.map_or("-".to_string(), |h| format!("{h:.0}")),
+                    format!("{:.1} / {:.1}", t.thigh_swing_input_deg, t.thigh_swing_output_deg),
                 ]
             })
             .collect();
@@ -360,7 +361,8 @@ impl RealReport {
              phone's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\
              The left forearm's (the watch's bone's) angle from hanging, in the input and the output: level (90) forward at\n\
              a seated calibration, hands on the thighs. The input thigh's heading from the forward of the window it lies in\n\
-             (where it is more than 30 degrees from vertical): each window is cut facing forward at its first frame.\n\n{}\n\
+             (where it is more than 30 degrees from vertical): each window is cut facing forward at its first frame. The\n\
+             thigh's fore-aft swing: the standard deviation of its pitch forward of hanging over a segment.\n\n{}\n\
              Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
             command("eval", "real"),
             self.encoder,
@@ -388,6 +390,7 @@ impl RealReport {
                     "forearm in input",
                     "forearm in output",
                     "thigh's heading from its window's forward in input",
+                    "thigh's fore-aft swing, input / output",
                 ],
                 &thigh
             ),
