@@ -34,16 +34,19 @@ pub(super) struct CutWindow {
 /// The window starting at absolute frame `start` (past the last frame made, [`Frames::held`]).
 pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibration, start: usize) -> Result<CutWindow> {
     let frames: Vec<&Frame> = (start..start + WINDOW_FRAMES).map(|f| frames.held(f)).collect();
-    let heading = heading(&lateral(slots, calibration, &frames[..4], body_heading_weight));
-    let turns = turns(slots, calibration, &frames);
+    // Each slot's calibrated bone at each frame, computed once for the headings and the input.
+    let bones: Vec<Vec<Mat3>> = slots.iter().enumerate().map(|(i, &slot)| frames.iter().map(|frame| calibration.bone_orientation(slot, Mat3::from_quat(frame[i].1))).collect()).collect();
+    let axes: Vec<Vec<Vec3>> = bones.iter().map(|slot_bones| slot_bones.iter().map(|&bone| lateral_axis(bone)).collect()).collect();
+    let heading = heading(&lateral(slots, &axes, 0..4, body_heading_weight));
+    let turns = turns(slots, &axes);
     let mut signals: PerSlot<Option<ImuSignal>> = Default::default();
     for (i, &slot) in slots.iter().enumerate() {
         let child = slot.bone().1;
         let mut signal = ImuSignal { acceleration: Vec::with_capacity(WINDOW_FRAMES), orientation: Vec::with_capacity(WINDOW_FRAMES) };
-        for (frame, turn) in frames.iter().zip(&turns) {
+        for ((frame, turn), &calibrated) in frames.iter().zip(&turns).zip(&bones[i]) {
             let unturn = Mat3::from_rotation_y(-(heading + turn));
-            let (acceleration, device) = frame[i];
-            let bone = unturn * calibration.bone_orientation(slot, Mat3::from_quat(device));
+            let acceleration = frame[i].0;
+            let bone = unturn * calibrated;
             // The virtual IMUs carry no twist about the bone: keep the limb's direction only.
             let direction = (bone * rest_direction(child)).normalize_or(rest_direction(child));
             signal.acceleration.push(unturn * acceleration);
@@ -76,14 +79,19 @@ fn turn_weight(slot: Slot) -> f32 {
     }
 }
 
-/// The horizontal left-right axis of the calibrated bones over `frames`, summed with `weight`.
-fn lateral(slots: &[Slot], calibration: &Calibration, frames: &[&Frame], weight: fn(Slot) -> f32) -> Vec3 {
+/// A calibrated bone's left-right axis, horizontal and of unit length (zero where it is vertical).
+fn lateral_axis(bone: Mat3) -> Vec3 {
+    let axis = bone * Vec3::X;
+    Vec3::new(axis.x, 0.0, axis.z).normalize_or_zero()
+}
+
+/// The slots' left-right axes (`axes[slot][frame]`, [`lateral_axis`]) over `frames`, summed with
+/// `weight`.
+fn lateral(slots: &[Slot], axes: &[Vec<Vec3>], frames: std::ops::Range<usize>, weight: fn(Slot) -> f32) -> Vec3 {
     let mut lateral = Vec3::ZERO;
-    for (i, &slot) in slots.iter().enumerate() {
-        for frame in frames {
-            let bone = calibration.bone_orientation(slot, Mat3::from_quat(frame[i].1));
-            let axis = bone * Vec3::X;
-            lateral += weight(slot) * Vec3::new(axis.x, 0.0, axis.z).normalize_or_zero();
+    for (&slot, slot_axes) in slots.iter().zip(axes) {
+        for &axis in &slot_axes[frames.clone()] {
+            lateral += weight(slot) * axis;
         }
     }
     lateral
@@ -94,14 +102,15 @@ fn heading(lateral: &Vec3) -> f32 {
     (-lateral.z).atan2(lateral.x)
 }
 
-/// Each frame's turn since the first, as the worn thighs show it (smoothed over
-/// [`TURN_SMOOTHING_FRAMES`] on each side, unwrapped past half a turn); zeros with no thigh worn.
-fn turns(slots: &[Slot], calibration: &Calibration, frames: &[&Frame]) -> Vec<f32> {
+/// Each frame's turn since the first, as the worn thighs' axes (`axes[slot][frame]`) show it
+/// (smoothed over [`TURN_SMOOTHING_FRAMES`] on each side, unwrapped past half a turn); zeros with
+/// no thigh worn.
+fn turns(slots: &[Slot], axes: &[Vec<Vec3>]) -> Vec<f32> {
     if !slots.iter().any(|&slot| turn_weight(slot) > 0.0) {
-        return vec![0.0; frames.len()];
+        return vec![0.0; WINDOW_FRAMES];
     }
-    let around = |f: usize| &frames[f.saturating_sub(TURN_SMOOTHING_FRAMES)..(f + TURN_SMOOTHING_FRAMES + 1).min(frames.len())];
-    let headings: Vec<f32> = (0..frames.len()).map(|f| heading(&lateral(slots, calibration, around(f), turn_weight))).collect();
+    let around = |f: usize| f.saturating_sub(TURN_SMOOTHING_FRAMES)..(f + TURN_SMOOTHING_FRAMES + 1).min(WINDOW_FRAMES);
+    let headings: Vec<f32> = (0..WINDOW_FRAMES).map(|f| heading(&lateral(slots, axes, around(f), turn_weight))).collect();
     let mut turned = 0.0;
     let mut turns = vec![0.0];
     for pair in headings.windows(2) {

@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, Replayed, from_hanging_deg, input_directions, input_samples, mean, replay, std};
+use super::{Calibration, FRAME_MS, Refused, from_hanging_deg, input_directions, input_samples, mean, replay, std};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
@@ -220,18 +220,17 @@ fn horizontal(direction: Vec3) -> Option<Vec3> {
 
 /// The frames' headings of the input's right thigh from its window's forward (+Z), degrees,
 /// where the thigh is more than 30 degrees from vertical.
-fn thigh_from_window_forward(replayed: &Replayed, frames: &[usize]) -> Vec<f64> {
-    input_directions(replayed, frames, Slot::RightHip).into_iter().filter_map(|thigh| Some(horizontal(thigh?)?.angle_between(Vec3::Z).to_degrees() as f64)).collect()
+fn thigh_from_window_forward(thighs: &[Option<Vec3>]) -> Vec<f64> {
+    thighs.iter().filter_map(|&thigh| Some(horizontal(thigh?)?.angle_between(Vec3::Z).to_degrees() as f64)).collect()
 }
 
 /// The frames' heading differences between the input's right thigh and left forearm, degrees,
 /// where both bones are more than 30 degrees from vertical.
-fn thigh_to_forearm_headings(replayed: &Replayed, frames: &[usize]) -> Vec<f64> {
-    let (thighs, forearms) = (input_directions(replayed, frames, Slot::RightHip), input_directions(replayed, frames, Slot::LeftWrist));
+fn thigh_to_forearm_headings(thighs: &[Option<Vec3>], forearms: &[Option<Vec3>]) -> Vec<f64> {
     thighs
-        .into_iter()
+        .iter()
         .zip(forearms)
-        .filter_map(|(thigh, forearm)| Some((horizontal(thigh?)?, horizontal(forearm?)?)))
+        .filter_map(|(&thigh, &forearm)| Some((horizontal(thigh?)?, horizontal(forearm?)?)))
         .map(|(a, b)| a.angle_between(b).to_degrees() as f64)
         .collect()
 }
@@ -274,15 +273,16 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
         .filter(|(_, p, _)| p.len() >= MIN_SEGMENT_FRAMES)
         .map(|(activity, postures, frames)| {
             let phone = input_samples(&replayed, &frames, Slot::RightHip);
+            let (thighs, forearms) = (input_directions(&replayed, &frames, Slot::RightHip), input_directions(&replayed, &frames, Slot::LeftWrist));
             let thigh = SegmentThigh {
-                input_deg: mean(input_directions(&replayed, &frames, Slot::RightHip).into_iter().flatten().map(from_hanging_deg)).unwrap_or(0.0),
+                input_deg: mean(thighs.iter().flatten().map(|&d| from_hanging_deg(d))).unwrap_or(0.0),
                 output_deg: mean(postures.iter().map(|p| p.thigh_degrees as f64)).unwrap_or(0.0),
-                thigh_to_forearm_deg: mean(thigh_to_forearm_headings(&replayed, &frames)),
-                thigh_from_window_forward_deg: mean(thigh_from_window_forward(&replayed, &frames)),
+                thigh_to_forearm_deg: mean(thigh_to_forearm_headings(&thighs, &forearms)),
+                thigh_from_window_forward_deg: mean(thigh_from_window_forward(&thighs)),
                 phone_acceleration_m_s2: mean(phone.into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0),
-                forearm_input_deg: mean(input_directions(&replayed, &frames, Slot::LeftWrist).into_iter().flatten().map(from_hanging_deg)).unwrap_or(0.0),
+                forearm_input_deg: mean(forearms.iter().flatten().map(|&d| from_hanging_deg(d))).unwrap_or(0.0),
                 forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
-                thigh_swing_input_deg: swing(input_directions(&replayed, &frames, Slot::RightHip).into_iter().flatten().map(|d| pitch_deg(d, Vec3::Z) as f32)),
+                thigh_swing_input_deg: swing(thighs.iter().flatten().map(|&d| pitch_deg(d, Vec3::Z) as f32)),
                 thigh_swing_output_deg: swing(postures.iter().map(|p| p.thigh_pitch_degrees)),
             };
             Segment { activity, checks: checks(activity, &postures), thigh }
