@@ -400,6 +400,48 @@ fn a_body_that_turns_round_and_sits_down_sits() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn a_phone_calibrated_seated_in_a_pocket_walks_level() {
+    // A pocket folds a seated hip's phone back: here by 30 degrees, so calibrated seated (taken
+    // at the usual seated slope) the phone reads every upright thigh 30 degrees too far forward,
+    // a crouch (sp-sw-har's walking phones read 28 degrees forward on average in the model's
+    // input before the session levelled them: reports/real.md at 2d553fe).
+    // The person stands up (1.2-2.2 s) and walks from 2.4 s, the thigh swinging 15 degrees either
+    // side of a walking thigh's mean pitch; by 7 s the input's thigh must swing about that mean.
+    use ego4o::capture::session::{GAIT_THIGH_PITCH_DEG, SEATED_THIGH_FROM_HANGING_DEG, pitch_forward_deg};
+    use ego4o::motion::representation::rotation_between;
+    use ego4o::motion::skeleton::rest_direction;
+    use ego4o::sensors::mounting::Mounting;
+    let slots = [Slot::RightHip, Slot::LeftWrist];
+    let worn = [Mounting::TopUpScreenOut.device_in_bone(slots[0]), Mounting::Watch.device_in_bone(slots[1])];
+    let ease = |t: f64| (0.5 * (1.0 - (t.clamp(0.0, 1.0) * std::f64::consts::PI).cos())) as f32;
+    let along = |slot: Slot, pitch_deg: f32| {
+        let pitch = pitch_deg.to_radians();
+        Mat3::from_quat(rotation_between(rest_direction(slot.bone().1), Vec3::new(0.0, -pitch.cos(), pitch.sin())))
+    };
+    let thigh = |t: f64| {
+        let stride = if t > 2.4 { 15.0 * (2.0 * std::f64::consts::PI * 0.9 * (t - 2.4)).sin() as f32 } else { 0.0 };
+        let pitch = SEATED_THIGH_FROM_HANGING_DEG + (GAIT_THIGH_PITCH_DEG - SEATED_THIGH_FROM_HANGING_DEG) * ease(t - 1.2) + stride;
+        let pocket_tilt = 30.0 * (1.0 - ease(t - 1.2));
+        along(slots[0], pitch - pocket_tilt) * worn[0]
+    };
+    let forearm = |t: f64| along(slots[1], 90.0 * (1.0 - ease(t - 1.2))) * worn[1];
+    let outputs = filtered(slots, [&thigh, &forearm], Pose::Seated, 10.0);
+    // Frames count from the calibration (the newest sample then, 1.1 s).
+    let rest = rest_direction(slots[0].bone().1);
+    let pitches: Vec<f32> = outputs
+        .iter()
+        .flat_map(|o| &o.inputs)
+        .flat_map(|input| {
+            let signal = input.window.signals[Slot::RightHip].as_ref().unwrap();
+            signal.orientation.iter().take(input.frames).enumerate().filter(move |(k, _)| 1.1 + (input.start + k) as f64 * 0.05 > 7.0).map(|(_, bone)| pitch_forward_deg(*bone * rest, Vec3::Z))
+        })
+        .collect();
+    assert!(pitches.len() > 40, "{} walking frames in the input", pitches.len());
+    let mean = pitches.iter().sum::<f32>() / pitches.len() as f32;
+    assert!((mean - GAIT_THIGH_PITCH_DEG).abs() < 5.0, "walking, the input's thigh swings about {mean:.0} degrees forward, not {GAIT_THIGH_PITCH_DEG}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn a_t_pose_calibration_reads_the_arms_out_to_the_sides() {
     // A watch on each wrist through its own OrientationFilter: arms out to the sides
     // (calibrated in the T-pose), then lowered to hanging. The forearms must hang in the

@@ -14,6 +14,7 @@ mod calibrate;
 mod config;
 mod frames;
 mod ingest;
+mod levelling;
 mod stillness;
 mod windows;
 
@@ -21,6 +22,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 pub use calibrate::{Pose, SEATED_THIGH_FROM_HANGING_DEG};
+pub use levelling::{GAIT_THIGH_PITCH_DEG, is_stride, pitch_forward_deg};
 pub use config::{OptimiseConfig, SessionConfig, SessionOptions};
 
 use super::{Pipeline, WindowContext};
@@ -34,6 +36,7 @@ use blend::Blender;
 use calibrate::{BodyFrame, CALIBRATION_MEMORY_MS};
 use frames::{Frames, Resampled};
 use ingest::Ingest;
+use levelling::ThighLevelling;
 
 /// Frames waiting for a window beyond this mean the caller never calls [`CaptureSession::step`].
 const MAX_PENDING_FRAMES: usize = 16 * WINDOW_FRAMES;
@@ -156,6 +159,8 @@ pub struct CaptureSession {
     ingest: Ingest,
     body: BodyFrame,
     calibrated: bool,
+    /// What walking has shown of the thighs since a seated calibration (none after any other).
+    levelling: Option<ThighLevelling>,
     frames: Frames,
     /// Absolute frame of the next window to capture.
     next_window: usize,
@@ -189,6 +194,7 @@ impl CaptureSession {
             ingest,
             body: BodyFrame::default(),
             calibrated: false,
+            levelling: None,
             frames: Frames::default(),
             next_window: 0,
             blender: Blender::default(),
@@ -218,6 +224,7 @@ impl CaptureSession {
     pub fn calibrate(&mut self, pose: Pose, seconds: f64, facing: Option<f32>) -> Result<()> {
         self.body = calibrate::calibrate(&self.ingest, pose, seconds, facing, &self.options.mounting)?;
         self.calibrated = true;
+        self.levelling = (pose == Pose::Seated).then(ThighLevelling::default);
         self.frames = Frames::starting_at(Some(self.ingest.newest_ms()));
         self.next_window = 0;
         self.blender = Blender::default();
@@ -312,7 +319,7 @@ impl CaptureSession {
     /// Captures the window at absolute frame `start` into the blend, its first `frames` frames
     /// (all but at the end of a recording shorter than a window).
     fn capture_window(&mut self, start: usize, frames: usize, pipeline: &Pipeline, output: &mut SessionOutput) -> Result<()> {
-        let windows::CutWindow { window, heading, turns } = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, start)?;
+        let windows::CutWindow { window, heading, turns } = windows::window_at(&self.frames, self.ingest.slots(), &self.body.calibration, self.levelling.as_mut(), start)?;
         let context = WindowContext { text: self.description.as_ref().map(|d| d.feature.as_slice()), image: self.view.as_deref() };
         let captured = pipeline.capture_window_in_context(&window, context, self.options.optimise.as_ref())?;
         output.encode_ms += captured.encode_ms;

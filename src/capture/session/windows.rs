@@ -9,6 +9,7 @@
 use glam::{Mat3, Quat, Vec3};
 
 use super::frames::{Frame, Frames};
+use super::levelling::ThighLevelling;
 use crate::Result;
 use crate::motion::representation::rotation_between;
 use crate::motion::skeleton::{JOINT_COUNT, rest_direction};
@@ -32,10 +33,14 @@ pub(super) struct CutWindow {
 }
 
 /// The window starting at absolute frame `start` (past the last frame made, [`Frames::held`]).
-pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibration, start: usize) -> Result<CutWindow> {
+/// A seated calibration's thighs are levelled by `levelling` ([`ThighLevelling`]).
+pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibration, levelling: Option<&mut ThighLevelling>, start: usize) -> Result<CutWindow> {
     let frames: Vec<&Frame> = (start..start + WINDOW_FRAMES).map(|f| frames.held(f)).collect();
     // Each slot's calibrated bone at each frame, computed once for the headings and the input.
-    let bones: Vec<Vec<Mat3>> = slots.iter().enumerate().map(|(i, &slot)| frames.iter().map(|frame| calibration.bone_orientation(slot, Mat3::from_quat(frame[i].1))).collect()).collect();
+    let mut bones: Vec<Vec<Mat3>> = slots.iter().enumerate().map(|(i, &slot)| frames.iter().map(|frame| calibration.bone_orientation(slot, Mat3::from_quat(frame[i].1))).collect()).collect();
+    if let Some(levelling) = levelling {
+        levelling.level(slots, &mut bones);
+    }
     let axes: Vec<Vec<Vec3>> = bones.iter().map(|slot_bones| slot_bones.iter().map(|&bone| lateral_axis(bone)).collect()).collect();
     let heading = heading(&lateral(slots, &axes, 0..4, body_heading_weight));
     let turns = turns(slots, &axes);

@@ -12,7 +12,7 @@ use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::{Pose, SessionOptions};
+use ego4o::capture::session::{Pose, SessionOptions, pitch_forward_deg};
 use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::Slot;
@@ -102,11 +102,6 @@ struct Posture {
     thigh_pitch_degrees: f32,
 }
 
-/// A bone's pitch forward of hanging along the horizontal `forward`, degrees (negative behind).
-fn pitch_deg(bone: Vec3, forward: Vec3) -> f64 {
-    (bone.dot(forward) as f64).atan2(-bone.y as f64).to_degrees()
-}
-
 /// The standard deviation of pitches, degrees (0 for none).
 fn swing(pitches: impl Iterator<Item = f32>) -> f64 {
     let pitches: Vec<f32> = pitches.collect();
@@ -125,7 +120,7 @@ fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
         left_ahead: (pose[7] - pose[8]).dot(facing),
         thigh_degrees: from_hanging_deg(pose[5] - pose[2]) as f32,
         forearm_degrees: from_hanging_deg(pose[20] - pose[18]) as f32,
-        thigh_pitch_degrees: pitch_deg(pose[5] - pose[2], facing) as f32,
+        thigh_pitch_degrees: pitch_forward_deg(pose[5] - pose[2], facing),
     }
 }
 
@@ -239,7 +234,7 @@ fn thigh_to_forearm_headings(thighs: &[Option<Vec3>], forearms: &[Option<Vec3>])
 /// data does not say which), the phone worn as `executions_info.csv` says, sessions with `base`
 /// options, a seated calibration over the end of the opening seated segment, then the labelled
 /// segments' checks, and the samples the session refused.
-fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<Segment>, usize)> {
+fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, devices: Devices, execution: &Execution, phone: &[LabelledSample], watch: &[LabelledSample]) -> Result<(Vec<Segment>, usize)> {
     let (Some((first_phone, last_phone)), Some((first_watch, last_watch))) = (phone.first().zip(phone.last()), watch.first().zip(watch.last())) else {
         return Err("a device has no samples".into());
     };
@@ -254,7 +249,12 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
     let calibration = Calibration { pose: Pose::Seated, at_ms: stood, seconds: (seated_s - 0.05).min(1.0) };
     let mut options = base;
     options.mounting[Slot::RightHip] = execution.phone;
-    let replayed = replay(pipeline, &[(Slot::RightHip, &phone_samples), (Slot::LeftWrist, &watch_samples)], calibration, options)?;
+    let worn = [(Slot::RightHip, phone_samples.as_slice()), (Slot::LeftWrist, watch_samples.as_slice())];
+    let streams = match devices {
+        Devices::PhoneAndWatch => &worn[..],
+        Devices::Phone => &worn[..1],
+    };
+    let replayed = replay(pipeline, streams, calibration, options)?;
     let label_at = |time_ms: f64| phone.iter().take_while(|row| row.sample.time_ms <= time_ms).last().map(|row| row.activity);
     let mut segments: Vec<(Activity, Vec<Posture>, Vec<usize>)> = Vec::new();
     for (i, frame) in replayed.frames.iter().enumerate() {
@@ -282,13 +282,36 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, execution: &Executi
                 phone_acceleration_m_s2: mean(phone.into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0),
                 forearm_input_deg: mean(forearms.iter().flatten().map(|&d| from_hanging_deg(d))).unwrap_or(0.0),
                 forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
-                thigh_swing_input_deg: swing(thighs.iter().flatten().map(|&d| pitch_deg(d, Vec3::Z) as f32)),
+                thigh_swing_input_deg: swing(thighs.iter().flatten().map(|&d| pitch_forward_deg(d, Vec3::Z))),
                 thigh_swing_output_deg: swing(postures.iter().map(|p| p.thigh_pitch_degrees)),
             };
             Segment { activity, checks: checks(activity, &postures), thigh }
         })
         .collect();
     Ok((checked, replayed.refused))
+}
+
+/// Which of an execution's devices the session reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Devices {
+    PhoneAndWatch,
+    /// The watch left out.
+    Phone,
+}
+
+/// Walking segments of at least this many samples (about 2 s) average a stride's swing away.
+const MIN_WALKING_SAMPLES: usize = 100;
+
+/// How far the pocketed phone turns from the execution's opening seated segment to its walking,
+/// degrees: the angle between gravity's mean direction in the device seated and over each
+/// walking segment (a stride's swing averaged away), the median over the walking segments.
+fn phone_seated_to_walking_deg(phone: &[LabelledSample]) -> Option<f64> {
+    let gravity = |rows: &[LabelledSample]| rows.iter().map(|r| r.sample.acceleration).sum::<Vec3>().normalize_or_zero();
+    let mut runs = phone.chunk_by(|a, b| a.activity == b.activity);
+    let seated = runs.next().filter(|rows| rows[0].activity == Activity::Seated).map(gravity)?;
+    let mut turns: Vec<f64> = runs.filter(|rows| rows[0].activity == Activity::Walking && rows.len() >= MIN_WALKING_SAMPLES).map(|rows| seated.angle_between(gravity(rows)).to_degrees() as f64).collect();
+    turns.sort_by(f64::total_cmp);
+    turns.get(turns.len() / 2).copied()
 }
 
 /// sp-sw-har's part of the report.
@@ -300,11 +323,13 @@ pub(super) struct LabelScores {
     pub refused: Vec<Refused>,
     /// Samples the sessions of the scored executions refused.
     pub samples_refused: usize,
+    /// Each execution's [`phone_seated_to_walking_deg`] where it has one, sorted.
+    pub phone_turns_deg: Vec<f64>,
 }
 
 /// `executions` of sp-sw-har under `root` (all, or this many spread over the list): each label's
 /// checks, and the executions the session refused.
-pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<usize>, base: SessionOptions) -> Result<LabelScores> {
+pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<usize>, base: SessionOptions, devices: Devices) -> Result<LabelScores> {
     let mut executions = sp_sw_har::executions(root)?;
     if let Some(count) = count.filter(|&c| c > 0 && c < executions.len()) {
         let stride = executions.len() as f64 / count as f64;
@@ -312,10 +337,13 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
     }
     let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
     let mut by_thigh: Vec<(Activity, Vec<SegmentThigh>)> = Vec::new();
-    let (mut spsw_refused, mut samples_refused) = (Vec::new(), 0);
+    let (mut spsw_refused, mut samples_refused, mut phone_turns_deg) = (Vec::new(), 0, Vec::new());
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
-        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| spsw_execution(pipeline, base, execution, &phone, &watch));
+        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| {
+            phone_turns_deg.extend(phone_seated_to_walking_deg(&phone));
+            spsw_execution(pipeline, base, devices, execution, &phone, &watch)
+        });
         match outcome {
             Ok((segments, refused)) => {
                 samples_refused += refused;
@@ -372,5 +400,6 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
             (activity.label().to_string(), angle)
         })
         .collect();
-    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), thigh: OrderedMap(thigh), refused: spsw_refused, samples_refused })
+    phone_turns_deg.sort_by(f64::total_cmp);
+    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), thigh: OrderedMap(thigh), refused: spsw_refused, samples_refused, phone_turns_deg })
 }

@@ -10,6 +10,7 @@
 
 mod labels;
 pub mod noise;
+mod strides;
 mod utd;
 
 use std::path::PathBuf;
@@ -19,10 +20,11 @@ use serde::Serialize;
 
 use super::inputs::CaptureWeights;
 use crate::Result;
+use crate::data::manifest::DEFAULT_MANIFEST;
 use crate::data::utd_mhad::{self, InertialSample};
 use crate::report::{OrderedMap, command, table, write_report};
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::{CaptureSession, Pose, SessionOptions, SessionOutput, WindowInput};
+use ego4o::capture::session::{CaptureSession, GAIT_THIGH_PITCH_DEG, Pose, SEATED_THIGH_FROM_HANGING_DEG, SessionOptions, SessionOutput, WindowInput};
 use ego4o::motion::skeleton::{JOINT_COUNT, rest_direction};
 use ego4o::optimise::OptimiseOptions;
 use ego4o::motion::window::MOTION_FPS;
@@ -32,6 +34,7 @@ use ego4o::sensors::stream::{OrientationFormat, StreamFormat};
 use ego4o::sensors::{PerSlot, Slot};
 
 pub use labels::{Check, ThighAngle};
+pub use strides::StridePitch;
 pub use utd::{SensorPairs, TrialScores, UtdGroup, sensor_pairs};
 
 /// L-BFGS iterations per window, as the PWA's sessions run them (`www/app.js`,
@@ -73,10 +76,30 @@ pub struct RealOptions {
     /// Score only this many sp-sw-har executions, spread over the list (quick checks).
     #[arg(long)]
     pub executions: Option<usize>,
+    /// The data set manifest, for the walking thigh's pitch in Bandai's training split.
+    #[arg(long, default_value = DEFAULT_MANIFEST)]
+    pub manifest: PathBuf,
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
     #[arg(long, default_value = "real")]
     pub name: String,
+}
+
+/// Quartiles of a measure over recordings.
+#[derive(Clone, Debug, Serialize)]
+pub struct Quartiles {
+    pub recordings: usize,
+    pub q25: f64,
+    pub median: f64,
+    pub q75: f64,
+}
+
+impl Quartiles {
+    /// Of `sorted` values; `None` for none.
+    fn of(sorted: &[f64]) -> Option<Self> {
+        let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+        (!sorted.is_empty()).then(|| Self { recordings: sorted.len(), q25: at(0.25), median: at(0.5), q75: at(0.75) })
+    }
 }
 
 /// A stream captured by the session: frame `i` (20 fps) lies at `origin_ms + 50 i`; frames a gap
@@ -230,6 +253,12 @@ pub struct RealReport {
     pub spsw: OrderedMap<String, OrderedMap<String, Check>>,
     /// Per label, the right thigh's angle from hanging in the model's input and in the output.
     pub spsw_thigh: OrderedMap<String, ThighAngle>,
+    /// Per label, per check, the phone alone (the watch left out).
+    pub spsw_phone_alone: OrderedMap<String, OrderedMap<String, Check>>,
+    /// How far the pocketed phone turns from sitting to walking, degrees, over executions.
+    pub spsw_phone_seated_to_walking_deg: Option<Quartiles>,
+    /// The walking thigh's pitch the session levels a seated calibration's thighs to.
+    pub bandai_stride_thigh_pitch: StridePitch,
     pub spsw_refused: Vec<Refused>,
     pub spsw_samples_refused: usize,
 }
@@ -242,7 +271,9 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
     let optimise = (options.optimise_iterations > 0).then(|| OptimiseOptions { iterations: options.optimise_iterations, ..OptimiseOptions::default() });
     let base = SessionOptions { optimise, ..SessionOptions::default() };
     let utd = utd::score_trials(&pipeline, &options.utd, &options.subjects, base, &placement)?;
-    let labels = labels::score_executions(&pipeline, &options.spsw, options.executions, base)?;
+    let labels = labels::score_executions(&pipeline, &options.spsw, options.executions, base, labels::Devices::PhoneAndWatch)?;
+    let phone_alone = labels::score_executions(&pipeline, &options.spsw, options.executions, base, labels::Devices::Phone)?;
+    let bandai_stride_thigh_pitch = strides::measure(&options.manifest)?;
     let report = RealReport {
         encoder: options.weights.encoder.display().to_string(),
         prior: options.weights.prior.display().to_string(),
@@ -255,6 +286,9 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
         spsw_executions: labels.executions,
         spsw: labels.checks,
         spsw_thigh: labels.thigh,
+        spsw_phone_alone: phone_alone.checks,
+        spsw_phone_seated_to_walking_deg: Quartiles::of(&labels.phone_turns_deg),
+        bandai_stride_thigh_pitch,
         spsw_refused: labels.refused,
         spsw_samples_refused: labels.samples_refused,
     };
@@ -307,8 +341,15 @@ impl RealReport {
         let checks: Vec<Vec<String>> = self
             .spsw
             .iter()
-            .flat_map(|(label, checks)| checks.iter().map(move |(check, c)| vec![label.clone(), check.clone(), c.segments.to_string(), format!("{:.0}%", 100.0 * c.agree), format!("{:.2}", c.mean), format!("{}", c.threshold)]))
+            .flat_map(|(label, checks)| {
+                checks.iter().map(move |(check, c)| {
+                    let alone = self.spsw_phone_alone.get(label).and_then(|checks| checks.get(check)).map_or("-".to_string(), |a| format!("{:.0}%", 100.0 * a.agree));
+                    vec![label.clone(), check.clone(), c.segments.to_string(), format!("{:.0}%", 100.0 * c.agree), format!("{:.2}", c.mean), format!("{}", c.threshold), alone]
+                })
+            })
             .collect();
+        let turn = self.spsw_phone_seated_to_walking_deg.as_ref().map_or("none measured".to_string(), |q| format!("median {:.0} degrees (quartiles {:.0} and {:.0}) over {} executions", q.median, q.q25, q.q75, q.recordings));
+        let stride = &self.bandai_stride_thigh_pitch;
         let thigh: Vec<Vec<String>> = self
             .spsw_thigh
             .iter()
@@ -352,7 +393,11 @@ impl RealReport {
              opening seated segment; each labelled segment of at least 0.5 s checked: `pelvis_low` (pelvis above the lowest foot\n\
              joint, m, below the threshold), `knees_bent` (mean knee flexion, degrees), `rises` / `lowers` (pelvis height change, m),\n\
              `forward` (pelvis progression along the hips' facing, m/s), `feet_alternate` (times the leading ankle swaps),\n\
-             `turns` (heading change, degrees).\n\n{}\n\
+             `turns` (heading change, degrees); `phone alone`: the same checks with the watch left out.\n\n{}\n\
+             Levelling (`src/capture/session/levelling.rs`): the pocketed phone turns from sitting to walking by a {turn}\n\
+             (gravity's mean direction in the device), where a thigh turns about {SEATED_THIGH_FROM_HANGING_DEG}, so the session levels a seated calibration's\n\
+             thighs by the strides it sees, to a walking thigh's mean pitch in the motion the models learnt: {:.1} degrees\n\
+             forward of hanging over the {} of {} thigh windows of `{}` taken for strides (the session uses {GAIT_THIGH_PITCH_DEG}).\n\n\
              The right thigh's angle from hanging, degrees, segment means averaged per label: in the model's input (the\n\
              pocketed phone through calibration) and in the captured body. A real thigh hangs (0) standing, swings about a\n\
              little forward of it walking, and slopes to the knee (about 76) seated. The heading difference between the\n\
@@ -378,7 +423,11 @@ impl RealReport {
             self.utd_samples_refused,
             refused(&self.utd_refused),
             self.spsw_executions,
-            table(&["label", "check", "segments", "agree", "mean", "threshold"], &checks),
+            table(&["label", "check", "segments", "agree", "mean", "threshold", "phone alone"], &checks),
+            stride.mean_pitch_deg,
+            stride.stride_windows,
+            stride.thigh_windows,
+            stride.part,
             table(
                 &[
                     "label",
