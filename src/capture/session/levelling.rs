@@ -16,9 +16,9 @@ use super::calibrate::SEATED_THIGH_FROM_HANGING_DEG;
 use crate::motion::skeleton::rest_direction;
 use crate::sensors::{PerSlot, Slot};
 
-/// A walking thigh's mean pitch forward of hanging over a stride, degrees, in the virtual IMUs the
+/// A walking thigh's mean pitch forward of hanging over a stride, degrees, in the motion the
 /// models learnt from: the windows of Bandai's training split that [`is_stride`] takes for
-/// walking (`eval real`'s `bandai_stride_thigh_pitch.mean_pitch_deg`, 14.4).
+/// walking (`eval real`'s `bandai_strides.thigh_pitch_deg`, 14.4).
 pub const GAIT_THIGH_PITCH_DEG: f32 = 14.0;
 /// A window whose thigh swings less than this (standard deviation of its pitch, degrees) is not
 /// walking.

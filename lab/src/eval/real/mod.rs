@@ -34,7 +34,7 @@ use ego4o::sensors::stream::{OrientationFormat, StreamFormat};
 use ego4o::sensors::{PerSlot, Slot};
 
 pub use labels::{Check, ThighAngle};
-pub use strides::StridePitch;
+pub use strides::Strides;
 pub use utd::{SensorPairs, TrialScores, UtdGroup, sensor_pairs};
 
 /// L-BFGS iterations per window, as the PWA's sessions run them (`www/app.js`,
@@ -258,7 +258,7 @@ pub struct RealReport {
     /// How far the pocketed phone turns from sitting to walking, degrees, over executions.
     pub spsw_phone_seated_to_walking_deg: Option<Quartiles>,
     /// The walking thigh's pitch the session levels a seated calibration's thighs to.
-    pub bandai_stride_thigh_pitch: StridePitch,
+    pub bandai_strides: Strides,
     pub spsw_refused: Vec<Refused>,
     pub spsw_samples_refused: usize,
 }
@@ -273,7 +273,7 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
     let utd = utd::score_trials(&pipeline, &options.utd, &options.subjects, base, &placement)?;
     let labels = labels::score_executions(&pipeline, &options.spsw, options.executions, base, labels::Devices::PhoneAndWatch)?;
     let phone_alone = labels::score_executions(&pipeline, &options.spsw, options.executions, base, labels::Devices::Phone)?;
-    let bandai_stride_thigh_pitch = strides::measure(&options.manifest)?;
+    let bandai_strides = strides::measure(&options.manifest)?;
     let report = RealReport {
         encoder: options.weights.encoder.display().to_string(),
         prior: options.weights.prior.display().to_string(),
@@ -288,7 +288,7 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
         spsw_thigh: labels.thigh,
         spsw_phone_alone: phone_alone.checks,
         spsw_phone_seated_to_walking_deg: Quartiles::of(&labels.phone_turns_deg),
-        bandai_stride_thigh_pitch,
+        bandai_strides,
         spsw_refused: labels.refused,
         spsw_samples_refused: labels.samples_refused,
     };
@@ -349,7 +349,7 @@ impl RealReport {
             })
             .collect();
         let turn = self.spsw_phone_seated_to_walking_deg.as_ref().map_or("none measured".to_string(), |q| format!("median {:.0} degrees (quartiles {:.0} and {:.0}) over {} executions", q.median, q.q25, q.q75, q.recordings));
-        let stride = &self.bandai_stride_thigh_pitch;
+        let stride = &self.bandai_strides;
         let thigh: Vec<Vec<String>> = self
             .spsw_thigh
             .iter()
@@ -397,7 +397,8 @@ impl RealReport {
              Levelling (`src/capture/session/levelling.rs`): the pocketed phone turns from sitting to walking by a {turn}\n\
              (gravity's mean direction in the device), where a thigh turns about {SEATED_THIGH_FROM_HANGING_DEG}, so the session levels a seated calibration's\n\
              thighs by the strides it sees, to a walking thigh's mean pitch in the motion the models learnt: {:.1} degrees\n\
-             forward of hanging over the {} of {} thigh windows of `{}` taken for strides (the session uses {GAIT_THIGH_PITCH_DEG}).\n\n\
+             forward of hanging over the {} of {} thigh windows of `{}` taken for strides (the session uses {GAIT_THIGH_PITCH_DEG}); over the same\n\
+             windows the left forearm lies {:.1} degrees from hanging.\n\n\
              The right thigh's angle from hanging, degrees, segment means averaged per label: in the model's input (the\n\
              pocketed phone through calibration) and in the captured body. A real thigh hangs (0) standing, swings about a\n\
              little forward of it walking, and slopes to the knee (about 76) seated. The heading difference between the\n\
@@ -424,10 +425,11 @@ impl RealReport {
             refused(&self.utd_refused),
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold", "phone alone"], &checks),
-            stride.mean_pitch_deg,
+            stride.thigh_pitch_deg,
             stride.stride_windows,
             stride.thigh_windows,
             stride.part,
+            stride.left_forearm_from_hanging_deg,
             table(
                 &[
                     "label",

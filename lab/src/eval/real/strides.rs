@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use glam::Vec3;
 use serde::Serialize;
 
 use crate::Result;
@@ -18,21 +19,26 @@ use ego4o::motion::window::WINDOW_FRAMES;
 const PART: &str = "bandai:train";
 
 #[derive(Clone, Debug, Serialize)]
-pub struct StridePitch {
+pub struct Strides {
     pub part: String,
     /// Thigh windows (two per window of motion) read, and those taken for strides.
     pub thigh_windows: usize,
     pub stride_windows: usize,
     /// The stride windows' mean pitch forward of hanging, averaged, degrees.
-    pub mean_pitch_deg: f64,
+    pub thigh_pitch_deg: f64,
+    /// The left forearm's mean angle from hanging over the same windows, averaged, degrees (the
+    /// watch's bone: sp-sw-har's `spsw_thigh.WALKING.forearm_input_deg` beside it).
+    pub left_forearm_from_hanging_deg: f64,
 }
 
-pub fn measure(manifest: &Path) -> Result<StridePitch> {
+pub fn measure(manifest: &Path) -> Result<Strides> {
     let manifest = Manifest::load(manifest)?;
     let hop = SessionOptions::default().hop_frames;
-    let (mut thigh_windows, mut strides) = (0, Vec::new());
+    let (mut thigh_windows, mut strides, mut forearms) = (0, Vec::new(), Vec::new());
     for file in manifest.files_of(&parse_parts(PART)?)? {
         let joints = load_motion(&file)?;
+        // The left elbow to wrist, SMPL-22.
+        let forearm: Vec<f32> = (0..joints.frames()).map(|f| (joints.frame(f)[20] - joints.frame(f)[18]).angle_between(Vec3::NEG_Y).to_degrees()).collect();
         // Left and right: (hip, knee), SMPL-22.
         for (hip, knee) in [(1, 4), (2, 5)] {
             let pitch: Vec<f32> = (0..joints.frames())
@@ -41,14 +47,19 @@ pub fn measure(manifest: &Path) -> Result<StridePitch> {
                     pitch_forward_deg(pose[knee] - pose[hip], facing(pose))
                 })
                 .collect();
-            for window in pitch.windows(WINDOW_FRAMES).step_by(hop) {
+            for (window, arm) in pitch.windows(WINDOW_FRAMES).zip(forearm.windows(WINDOW_FRAMES)).step_by(hop) {
                 thigh_windows += 1;
                 if is_stride(window) {
-                    strides.push(window.iter().sum::<f32>() as f64 / window.len() as f64);
+                    strides.push(mean(window));
+                    forearms.push(mean(arm));
                 }
             }
         }
     }
-    let mean_pitch_deg = strides.iter().sum::<f64>() / strides.len().max(1) as f64;
-    Ok(StridePitch { part: PART.to_string(), thigh_windows, stride_windows: strides.len(), mean_pitch_deg })
+    let average = |values: &[f64]| values.iter().sum::<f64>() / values.len().max(1) as f64;
+    Ok(Strides { part: PART.to_string(), thigh_windows, stride_windows: strides.len(), thigh_pitch_deg: average(&strides), left_forearm_from_hanging_deg: average(&forearms) })
+}
+
+fn mean(values: &[f32]) -> f64 {
+    values.iter().sum::<f32>() as f64 / values.len().max(1) as f64
 }
