@@ -70,6 +70,8 @@ pub struct ThighAngle {
     /// means averaged: near 0 for a seated or standing body, unless the filter's tilt leaks
     /// gravity into it.
     pub phone_acceleration_m_s2: f64,
+    /// ...and the watch's.
+    pub watch_acceleration_m_s2: f64,
     /// The left forearm's angle from hanging (the watch's bone), degrees, segment means averaged:
     /// in the model's input and in the captured body. Seated with the hands on the thighs it
     /// points forward (90, level, at a seated calibration).
@@ -202,6 +204,7 @@ struct SegmentThigh {
     /// `None` where no frame has the thigh far enough from vertical.
     thigh_from_window_forward_deg: Option<f64>,
     phone_acceleration_m_s2: f64,
+    watch_acceleration_m_s2: f64,
     forearm_input_deg: f64,
     forearm_output_deg: f64,
     thigh_swing_input_deg: f64,
@@ -272,14 +275,15 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, devices: Devices, e
         .into_iter()
         .filter(|(_, p, _)| p.len() >= MIN_SEGMENT_FRAMES)
         .map(|(activity, postures, frames)| {
-            let phone = input_samples(&replayed, &frames, Slot::RightHip);
+            let acceleration = |slot| mean(input_samples(&replayed, &frames, slot).into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0);
             let (thighs, forearms) = (input_directions(&replayed, &frames, Slot::RightHip), input_directions(&replayed, &frames, Slot::LeftWrist));
             let thigh = SegmentThigh {
                 input_deg: mean(thighs.iter().flatten().map(|&d| from_hanging_deg(d))).unwrap_or(0.0),
                 output_deg: mean(postures.iter().map(|p| p.thigh_degrees as f64)).unwrap_or(0.0),
                 thigh_to_forearm_deg: mean(thigh_to_forearm_headings(&thighs, &forearms)),
                 thigh_from_window_forward_deg: mean(thigh_from_window_forward(&thighs)),
-                phone_acceleration_m_s2: mean(phone.into_iter().flatten().map(|(a, _)| a.length() as f64)).unwrap_or(0.0),
+                phone_acceleration_m_s2: acceleration(Slot::RightHip),
+                watch_acceleration_m_s2: acceleration(Slot::LeftWrist),
                 forearm_input_deg: mean(forearms.iter().flatten().map(|&d| from_hanging_deg(d))).unwrap_or(0.0),
                 forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
                 thigh_swing_input_deg: swing(thighs.iter().flatten().map(|&d| pitch_forward_deg(d, Vec3::Z))),
@@ -392,6 +396,7 @@ pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<u
                 segments_with_heading: values.iter().filter(|t| t.thigh_to_forearm_deg.is_some()).count(),
                 thigh_from_window_forward_deg: mean(values.iter().filter_map(|t| t.thigh_from_window_forward_deg)),
                 phone_acceleration_m_s2: average(|t| t.phone_acceleration_m_s2),
+                watch_acceleration_m_s2: average(|t| t.watch_acceleration_m_s2),
                 forearm_input_deg: average(|t| t.forearm_input_deg),
                 forearm_output_deg: average(|t| t.forearm_output_deg),
                 thigh_swing_input_deg: average(|t| t.thigh_swing_input_deg),

@@ -350,6 +350,7 @@ impl RealReport {
             .collect();
         let turn = self.spsw_phone_seated_to_walking_deg.as_ref().map_or("none measured".to_string(), |q| format!("median {:.0} degrees (quartiles {:.0} and {:.0}) over {} executions", q.median, q.q25, q.q75, q.recordings));
         let stride = &self.bandai_strides;
+        let walking = self.spsw_thigh.get(&"WALKING".to_string());
         let thigh: Vec<Vec<String>> = self
             .spsw_thigh
             .iter()
@@ -361,7 +362,7 @@ impl RealReport {
                     format!("{:.0}", t.input_deg),
                     format!("{:.0}", t.output_deg),
                     heading,
-                    format!("{:.2}", t.phone_acceleration_m_s2),
+                    format!("{:.2} / {:.2}", t.phone_acceleration_m_s2, t.watch_acceleration_m_s2),
                     format!("{:.0}", t.forearm_input_deg),
                     format!("{:.0}", t.forearm_output_deg),
                     t.thigh_from_window_forward_deg.map_or("-".to_string(), |h| format!("{h:.0}")),
@@ -398,13 +399,14 @@ impl RealReport {
              (gravity's mean direction in the device), where a thigh turns about {SEATED_THIGH_FROM_HANGING_DEG}, so the session levels a seated calibration's\n\
              thighs by the strides it sees, to a walking thigh's mean pitch in the motion the models learnt: {:.1} degrees\n\
              forward of hanging over the {} of {} thigh windows of `{}` taken for strides (the session uses {GAIT_THIGH_PITCH_DEG}); over the same\n\
-             windows the left forearm lies {:.1} degrees from hanging.\n\n\
+             windows the left forearm lies {:.1} degrees from hanging, and the virtual IMUs' linear acceleration is {:.2} m/s^2 in the\n\
+             right pocket and {:.2} on the left wrist (the real devices', walking: {:.2} and {:.2}, below).\n\n\
              The right thigh's angle from hanging, degrees, segment means averaged per label: in the model's input (the\n\
              pocketed phone through calibration) and in the captured body. A real thigh hangs (0) standing, swings about a\n\
              little forward of it walking, and slopes to the knee (about 76) seated. The heading difference between the\n\
              input's thigh and forearm, where both are more than 30 degrees from vertical: seated with the hands on the\n\
              thighs both point forward (0 at calibration), so it shows how far the devices' headings drift apart. The\n\
-             phone's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\
+             phone's and the watch's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\
              The left forearm's (the watch's bone's) angle from hanging, in the input and the output: level (90) forward at\n\
              a seated calibration, hands on the thighs. The input thigh's heading from the forward of the window it lies in\n\
              (where it is more than 30 degrees from vertical): each window is cut facing forward at its first frame. The\n\
@@ -430,6 +432,10 @@ impl RealReport {
             stride.thigh_windows,
             stride.part,
             stride.left_forearm_from_hanging_deg,
+            stride.right_pocket_acceleration_m_s2,
+            stride.left_wrist_acceleration_m_s2,
+            walking.map_or(0.0, |t| t.phone_acceleration_m_s2),
+            walking.map_or(0.0, |t| t.watch_acceleration_m_s2),
             table(
                 &[
                     "label",
@@ -437,7 +443,7 @@ impl RealReport {
                     "thigh in input",
                     "thigh in output",
                     "thigh to forearm heading in input (segments)",
-                    "phone's linear acceleration in input (m/s^2)",
+                    "phone's / watch's linear acceleration in input (m/s^2)",
                     "forearm in input",
                     "forearm in output",
                     "thigh's heading from its window's forward in input",

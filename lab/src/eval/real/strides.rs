@@ -14,6 +14,8 @@ use crate::data::manifest::{Manifest, parse_parts};
 use ego4o::capture::session::{SessionOptions, is_stride, pitch_forward_deg};
 use ego4o::motion::representation::facing;
 use ego4o::motion::window::WINDOW_FRAMES;
+use ego4o::sensors::Slot;
+use ego4o::sensors::virtual_imu::{VirtualImuOptions, synthesise};
 
 /// The part of the manifest measured.
 const PART: &str = "bandai:train";
@@ -29,16 +31,24 @@ pub struct Strides {
     /// The left forearm's mean angle from hanging over the same windows, averaged, degrees (the
     /// watch's bone: sp-sw-har's `spsw_thigh.WALKING.forearm_input_deg` beside it).
     pub left_forearm_from_hanging_deg: f64,
+    /// The virtual IMUs' linear acceleration magnitude over the same windows, averaged, m/s^2:
+    /// a right pocket's and a left wrist's (`spsw_thigh.WALKING.{phone,watch}_acceleration_m_s2`
+    /// are the real devices').
+    pub right_pocket_acceleration_m_s2: f64,
+    pub left_wrist_acceleration_m_s2: f64,
 }
 
 pub fn measure(manifest: &Path) -> Result<Strides> {
     let manifest = Manifest::load(manifest)?;
     let hop = SessionOptions::default().hop_frames;
-    let (mut thigh_windows, mut strides, mut forearms) = (0, Vec::new(), Vec::new());
+    let (mut thigh_windows, mut strides, mut forearms, mut pockets, mut wrists) = (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for file in manifest.files_of(&parse_parts(PART)?)? {
         let joints = load_motion(&file)?;
         // The left elbow to wrist, SMPL-22.
         let forearm: Vec<f32> = (0..joints.frames()).map(|f| (joints.frame(f)[20] - joints.frame(f)[18]).angle_between(Vec3::NEG_Y).to_degrees()).collect();
+        let magnitude = |slot| synthesise(&joints, slot, VirtualImuOptions::default()).map(|signal| signal.acceleration.iter().map(|a| a.length()).collect::<Vec<f32>>());
+        let windows = |values: &[f32]| values.windows(WINDOW_FRAMES).map(mean).collect::<Vec<f64>>();
+        let (arm, pocket, wrist) = (windows(&forearm), windows(&magnitude(Slot::RightHip)?), windows(&magnitude(Slot::LeftWrist)?));
         // Left and right: (hip, knee), SMPL-22.
         for (hip, knee) in [(1, 4), (2, 5)] {
             let pitch: Vec<f32> = (0..joints.frames())
@@ -47,17 +57,27 @@ pub fn measure(manifest: &Path) -> Result<Strides> {
                     pitch_forward_deg(pose[knee] - pose[hip], facing(pose))
                 })
                 .collect();
-            for (window, arm) in pitch.windows(WINDOW_FRAMES).zip(forearm.windows(WINDOW_FRAMES)).step_by(hop) {
+            for (k, window) in pitch.windows(WINDOW_FRAMES).enumerate().step_by(hop) {
                 thigh_windows += 1;
                 if is_stride(window) {
                     strides.push(mean(window));
-                    forearms.push(mean(arm));
+                    forearms.push(arm[k]);
+                    pockets.push(pocket[k]);
+                    wrists.push(wrist[k]);
                 }
             }
         }
     }
     let average = |values: &[f64]| values.iter().sum::<f64>() / values.len().max(1) as f64;
-    Ok(Strides { part: PART.to_string(), thigh_windows, stride_windows: strides.len(), thigh_pitch_deg: average(&strides), left_forearm_from_hanging_deg: average(&forearms) })
+    Ok(Strides {
+        part: PART.to_string(),
+        thigh_windows,
+        stride_windows: strides.len(),
+        thigh_pitch_deg: average(&strides),
+        left_forearm_from_hanging_deg: average(&forearms),
+        right_pocket_acceleration_m_s2: average(&pockets),
+        left_wrist_acceleration_m_s2: average(&wrists),
+    })
 }
 
 fn mean(values: &[f32]) -> f64 {
