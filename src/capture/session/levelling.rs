@@ -2,7 +2,7 @@
 //! device's pose to be its thigh's at a typical seated slope ([`SEATED_THIGH_FROM_HANGING_DEG`]),
 //! but a phone in a trouser pocket lies differently in the fold of a seated hip than on an upright
 //! leg, and chairs differ: calibrated seated, a walking thigh read as a crouch, and the models
-//! barely walked (`eval real`'s `spsw_phone.seated_to_walking_deg` is how far real phones turn
+//! barely walked (`eval real`'s `spsw_phone_seated_to_walking_deg` is how far real phones turn
 //! from sitting to walking). A walking thigh swings about a mean pitch the models learnt
 //! ([`GAIT_THIGH_PITCH_DEG`]), so once the session has seen strides, each upright frame's thigh is
 //! turned about its left-right axis by what the strides' mean pitch lies off it; seated frames keep
@@ -45,14 +45,16 @@ pub(super) struct ThighLevelling {
 }
 
 impl ThighLevelling {
-    /// Reads one window's calibrated bones (`bones[slot][frame]`) for strides, then levels its
-    /// thighs by what every stride so far has shown.
-    pub fn level(&mut self, slots: &[Slot], bones: &mut [Vec<Mat3>]) {
-        for (&slot, slot_bones) in slots.iter().zip(bones.iter_mut()) {
+    /// Reads one window's calibrated bones (`bones[slot][frame]`, with their horizontal left-right
+    /// axes `axes[slot][frame]`) for strides, then levels its thighs by what every stride so far
+    /// has shown. The turn is about each bone's own left-right axis, so `axes` hold after it.
+    pub fn level(&mut self, slots: &[Slot], axes: &[Vec<Vec3>], bones: &mut [Vec<Mat3>]) {
+        for ((&slot, slot_axes), slot_bones) in slots.iter().zip(axes).zip(bones.iter_mut()) {
             if !matches!(slot, Slot::LeftHip | Slot::RightHip) {
                 continue;
             }
-            let pitch: Vec<f32> = slot_bones.iter().map(|&bone| thigh_pitch_deg(slot, bone)).collect();
+            let child = slot.bone().1;
+            let pitch: Vec<f32> = slot_bones.iter().zip(slot_axes).map(|(&bone, &axis)| pitch_forward_deg(bone * rest_direction(child), axis.cross(Vec3::Y))).collect();
             let memory = &mut self.stride_pitch[slot];
             if is_stride(&pitch) {
                 if memory.len() == STRIDE_MEMORY {
@@ -70,12 +72,6 @@ impl ThighLevelling {
             }
         }
     }
-}
-
-/// A thigh bone's pitch forward of hanging, degrees, in the plane its left-right axis is normal to.
-fn thigh_pitch_deg(slot: Slot, bone: Mat3) -> f32 {
-    let lateral = bone * Vec3::X;
-    pitch_forward_deg(bone * rest_direction(slot.bone().1), Vec3::new(lateral.x, 0.0, lateral.z).normalize_or_zero().cross(Vec3::Y))
 }
 
 /// A bone direction's pitch forward of hanging along the horizontal `forward`, degrees (negative

@@ -38,10 +38,10 @@ pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibrati
     let frames: Vec<&Frame> = (start..start + WINDOW_FRAMES).map(|f| frames.held(f)).collect();
     // Each slot's calibrated bone at each frame, computed once for the headings and the input.
     let mut bones: Vec<Vec<Mat3>> = slots.iter().enumerate().map(|(i, &slot)| frames.iter().map(|frame| calibration.bone_orientation(slot, Mat3::from_quat(frame[i].1))).collect()).collect();
-    if let Some(levelling) = levelling {
-        levelling.level(slots, &mut bones);
-    }
     let axes: Vec<Vec<Vec3>> = bones.iter().map(|slot_bones| slot_bones.iter().map(|&bone| lateral_axis(bone)).collect()).collect();
+    if let Some(levelling) = levelling {
+        levelling.level(slots, &axes, &mut bones);
+    }
     let heading = heading(&lateral(slots, &axes, 0..4, body_heading_weight));
     let turns = turns(slots, &axes);
     let mut signals: PerSlot<Option<ImuSignal>> = Default::default();

@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
-use glam::Vec3;
 use serde::Serialize;
 
+use super::{from_hanging_deg, mean};
 use crate::Result;
 use crate::data::dataset::load_motion;
 use crate::data::manifest::{Manifest, parse_parts};
@@ -44,23 +44,17 @@ pub fn measure(manifest: &Path) -> Result<Strides> {
     let (mut thigh_windows, mut strides, mut forearms, mut pockets, mut wrists) = (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for file in manifest.files_of(&parse_parts(PART)?)? {
         let joints = load_motion(&file)?;
-        // The left elbow to wrist, SMPL-22.
-        let forearm: Vec<f32> = (0..joints.frames()).map(|f| (joints.frame(f)[20] - joints.frame(f)[18]).angle_between(Vec3::NEG_Y).to_degrees()).collect();
-        let magnitude = |slot| synthesise(&joints, slot, VirtualImuOptions::default()).map(|signal| signal.acceleration.iter().map(|a| a.length()).collect::<Vec<f32>>());
-        let windows = |values: &[f32]| values.windows(WINDOW_FRAMES).map(mean).collect::<Vec<f64>>();
+        let bone = |(parent, child): (usize, usize), f: usize| joints.frame(f)[child] - joints.frame(f)[parent];
+        let forearm: Vec<f64> = (0..joints.frames()).map(|f| from_hanging_deg(bone(Slot::LeftWrist.bone(), f))).collect();
+        let magnitude = |slot| synthesise(&joints, slot, VirtualImuOptions::default()).map(|signal| signal.acceleration.iter().map(|a| a.length() as f64).collect::<Vec<f64>>());
+        let windows = |values: &[f64]| values.windows(WINDOW_FRAMES).map(average).collect::<Vec<f64>>();
         let (arm, pocket, wrist) = (windows(&forearm), windows(&magnitude(Slot::RightHip)?), windows(&magnitude(Slot::LeftWrist)?));
-        // Left and right: (hip, knee), SMPL-22.
-        for (hip, knee) in [(1, 4), (2, 5)] {
-            let pitch: Vec<f32> = (0..joints.frames())
-                .map(|f| {
-                    let pose = joints.frame(f);
-                    pitch_forward_deg(pose[knee] - pose[hip], facing(pose))
-                })
-                .collect();
+        for thigh in [Slot::LeftHip, Slot::RightHip] {
+            let pitch: Vec<f32> = (0..joints.frames()).map(|f| pitch_forward_deg(bone(thigh.bone(), f), facing(joints.frame(f)))).collect();
             for (k, window) in pitch.windows(WINDOW_FRAMES).enumerate().step_by(hop) {
                 thigh_windows += 1;
                 if is_stride(window) {
-                    strides.push(mean(window));
+                    strides.push(mean(window.iter().map(|&p| p as f64)).unwrap_or(0.0));
                     forearms.push(arm[k]);
                     pockets.push(pocket[k]);
                     wrists.push(wrist[k]);
@@ -68,7 +62,6 @@ pub fn measure(manifest: &Path) -> Result<Strides> {
             }
         }
     }
-    let average = |values: &[f64]| values.iter().sum::<f64>() / values.len().max(1) as f64;
     Ok(Strides {
         part: PART.to_string(),
         thigh_windows,
@@ -80,6 +73,7 @@ pub fn measure(manifest: &Path) -> Result<Strides> {
     })
 }
 
-fn mean(values: &[f32]) -> f64 {
-    values.iter().sum::<f32>() as f64 / values.len().max(1) as f64
+/// The mean of `values`, 0 for none.
+fn average(values: &[f64]) -> f64 {
+    mean(values.iter().copied()).unwrap_or(0.0)
 }
