@@ -243,6 +243,7 @@ function phoneStream(stamps) {
     rateHz: rate(0),
     recentRateHz: rate(recent),
     holes: intervals.filter((d) => d > MAX_GAP_MS).length,
+    near: intervals.map((d, i) => [Math.round(stamps[i] - stamps[0]), Math.round(d)]).filter(([, d]) => d > 0.8 * MAX_GAP_MS),
     longestMs: Math.max(...intervals),
   };
 }
@@ -427,7 +428,7 @@ try {
   check("the status table shows both devices", live.table.length === 2 && live.table.every((r) => Number(r[2]) > 0), JSON.stringify(live.table));
   // Events are stamped when the page dispatches them: a page starved of CPU makes real holes in
   // what it receives. The session must report exactly those, and refuse nothing.
-  check("every hole in the phone stream is reported, and nothing else; no refused samples", live.status?.gaps === live.sent.holes && live.status?.pushErrors === 0, `${live.status?.gaps} gaps for ${live.sent.holes} holes over ${MAX_GAP_MS} ms in the events dispatched (longest interval ${live.sent.longestMs.toFixed(0)} ms), ${live.status?.pushErrors} refused ${live.status?.lastPushError}`);
+  check("every hole in the phone stream is reported, and nothing else; no refused samples", live.status?.gaps === live.sent.holes && live.status?.pushErrors === 0, `${live.status?.gaps} gaps for ${live.sent.holes} holes over ${MAX_GAP_MS} ms in the events dispatched (longest interval ${live.sent.longestMs.toFixed(0)} ms; [at, ms] over ${0.8 * MAX_GAP_MS}: ${JSON.stringify(live.sent.near)}), ${live.status?.pushErrors} refused ${live.status?.lastPushError}`);
   const latencyValues = live.latencies.map((l) => l.latencyMs).sort((a, b) => a - b);
   const pick = (p) => latencyValues[Math.min(latencyValues.length - 1, Math.max(0, Math.ceil(p * latencyValues.length) - 1))];
   const steps = [...live.stepMs].sort((a, b) => a - b);
@@ -534,7 +535,7 @@ try {
     await page.evaluate(dispatchPage, { startEpoch: Date.now() + 200, stillMs: 0 });
     await page.waitForFunction(() => window.__test.done, null, { timeout: recording.seconds * 1000 + 30000 });
     await new Promise((r) => setTimeout(r, 1500));
-    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), stamps: window.__test.stamps, doingState: document.getElementById("doing-state").textContent, description: { text: document.getElementById("description").textContent, state: document.getElementById("description").dataset.state } }));
+    offline = await page.evaluate(() => ({ loaded: true, wasm: window.ego4o.wasmReady, frames: window.ego4o.framesRendered, framesReceived: window.ego4o.framesReceived, title: document.title, joints: window.ego4o.lastJoints, latencies: window.ego4o.latencies.map((l) => l.latencyMs), status: window.ego4o.sensorStatus(), stamps: window.__test.stamps, doingState: document.getElementById("doing-state").textContent, description: { text: document.getElementById("description").textContent, state: document.getElementById("description").dataset.state } }));
     offline.sent = phoneStream(offline.stamps).rateHz;
     const values = [...offline.latencies].sort((a, b) => a - b);
     const at = (p) => values[Math.min(values.length - 1, Math.max(0, Math.ceil(p * values.length) - 1))];
@@ -546,7 +547,8 @@ try {
   check("offline, the page says descriptions need the unreachable server", offline.description?.state === "off" && /unreachable/.test(offline.description?.text ?? ""), JSON.stringify(offline.description));
   check("offline, a typed description is read by the package's own table", /now reads .*offline table/.test(offline.doingState ?? ""), JSON.stringify(offline.doingState));
   check("offline reload: the page, the wasm and the skeleton still run", report.offline_reload, JSON.stringify({ loaded: offline.loaded, wasm: offline.wasm, frames: offline.frames, error: offline.error }));
-  check("offline, the phone alone: frames cover the recording", offline.frames >= 0.6 * recording.seconds * 20, `${offline.frames} frames drawn`);
+  // Frames the package gave out, as online: a slow machine's headless browser draws fewer.
+  check("offline, the phone alone: frames cover the recording", offline.framesReceived >= 0.8 * recording.seconds * 20, `${offline.framesReceived} frames given out for ${recording.seconds.toFixed(1)} s (${offline.frames} drawn)`);
   report.offline_console_errors = consoleErrors.slice(offlineErrorsBefore).map((e) => e.text);
   await context.close();
 } finally {
