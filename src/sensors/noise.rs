@@ -28,6 +28,16 @@ pub struct NoiseModel {
     /// Largest rate at which the heading turns over a signal (uniform in +-), degrees/s.
     #[serde(default)]
     pub heading_drift_deg_s: f32,
+    /// The range (uniform, low to high) a signal's accelerations are scaled by: how hard a
+    /// device is shaken for the same motion differs with the person and how it is worn (a real
+    /// watch reads half the acceleration Bandai's virtual wrist does over strides). `[1, 1]`:
+    /// none.
+    #[serde(default = "unit_gain")]
+    pub acceleration_gain: [f32; 2],
+}
+
+fn unit_gain() -> [f32; 2] {
+    [1.0, 1.0]
 }
 
 impl NoiseModel {
@@ -40,6 +50,7 @@ impl NoiseModel {
             heading_offset_deg: 0.0,
             drop_probability: 0.0,
             heading_drift_deg_s: 0.0,
+            acceleration_gain: unit_gain(),
         }
     }
 
@@ -53,6 +64,7 @@ impl NoiseModel {
             heading_offset_deg: 10.0,
             drop_probability: 0.02,
             heading_drift_deg_s: 0.0,
+            acceleration_gain: unit_gain(),
         }
     }
 
@@ -74,6 +86,9 @@ impl NoiseModel {
         let offset_angle = rng.random_range(0.0..=1.0) * self.device_offset_deg.to_radians();
         let offset = Mat3::from_quat(random_rotation(rng, offset_angle));
         let bias = gaussian_vec(rng) * self.acceleration_bias;
+        // Drawn only where there is a range, as the drift is.
+        let [low, high] = self.acceleration_gain;
+        let gain = if low < high { rng.random_range(low..=high) } else { low };
         let mut acceleration = Vec::with_capacity(signal.acceleration.len());
         let mut orientation = Vec::with_capacity(signal.orientation.len());
         for (t, (a, r)) in signal.acceleration.iter().zip(&signal.orientation).enumerate() {
@@ -83,7 +98,7 @@ impl NoiseModel {
                 orientation.push(orientation[t - 1]);
                 continue;
             }
-            acceleration.push(heading * *a + bias + gaussian_vec(rng) * self.acceleration_noise);
+            acceleration.push(heading * *a * gain + bias + gaussian_vec(rng) * self.acceleration_noise);
             let jitter_angle = gaussian(rng) * self.orientation_noise_deg.to_radians();
             let jitter = Mat3::from_quat(random_rotation(rng, jitter_angle));
             orientation.push(heading * *r * offset * jitter);
@@ -118,6 +133,20 @@ mod tests {
 
     fn still_signal(frames: usize) -> ImuSignal {
         ImuSignal { acceleration: vec![Vec3::ZERO; frames], orientation: vec![Mat3::IDENTITY; frames] }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_gain_scales_each_signal_s_accelerations_within_its_range() {
+        let signal = ImuSignal { acceleration: vec![Vec3::new(0.0, 2.0, 0.0); 40], orientation: vec![Mat3::IDENTITY; 40] };
+        let model = NoiseModel { acceleration_gain: [0.4, 1.2], ..NoiseModel::none() };
+        let gains: Vec<f32> = (0..200u64).map(|seed| model.apply(&signal, &mut SmallRng::seed_from_u64(seed)).acceleration[7].y / 2.0).collect();
+        assert!(gains.iter().all(|g| (0.4 - 1e-6..=1.2 + 1e-6).contains(g)), "{gains:?}");
+        let spread = gains.iter().cloned().fold(f32::MIN, f32::max) - gains.iter().cloned().fold(f32::MAX, f32::min);
+        assert!(spread > 0.6, "the gains cover the range: {spread}");
+        let one = model.apply(&signal, &mut SmallRng::seed_from_u64(1));
+        assert!(one.acceleration.iter().all(|a| (*a - one.acceleration[0]).length() < 1e-6), "one gain a signal");
+        let without = NoiseModel::none().apply(&signal, &mut SmallRng::seed_from_u64(1));
+        assert_eq!(without.acceleration, signal.acceleration, "no range, no gain");
     }
 
     #[wasm_bindgen_test(unsupported = test)]

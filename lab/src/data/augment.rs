@@ -31,6 +31,10 @@ pub enum Augmentation {
     /// Kinect folds a seated thigh down), so a pocketed phone on a seated thigh meets a pose the
     /// models never learnt.
     Seated,
+    /// Each clip also with its arms' swing calmed ([`calm_arms`]): Bandai's actors swing their
+    /// arms far harder than people walking with a watch (their virtual left wrist reads 6.79 m/s^2
+    /// over stride windows, a real watch 3.11: `eval real`'s `bandai_strides`).
+    CalmArms,
 }
 
 impl FromStr for Augmentation {
@@ -41,8 +45,9 @@ impl FromStr for Augmentation {
             "bone-perturbation" => Ok(Augmentation::BonePerturbation),
             "part-recombination" => Ok(Augmentation::PartRecombination),
             "seated" => Ok(Augmentation::Seated),
+            "calm-arms" => Ok(Augmentation::CalmArms),
             other => Err(Error::Shape(format!(
-                "unknown augmentation '{other}' (time-warp, bone-perturbation, part-recombination, seated)"
+                "unknown augmentation '{other}' (time-warp, bone-perturbation, part-recombination, seated, calm-arms)"
             ))),
         }
     }
@@ -88,6 +93,45 @@ pub fn perturbed_bones(joints: &JointSequence, max_degrees: f32, rng: &mut Small
             turned[joint] = turned[parent] + turns[joint] * (pose[joint] - pose[parent]);
         }
         positions.extend_from_slice(&turned);
+    }
+    JointSequence::new(joints.fps, positions)
+}
+
+/// The share of an arm's swing a calmed copy keeps: drawn per clip.
+const CALM_SWING_KEPT: std::ops::Range<f32> = 0.25..0.75;
+
+/// Frames either side of a frame over which an arm's held direction is its mean: about one
+/// stride at 20 fps, so a swing averages out.
+const CALM_HALF_SPAN: usize = 10;
+
+/// The upper arms and forearms, (parent, child) joints, upper arms first.
+const ARM_BONES: [(usize, usize); 4] = [(16, 18), (18, 20), (17, 19), (19, 21)];
+
+/// The clip with each arm bone turned from its direction towards that direction's mean over
+/// the frames around it (seen from the body's heading, so turning is not taken for a swing),
+/// keeping a random share of the swing ([`CALM_SWING_KEPT`], one per clip); bone lengths and
+/// the rest of the body are the clip's.
+pub fn calm_arms(joints: &JointSequence, rng: &mut SmallRng) -> Result<JointSequence> {
+    let kept = rng.random_range(CALM_SWING_KEPT);
+    let n = joints.frames();
+    let headings: Vec<Quat> = (0..n).map(|f| heading(joints.frame(f))).collect();
+    let local: Vec<[Vec3; 4]> = (0..n)
+        .map(|f| {
+            let pose = joints.frame(f);
+            ARM_BONES.map(|(parent, child)| headings[f].inverse() * (pose[child] - pose[parent]).normalize_or(Vec3::NEG_Y))
+        })
+        .collect();
+    let mut positions = joints.positions().to_vec();
+    for frame in 0..n {
+        let span = frame.saturating_sub(CALM_HALF_SPAN)..(frame + CALM_HALF_SPAN + 1).min(n);
+        let original = joints.frame(frame);
+        let pose = &mut positions[frame * JOINT_COUNT..(frame + 1) * JOINT_COUNT];
+        for (bone, &(parent, child)) in ARM_BONES.iter().enumerate() {
+            let held = local[span.clone()].iter().map(|d| d[bone]).sum::<Vec3>().normalize_or(local[frame][bone]);
+            let direction = headings[frame] * towards(held, local[frame][bone], kept);
+            // The parent has moved already: upper arms come before forearms.
+            pose[child] = pose[parent] + direction * (original[child] - original[parent]).length();
+        }
     }
     JointSequence::new(joints.fps, positions)
 }
@@ -283,6 +327,28 @@ mod tests {
             positions.extend_from_slice(&pose);
         }
         JointSequence::new(20.0, positions).unwrap()
+    }
+
+    #[test]
+    fn calmed_arms_keep_a_share_of_the_swing_their_lengths_and_the_rest_of_the_body() {
+        let walk = swinging_for(0.9, 140);
+        let calm = calm_arms(&walk, &mut SmallRng::seed_from_u64(3)).unwrap();
+        // The forearm's range of angles from hanging, away from the clip's ends.
+        let swing = |clip: &JointSequence| {
+            let angles: Vec<f32> = (20..120).map(|f| (clip.frame(f)[20] - clip.frame(f)[18]).normalize().angle_between(Vec3::NEG_Y)).collect();
+            angles.iter().cloned().fold(f32::MIN, f32::max) - angles.iter().cloned().fold(f32::MAX, f32::min)
+        };
+        let kept = swing(&calm) / swing(&walk);
+        assert!((0.2..0.8).contains(&kept), "kept {kept} of the swing");
+        for f in [0, 57, 139] {
+            let (a, b) = (walk.frame(f), calm.frame(f));
+            for (parent, child) in ARM_BONES {
+                assert!(((b[child] - b[parent]).length() - (a[child] - a[parent]).length()).abs() < 1e-5, "bone {parent}-{child} keeps its length");
+            }
+            for j in (0..JOINT_COUNT).filter(|j| ![18, 19, 20, 21].contains(j)) {
+                assert!(a[j].distance(b[j]) < 1e-6, "joint {j} stays");
+            }
+        }
     }
 
     #[test]

@@ -9,7 +9,7 @@ use sha2::{Digest, Sha256};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
-use super::augment::{Augmentation, BONE_PERTURBATION_DEGREES, SEATED_EVERY, TIME_WARPS, perturbed_bones, seated, time_warped, with_arms_of};
+use super::augment::{Augmentation, BONE_PERTURBATION_DEGREES, SEATED_EVERY, TIME_WARPS, calm_arms, perturbed_bones, seated, time_warped, with_arms_of};
 use super::files::{load_amc, load_bvh, load_joints};
 use super::manifest::DEFAULT_AMC_FPS;
 use ego4o::motion::JointSequence;
@@ -191,7 +191,7 @@ pub fn load_motion(file: &MotionFile) -> Result<JointSequence> {
 }
 
 /// One clip's windows, mirrored copies after them when `mirror` is set, and those of the clip's
-/// time-warped and perturbed copies that `augment` asks for (seeded by the clip's name);
+/// time-warped, perturbed and calmed copies that `augment` asks for (seeded by the clip's name);
 /// `None` when the clip is too short to use.
 fn clip_windows(file: &MotionFile, hop: usize, mirror: bool, augment: &[Augmentation]) -> Result<Option<Vec<(PaddedWindow, WindowOrigin)>>> {
     let joints = load_motion(file)?;
@@ -205,6 +205,9 @@ fn clip_windows(file: &MotionFile, hop: usize, mirror: bool, augment: &[Augmenta
     }
     if augment.contains(&Augmentation::BonePerturbation) {
         clips.push(perturbed_bones(&joints, BONE_PERTURBATION_DEGREES, &mut SmallRng::seed_from_u64(name_hash))?);
+    }
+    if augment.contains(&Augmentation::CalmArms) {
+        clips.push(calm_arms(&joints, &mut SmallRng::seed_from_u64(name_hash ^ 0xca1))?);
     }
     let mut clips: Vec<(JointSequence, WindowOrigin)> = clips.into_iter().map(|c| (c, WindowOrigin::Recorded)).collect();
     if augment.contains(&Augmentation::Seated) && name_hash % SEATED_EVERY == 0 {

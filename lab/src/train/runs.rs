@@ -53,7 +53,7 @@ pub struct RunOptions {
     pub manifest: PathBuf,
     /// What to train on, `<dataset>:<split>` joined by commas; `*N` after a part makes
     /// training draw its windows N times as often, `+time-warp`, `+bone-perturbation`,
-    /// `+part-recombination` and `+seated` augment it (`bandai:train,hdm05:train*20+time-warp`).
+    /// `+part-recombination`, `+seated` and `+calm-arms` augment it (`bandai:train,hdm05:train*20+time-warp`).
     #[arg(long, default_value = "bandai:train")]
     pub train: String,
     /// What to validate on, joined by commas: each set is scored on its own and checkpoints are
@@ -181,6 +181,10 @@ pub struct RealSensorOptions {
     /// The unpacked UTD-MHAD folder.
     #[arg(long, default_value = "data/utd-mhad")]
     pub utd: PathBuf,
+    /// `LOW HIGH`: the noisy share's accelerations scaled by a gain drawn from this range per
+    /// signal (a real watch reads half of what Bandai's virtual wrist does); none unless given.
+    #[arg(long, num_args = 2, value_names = ["LOW", "HIGH"])]
+    pub acceleration_gain: Option<Vec<f32>>,
 }
 
 /// The `train encoder` flags for descriptions in the text token.
@@ -367,9 +371,16 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
         gumbel_tau: 1.0,
         gumbel_noise: !loss.no_gumbel_noise,
         noisy_fraction: 0.5,
-        noise: match real.noise {
-            NoiseArg::Consumer => NoiseModel::consumer_devices(),
-            NoiseArg::Real => NoiseModel::real_devices(),
+        noise: NoiseModel {
+            acceleration_gain: match real.acceleration_gain.as_deref() {
+                None => [1.0, 1.0],
+                Some(&[low, high]) if 0.0 < low && low <= high && high.is_finite() => [low, high],
+                Some(other) => return Err(format!("--acceleration-gain {other:?} must be LOW HIGH with 0 < LOW <= HIGH").into()),
+            },
+            ..match real.noise {
+                NoiseArg::Consumer => NoiseModel::consumer_devices(),
+                NoiseArg::Real => NoiseModel::real_devices(),
+            }
         },
         real_subjects: real.real_subjects.clone(),
         real_fraction: if real.real_subjects.is_empty() { 0.0 } else { real.real_fraction },
