@@ -1,5 +1,5 @@
 //! Training-time widenings of the motion the models see (the coverage ablation): time warps,
-//! smooth bone perturbations and seated copies made from a clip's joints as it is loaded, and part
+//! smooth bone perturbations, seated copies and calmed arm swings made from a clip's joints as it is loaded, and part
 //! recombination (another window's arms on a window's body) over the loaded windows. Body-proportion jitter is
 //! not among them: the 263-dim features retarget every clip to one uniform skeleton, which undoes
 //! it.
