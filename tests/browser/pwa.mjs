@@ -137,6 +137,8 @@ const recording = {
   watch: readDevice(spSwHarFile(DATA, EXECUTION, "sw")),
 };
 recording.seconds = Math.min(recording.phone.span, recording.watch.span) / 1000;
+/** Whether the frames the package gave out cover the recording (at 20 fps, 80% of it). */
+const coversRecording = (framesGivenOut) => framesGivenOut >= 0.8 * recording.seconds * 20;
 
 // ---------------------------------------------------------------------------------------------
 // In the page: orientation from the package's OrientationFilter; the phone's as
@@ -415,7 +417,7 @@ try {
   const grows = rendered.slice(1).filter((n, i) => n > rendered[i]).length;
   check("calibration (seated, after the countdown) succeeded", live.calibrated && live.status?.calibrated, `${live.calibrationText}; ${live.errors.join("; ")}`);
   check("the skeleton keeps updating", live.framesRendered > 100 && grows >= rendered.length - 3, `frames rendered every 2 s: ${rendered.join(", ")}`);
-  check("frames given out cover the recording", live.framesReceived >= 0.8 * recording.seconds * 20, `${live.framesReceived} frames for ${recording.seconds.toFixed(1)} s`);
+  check("frames given out cover the recording", coversRecording(live.framesReceived), `${live.framesReceived} frames for ${recording.seconds.toFixed(1)} s`);
   check("the last drawn joints are 22 finite points", Array.isArray(live.joints) && live.joints.length === 66 && live.joints.every(Number.isFinite));
   check("performance marks for drawn frames", live.marks > 0, `${live.marks} marks`);
   check("phone rate shown near the rate sent", phoneRow && Math.abs(phoneRow.rateHz - live.sent.recentRateHz) / live.sent.recentRateHz < 0.2, `sent ${live.sent.recentRateHz.toFixed(1)} Hz over the last ${RATE_SPAN_MS / 1000} s (${live.sent.rateHz.toFixed(1)} Hz overall), shown ${phoneRow?.rateHz.toFixed(1)} Hz`);
@@ -548,7 +550,7 @@ try {
   check("offline, a typed description is read by the package's own table", /now reads .*offline table/.test(offline.doingState ?? ""), JSON.stringify(offline.doingState));
   check("offline reload: the page, the wasm and the skeleton still run", report.offline_reload, JSON.stringify({ loaded: offline.loaded, wasm: offline.wasm, frames: offline.frames, error: offline.error }));
   // Frames the package gave out, as online: a slow machine's headless browser draws fewer.
-  check("offline, the phone alone: frames cover the recording", offline.framesReceived >= 0.8 * recording.seconds * 20, `${offline.framesReceived} frames given out for ${recording.seconds.toFixed(1)} s (${offline.frames} drawn)`);
+  check("offline, the phone alone: frames cover the recording", coversRecording(offline.framesReceived), `${offline.framesReceived} frames given out for ${recording.seconds.toFixed(1)} s (${offline.frames} drawn)`);
   report.offline_console_errors = consoleErrors.slice(offlineErrorsBefore).map((e) => e.text);
   await context.close();
 } finally {
