@@ -10,6 +10,7 @@ use ego4o::capture::{CaptureModel, CodeSelection};
 use ego4o::encoder::EncoderConfig;
 use ego4o::prior::{Variant, VqVaeBundle, VqVaeConfig};
 use ego4o::motion::normalise::StdScope;
+use ego4o::sensors::Slot;
 use ego4o::sensors::noise::NoiseModel;
 use ego4o::weights::Precision;
 
@@ -178,6 +179,10 @@ pub struct RealSensorOptions {
     /// Share of each batch drawn from those real windows.
     #[arg(long, default_value_t = 0.25)]
     pub real_fraction: f32,
+    /// Which of those trials give windows, by where the device is worn: `RW` (the wrist's
+    /// actions), `RP` (the thigh's: walking and jogging in place, sitting, lunges, squats).
+    #[arg(long, value_delimiter = ',', value_parser = parse_slot, default_value = "RW,RP")]
+    pub real_slots: Vec<Slot>,
     /// The unpacked UTD-MHAD folder.
     #[arg(long, default_value = "data/utd-mhad")]
     pub utd: PathBuf,
@@ -185,6 +190,10 @@ pub struct RealSensorOptions {
     /// signal (a real watch reads half of what Bandai's virtual wrist does); none unless given.
     #[arg(long, num_args = 2, value_names = ["LOW", "HIGH"])]
     pub acceleration_gain: Option<Vec<f32>>,
+}
+
+fn parse_slot(code: &str) -> std::result::Result<Slot, String> {
+    Slot::from_code(code).map_err(|e| e.to_string())
 }
 
 /// The `train encoder` flags for descriptions in the text token.
@@ -402,11 +411,12 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
             // The session cuts the windows without reading the model's output: any model will do.
             let init = run.init.as_ref().ok_or("--real-subjects replays the streams through the session of --init's encoder: give --init")?;
             let pipeline = ego4o::capture::Pipeline::from_bytes(&read_file(init)?, &prior_bytes)?;
-            let pairs = crate::eval::real::sensor_pairs(&pipeline, &real.utd, &real.real_subjects)?;
+            let pairs = crate::eval::real::sensor_pairs(&pipeline, &real.utd, &real.real_subjects, &real.real_slots)?;
             println!("{} real sensor windows from {} UTD-MHAD trials ({} refused)", pairs.inputs.len(), pairs.trials, pairs.refused.len());
             data.data.push_str(&format!(
-                "; real IMU windows of UTD-MHAD subjects {:?} ({} trials, {} windows; Chen, Jafari and Kehtarnavaz, ICIP 2015) with their Kinect motion, {:.0}% of each batch",
+                "; real IMU windows of UTD-MHAD subjects {:?} worn at {} ({} trials, {} windows; Chen, Jafari and Kehtarnavaz, ICIP 2015) with their Kinect motion, {:.0}% of each batch",
                 real.real_subjects,
+                real.real_slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+"),
                 pairs.trials,
                 pairs.inputs.len(),
                 100.0 * config.real_fraction

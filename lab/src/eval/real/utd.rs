@@ -171,12 +171,12 @@ pub struct SensorPairs {
     pub refused: Vec<Refused>,
 }
 
-/// [`SensorPairs`] of every trial of `subjects` that the session can calibrate, through
-/// `pipeline`'s session as [`utd_trial`] replays them.
-pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32]) -> Result<SensorPairs> {
+/// [`SensorPairs`] of every trial of `subjects` worn in one of `slots` that the session can
+/// calibrate, through `pipeline`'s session as [`utd_trial`] replays them.
+pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32], slots: &[Slot]) -> Result<SensorPairs> {
     let placement = Placement::default();
     let mut pairs = SensorPairs { inputs: Vec::new(), features: Vec::new(), trials: 0, refused: Vec::new() };
-    for trial in utd_mhad::trials(root, subjects)? {
+    for trial in utd_mhad::trials(root, subjects)?.into_iter().filter(|t| slots.contains(&t.slot())) {
         let paired = trial.load().and_then(|recording| {
             let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
             let replayed = replay(pipeline, &[(trial.slot(), &recording.inertial)], calibration, trial.session_options(SessionOptions::default(), &placement))?;
