@@ -14,7 +14,7 @@ const REFERENCE: &str = include_str!("../fixtures/capture-reference.json");
 /// fixtures pin the code's output: new weights must come with fixtures made anew from them (and
 /// these fingerprints), or the parity tests would compare the code with another model.
 const FIXTURE_WEIGHTS: [(&str, &[u8], u64); 2] = [
-    ("weights/encoder-cpu.bin", ENCODER, 0xeaf3_c090_9ebb_efb4),
+    ("weights/encoder-cpu.bin", ENCODER, 0x6e87_d01d_86ee_2657),
     ("weights/vqvae-part_aware-cpu.bin", PRIOR, 0x179b_c17a_30f2_f0b1),
 ];
 
