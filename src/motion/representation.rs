@@ -110,6 +110,13 @@ pub fn facing(pose: &[Vec3]) -> Vec3 {
     Vec3::Y.cross(across.normalize()).normalize()
 }
 
+/// The horizontal direction square to the hips alone (SMPL: the left hip on +X when facing +Z),
+/// for a body whose shoulders may turn from its hips (seated, reaching); `None` when the hips
+/// give no horizontal direction.
+pub fn hips_facing(pose: &[Vec3]) -> Option<Vec3> {
+    ((pose[1] - pose[2]).cross(Vec3::Y) * Vec3::new(1.0, 0.0, 1.0)).try_normalize()
+}
+
 /// Puts the motion on the floor, frame 0's pelvis at x = z = 0, frame 0 facing +Z.
 fn canonicalise(positions: &mut [Vec3]) {
     let floor = positions.iter().fold(f32::MAX, |low, p| low.min(p.y));

@@ -12,7 +12,7 @@ use rand::rngs::SmallRng;
 use serde::{Deserialize, Serialize};
 
 use ego4o::motion::JointSequence;
-use ego4o::motion::representation::{BodyPart, Features, RIC_START};
+use ego4o::motion::representation::{BodyPart, Features, RIC_START, hips_facing};
 use ego4o::motion::skeleton::{JOINT_COUNT, PARENTS};
 use ego4o::{Error, Result};
 
@@ -143,14 +143,9 @@ pub const SEATED_EVERY: u64 = 3;
 /// sloping thighs on a high seat to level ones; UTD-MHAD's adaptation subjects show 63-81).
 const SEATED_THIGH_DEGREES: std::ops::Range<f32> = 65.0..92.0;
 
-/// The horizontal unit vector a pose faces (SMPL: the left hip on +X when facing +Z).
-fn facing(pose: &[Vec3]) -> Vec3 {
-    ((pose[1] - pose[2]).cross(Vec3::Y) * Vec3::new(1.0, 0.0, 1.0)).normalize_or(Vec3::Z)
-}
-
-/// The turn about the vertical from facing +Z to facing as `pose` does.
+/// The turn about the vertical from facing +Z to facing as `pose`'s hips do.
 fn heading(pose: &[Vec3]) -> Quat {
-    let f = facing(pose);
+    let f = hips_facing(pose).unwrap_or(Vec3::Z);
     Quat::from_rotation_y(f.x.atan2(f.z))
 }
 

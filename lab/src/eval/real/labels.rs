@@ -12,7 +12,8 @@ use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::{Pose, SessionOptions, pitch_forward_deg};
+use ego4o::capture::session::{Pose, SessionOptions, forearm_heading_deg, pitch_forward_deg};
+use ego4o::motion::representation::hips_facing;
 use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::Slot;
@@ -77,6 +78,12 @@ pub struct ThighAngle {
     /// points forward (90, level, at a seated calibration).
     pub forearm_input_deg: f64,
     pub forearm_output_deg: f64,
+    /// The heading of the input's left forearm from its window's forward, degrees, positive
+    /// outwards (to the body's left): each segment's [`forearm_heading_deg`], averaged over the
+    /// segments that have one (`null` where none has), signed and absolute. Bandai's walking
+    /// forearm beside it: `bandai_strides.left_forearm_heading_deg`.
+    pub forearm_heading_input_deg: Option<f64>,
+    pub forearm_heading_input_abs_deg: Option<f64>,
     /// How far the right thigh swings fore and aft, degrees: the standard deviation over each
     /// segment of its pitch forward of hanging (along the window's forward in the input, the
     /// hips' facing in the output), averaged; a walking thigh swings on both sides of hanging.
@@ -113,7 +120,7 @@ fn swing(pitches: impl Iterator<Item = f32>) -> f64 {
 fn posture(pose: &[Vec3; JOINT_COUNT]) -> Posture {
     let lowest = [7, 8, 10, 11].iter().map(|&j| pose[j].y).fold(f32::MAX, f32::min);
     let flexion = |hip: usize, knee: usize, ankle: usize| (pose[knee] - pose[hip]).angle_between(pose[ankle] - pose[knee]).to_degrees();
-    let facing = ((pose[1] - pose[2]).cross(Vec3::Y) * Vec3::new(1.0, 0.0, 1.0)).normalize_or_zero();
+    let facing = hips_facing(pose).unwrap_or(Vec3::ZERO);
     Posture {
         pelvis_height: pose[0].y - lowest,
         knee_degrees: (flexion(1, 4, 7) + flexion(2, 5, 8)) / 2.0,
@@ -207,6 +214,7 @@ struct SegmentThigh {
     watch_acceleration_m_s2: f64,
     forearm_input_deg: f64,
     forearm_output_deg: f64,
+    forearm_heading_input_deg: Option<f64>,
     thigh_swing_input_deg: f64,
     thigh_swing_output_deg: f64,
 }
@@ -286,6 +294,7 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, devices: Devices, e
                 watch_acceleration_m_s2: acceleration(Slot::LeftWrist),
                 forearm_input_deg: mean(forearms.iter().flatten().map(|&d| from_hanging_deg(d))).unwrap_or(0.0),
                 forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
+                forearm_heading_input_deg: forearm_heading_deg(forearms.iter().flatten().copied()).map(f64::from),
                 thigh_swing_input_deg: swing(thighs.iter().flatten().map(|&d| pitch_forward_deg(d, Vec3::Z))),
                 thigh_swing_output_deg: swing(postures.iter().map(|p| p.thigh_pitch_degrees)),
             };
@@ -297,7 +306,7 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, devices: Devices, e
 
 /// Which of an execution's devices the session reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Devices {
+enum Devices {
     PhoneAndWatch,
     /// The watch left out.
     Phone,
@@ -318,93 +327,127 @@ fn phone_seated_to_walking_deg(phone: &[LabelledSample]) -> Option<f64> {
     turns.get(turns.len() / 2).copied()
 }
 
-/// sp-sw-har's part of the report.
+/// One device set's part of the report.
 pub(super) struct LabelScores {
-    pub executions: usize,
     pub checks: OrderedMap<String, OrderedMap<String, Check>>,
     /// Per label, where the right thigh pointed.
     pub thigh: OrderedMap<String, ThighAngle>,
     pub refused: Vec<Refused>,
     /// Samples the sessions of the scored executions refused.
     pub samples_refused: usize,
+}
+
+/// sp-sw-har's part of the report: each recording read once, scored with both device sets.
+pub(super) struct SpswScores {
+    pub executions: usize,
+    pub phone_and_watch: LabelScores,
+    /// The watch left out.
+    pub phone_alone: LabelScores,
     /// Each execution's [`phone_seated_to_walking_deg`] where it has one, sorted.
     pub phone_turns_deg: Vec<f64>,
 }
 
+/// One device set's segments as they are scored, gathered per check and per label.
+#[derive(Default)]
+struct Tally {
+    by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)>,
+    by_thigh: Vec<(Activity, Vec<SegmentThigh>)>,
+    refused: Vec<Refused>,
+    samples_refused: usize,
+}
+
+impl Tally {
+    fn add(&mut self, execution: &Execution, outcome: Result<(Vec<Segment>, usize)>) {
+        let (segments, refused) = match outcome {
+            Ok(scored) => scored,
+            Err(error) => return self.refused.push(Refused { recording: execution.id.clone(), error: error.to_string() }),
+        };
+        self.samples_refused += refused;
+        for segment in segments {
+            for (check, value, passes) in segment.checks {
+                match self.by_check.iter_mut().find(|(key, _)| *key == (segment.activity, check)) {
+                    Some((_, values)) => values.push((value, passes)),
+                    None => self.by_check.push(((segment.activity, check), vec![(value, passes)])),
+                }
+            }
+            match self.by_thigh.iter_mut().find(|(activity, _)| *activity == segment.activity) {
+                Some((_, values)) => values.push(segment.thigh),
+                None => self.by_thigh.push((segment.activity, vec![segment.thigh])),
+            }
+        }
+    }
+
+    fn scores(mut self) -> LabelScores {
+        self.by_check.sort_by_key(|((activity, check), _)| (*activity, *check));
+        let mut checks: Vec<(String, OrderedMap<String, Check>)> = Vec::new();
+        for ((activity, check), values) in self.by_check {
+            let n = values.len() as f64;
+            let summary = Check {
+                segments: values.len(),
+                agree: values.iter().filter(|(_, passes)| *passes).count() as f64 / n,
+                mean: values.iter().map(|(v, _)| *v).sum::<f64>() / n,
+                threshold: threshold(check),
+            };
+            match checks.iter_mut().find(|(label, _)| label == activity.label()) {
+                Some((_, label_checks)) => label_checks.0.push((check.to_string(), summary)),
+                None => checks.push((activity.label().to_string(), OrderedMap(vec![(check.to_string(), summary)]))),
+            }
+        }
+        self.by_thigh.sort_by_key(|(activity, _)| *activity);
+        let thigh = self
+            .by_thigh
+            .into_iter()
+            .map(|(activity, values)| {
+                let average = |f: fn(&SegmentThigh) -> f64| mean(values.iter().map(f)).unwrap_or(0.0);
+                let angle = ThighAngle {
+                    segments: values.len(),
+                    input_deg: average(|t| t.input_deg),
+                    output_deg: average(|t| t.output_deg),
+                    thigh_to_forearm_deg: mean(values.iter().filter_map(|t| t.thigh_to_forearm_deg)),
+                    segments_with_heading: values.iter().filter(|t| t.thigh_to_forearm_deg.is_some()).count(),
+                    thigh_from_window_forward_deg: mean(values.iter().filter_map(|t| t.thigh_from_window_forward_deg)),
+                    phone_acceleration_m_s2: average(|t| t.phone_acceleration_m_s2),
+                    watch_acceleration_m_s2: average(|t| t.watch_acceleration_m_s2),
+                    forearm_input_deg: average(|t| t.forearm_input_deg),
+                    forearm_output_deg: average(|t| t.forearm_output_deg),
+                    forearm_heading_input_deg: mean(values.iter().filter_map(|t| t.forearm_heading_input_deg)),
+                    forearm_heading_input_abs_deg: mean(values.iter().filter_map(|t| t.forearm_heading_input_deg.map(f64::abs))),
+                    thigh_swing_input_deg: average(|t| t.thigh_swing_input_deg),
+                    thigh_swing_output_deg: average(|t| t.thigh_swing_output_deg),
+                };
+                (activity.label().to_string(), angle)
+            })
+            .collect();
+        LabelScores { checks: OrderedMap(checks), thigh: OrderedMap(thigh), refused: self.refused, samples_refused: self.samples_refused }
+    }
+}
+
 /// `executions` of sp-sw-har under `root` (all, or this many spread over the list): each label's
-/// checks, and the executions the session refused.
-pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<usize>, base: SessionOptions, devices: Devices) -> Result<LabelScores> {
+/// checks with the phone and the watch and with the phone alone, and the executions the session
+/// refused.
+pub(super) fn score_executions(pipeline: &Pipeline, root: &Path, count: Option<usize>, base: SessionOptions) -> Result<SpswScores> {
     let mut executions = sp_sw_har::executions(root)?;
     if let Some(count) = count.filter(|&c| c > 0 && c < executions.len()) {
         let stride = executions.len() as f64 / count as f64;
         executions = (0..count).map(|i| executions[(i as f64 * stride) as usize].clone()).collect();
     }
-    let mut by_check: Vec<((Activity, &'static str), Vec<(f64, bool)>)> = Vec::new();
-    let mut by_thigh: Vec<(Activity, Vec<SegmentThigh>)> = Vec::new();
-    let (mut spsw_refused, mut samples_refused, mut phone_turns_deg) = (Vec::new(), 0, Vec::new());
+    let (mut phone_and_watch, mut phone_alone, mut phone_turns_deg) = (Tally::default(), Tally::default(), Vec::new());
     for execution in &executions {
         let read = |device| sp_sw_har::read_device(&sp_sw_har::device_file(root, &execution.id, device));
-        let outcome = read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))).and_then(|(phone, watch)| {
-            phone_turns_deg.extend(phone_seated_to_walking_deg(&phone));
-            spsw_execution(pipeline, base, devices, execution, &phone, &watch)
-        });
-        match outcome {
-            Ok((segments, refused)) => {
-                samples_refused += refused;
-                for segment in segments {
-                    for (check, value, passes) in segment.checks {
-                        match by_check.iter_mut().find(|(key, _)| *key == (segment.activity, check)) {
-                            Some((_, values)) => values.push((value, passes)),
-                            None => by_check.push(((segment.activity, check), vec![(value, passes)])),
-                        }
-                    }
-                    match by_thigh.iter_mut().find(|(activity, _)| *activity == segment.activity) {
-                        Some((_, values)) => values.push(segment.thigh),
-                        None => by_thigh.push((segment.activity, vec![segment.thigh])),
-                    }
-                }
+        match read(Device::Phone).and_then(|phone| Ok((phone, read(Device::Watch)?))) {
+            Ok((phone, watch)) => {
+                phone_turns_deg.extend(phone_seated_to_walking_deg(&phone));
+                phone_and_watch.add(execution, spsw_execution(pipeline, base, Devices::PhoneAndWatch, execution, &phone, &watch));
+                phone_alone.add(execution, spsw_execution(pipeline, base, Devices::Phone, execution, &phone, &watch));
             }
-            Err(error) => spsw_refused.push(Refused { recording: execution.id.clone(), error: error.to_string() }),
+            Err(error) => {
+                let refused = Refused { recording: execution.id.clone(), error: error.to_string() };
+                phone_alone.refused.push(refused.clone());
+                phone_and_watch.refused.push(refused);
+            }
         }
     }
-    println!("sp-sw-har: {} executions scored, {} refused", executions.len() - spsw_refused.len(), spsw_refused.len());
-    by_check.sort_by_key(|((activity, check), _)| (*activity, *check));
-    let mut spsw: Vec<(String, OrderedMap<String, Check>)> = Vec::new();
-    for ((activity, check), values) in by_check {
-        let n = values.len() as f64;
-        let summary = Check {
-            segments: values.len(),
-            agree: values.iter().filter(|(_, passes)| *passes).count() as f64 / n,
-            mean: values.iter().map(|(v, _)| *v).sum::<f64>() / n,
-            threshold: threshold(check),
-        };
-        match spsw.iter_mut().find(|(label, _)| label == activity.label()) {
-            Some((_, checks)) => checks.0.push((check.to_string(), summary)),
-            None => spsw.push((activity.label().to_string(), OrderedMap(vec![(check.to_string(), summary)]))),
-        }
-    }
-    by_thigh.sort_by_key(|(activity, _)| *activity);
-    let thigh = by_thigh
-        .into_iter()
-        .map(|(activity, values)| {
-            let average = |f: fn(&SegmentThigh) -> f64| mean(values.iter().map(f)).unwrap_or(0.0);
-            let angle = ThighAngle {
-                segments: values.len(),
-                input_deg: average(|t| t.input_deg),
-                output_deg: average(|t| t.output_deg),
-                thigh_to_forearm_deg: mean(values.iter().filter_map(|t| t.thigh_to_forearm_deg)),
-                segments_with_heading: values.iter().filter(|t| t.thigh_to_forearm_deg.is_some()).count(),
-                thigh_from_window_forward_deg: mean(values.iter().filter_map(|t| t.thigh_from_window_forward_deg)),
-                phone_acceleration_m_s2: average(|t| t.phone_acceleration_m_s2),
-                watch_acceleration_m_s2: average(|t| t.watch_acceleration_m_s2),
-                forearm_input_deg: average(|t| t.forearm_input_deg),
-                forearm_output_deg: average(|t| t.forearm_output_deg),
-                thigh_swing_input_deg: average(|t| t.thigh_swing_input_deg),
-                thigh_swing_output_deg: average(|t| t.thigh_swing_output_deg),
-            };
-            (activity.label().to_string(), angle)
-        })
-        .collect();
+    println!("sp-sw-har: {} executions scored, {} refused", executions.len() - phone_and_watch.refused.len(), phone_and_watch.refused.len());
     phone_turns_deg.sort_by(f64::total_cmp);
-    Ok(LabelScores { executions: executions.len(), checks: OrderedMap(spsw), thigh: OrderedMap(thigh), refused: spsw_refused, samples_refused, phone_turns_deg })
+    Ok(SpswScores { executions: executions.len(), phone_and_watch: phone_and_watch.scores(), phone_alone: phone_alone.scores(), phone_turns_deg })
 }

@@ -261,6 +261,8 @@ pub struct RealReport {
     pub bandai_strides: Strides,
     pub spsw_refused: Vec<Refused>,
     pub spsw_samples_refused: usize,
+    /// The executions the session refused with the phone alone.
+    pub spsw_phone_alone_refused: Vec<Refused>,
 }
 
 /// Runs both data sets through the session and writes `<name>.json` and `.md`.
@@ -271,8 +273,8 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
     let optimise = (options.optimise_iterations > 0).then(|| OptimiseOptions { iterations: options.optimise_iterations, ..OptimiseOptions::default() });
     let base = SessionOptions { optimise, ..SessionOptions::default() };
     let utd = utd::score_trials(&pipeline, &options.utd, &options.subjects, base, &placement)?;
-    let labels = labels::score_executions(&pipeline, &options.spsw, options.executions, base, labels::Devices::PhoneAndWatch)?;
-    let phone_alone = labels::score_executions(&pipeline, &options.spsw, options.executions, base, labels::Devices::Phone)?;
+    let spsw = labels::score_executions(&pipeline, &options.spsw, options.executions, base)?;
+    let (labels, phone_alone) = (spsw.phone_and_watch, spsw.phone_alone);
     let bandai_strides = strides::measure(&options.manifest)?;
     let report = RealReport {
         encoder: options.weights.encoder.display().to_string(),
@@ -283,14 +285,15 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
         utd_actions: utd.actions,
         utd_refused: utd.refused,
         utd_samples_refused: utd.samples_refused,
-        spsw_executions: labels.executions,
+        spsw_executions: spsw.executions,
         spsw: labels.checks,
         spsw_thigh: labels.thigh,
         spsw_phone_alone: phone_alone.checks,
-        spsw_phone_seated_to_walking_deg: Quartiles::of(&labels.phone_turns_deg),
+        spsw_phone_seated_to_walking_deg: Quartiles::of(&spsw.phone_turns_deg),
         bandai_strides,
         spsw_refused: labels.refused,
         spsw_samples_refused: labels.samples_refused,
+        spsw_phone_alone_refused: phone_alone.refused,
     };
     write_report(&options.reports, &options.name, &report, &report.markdown())?;
     println!("{}", report.markdown());
@@ -365,6 +368,7 @@ impl RealReport {
                     format!("{:.2} / {:.2}", t.phone_acceleration_m_s2, t.watch_acceleration_m_s2),
                     format!("{:.0}", t.forearm_input_deg),
                     format!("{:.0}", t.forearm_output_deg),
+                    t.forearm_heading_input_deg.zip(t.forearm_heading_input_abs_deg).map_or("-".to_string(), |(h, a)| format!("{h:.0} / {a:.0}")),
                     t.thigh_from_window_forward_deg.map_or("-".to_string(), |h| format!("{h:.0}")),
                     format!("{:.1} / {:.1}", t.thigh_swing_input_deg, t.thigh_swing_output_deg),
                 ]
@@ -399,7 +403,7 @@ impl RealReport {
              (gravity's mean direction in the device), where a thigh turns about {SEATED_THIGH_FROM_HANGING_DEG}, so the session levels a seated calibration's\n\
              thighs by the strides it sees, to a walking thigh's mean pitch in the motion the models learnt: {:.1} degrees\n\
              forward of hanging over the {} of {} thigh windows of `{}` taken for strides (the session uses {GAIT_THIGH_PITCH_DEG}); over the same\n\
-             windows the left forearm lies {:.1} degrees from hanging, and the virtual IMUs' linear acceleration is {:.2} m/s^2 in the\n\
+             windows the left forearm lies {:.1} degrees from hanging, heading {:.0} degrees outwards of the body's facing ({:.0} absolute), and the virtual IMUs' linear acceleration is {:.2} m/s^2 in the\n\
              right pocket and {:.2} on the left wrist (the real devices', walking: {:.2} and {:.2}, below).\n\n\
              The right thigh's angle from hanging, degrees, segment means averaged per label: in the model's input (the\n\
              pocketed phone through calibration) and in the captured body. A real thigh hangs (0) standing, swings about a\n\
@@ -408,10 +412,12 @@ impl RealReport {
              thighs both point forward (0 at calibration), so it shows how far the devices' headings drift apart. The\n\
              phone's and the watch's linear acceleration in the input (gravity removed): near 0 for a body at rest, unless gravity leaks in.\n\
              The left forearm's (the watch's bone's) angle from hanging, in the input and the output: level (90) forward at\n\
-             a seated calibration, hands on the thighs. The input thigh's heading from the forward of the window it lies in\n\
+             a seated calibration, hands on the thighs. The input forearm's heading from its window's forward (its horizontal part summed over\n\
+             the segment, outwards positive), signed / absolute. The input thigh's heading from the forward of the window it lies in\n\
              (where it is more than 30 degrees from vertical): each window is cut facing forward at its first frame. The\n\
              thigh's fore-aft swing: the standard deviation of its pitch forward of hanging over a segment.\n\n{}\n\
-             Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n",
+             Samples refused by the sessions of the scored executions: {}. Executions refused:\n{}\n\
+             \nExecutions refused with the phone alone: {}\n",
             command("eval", "real"),
             self.encoder,
             self.prior,
@@ -432,6 +438,8 @@ impl RealReport {
             stride.thigh_windows,
             stride.part,
             stride.left_forearm_from_hanging_deg,
+            stride.left_forearm_heading_deg,
+            stride.left_forearm_heading_abs_deg,
             stride.right_pocket_acceleration_m_s2,
             stride.left_wrist_acceleration_m_s2,
             walking.map_or(0.0, |t| t.phone_acceleration_m_s2),
@@ -446,6 +454,7 @@ impl RealReport {
                     "phone's / watch's linear acceleration in input (m/s^2)",
                     "forearm in input",
                     "forearm in output",
+                    "forearm's heading in input, signed / absolute",
                     "thigh's heading from its window's forward in input",
                     "thigh's fore-aft swing, input / output",
                 ],
@@ -453,6 +462,11 @@ impl RealReport {
             ),
             self.spsw_samples_refused,
             refused(&self.spsw_refused),
+            if self.spsw_phone_alone_refused.iter().map(|r| &r.recording).eq(self.spsw_refused.iter().map(|r| &r.recording)) {
+                "the same.".to_string()
+            } else {
+                format!("\n{}", refused(&self.spsw_phone_alone_refused))
+            },
         )
     }
 }

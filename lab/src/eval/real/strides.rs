@@ -5,13 +5,14 @@
 
 use std::path::Path;
 
+use glam::Vec3;
 use serde::Serialize;
 
 use super::{from_hanging_deg, mean};
 use crate::Result;
 use crate::data::dataset::load_motion;
 use crate::data::manifest::{Manifest, parse_parts};
-use ego4o::capture::session::{SessionOptions, is_stride, pitch_forward_deg};
+use ego4o::capture::session::{SessionOptions, forearm_heading_deg, is_stride, pitch_forward_deg};
 use ego4o::motion::representation::facing;
 use ego4o::motion::window::WINDOW_FRAMES;
 use ego4o::sensors::Slot;
@@ -31,6 +32,12 @@ pub struct Strides {
     /// The left forearm's mean angle from hanging over the same windows, averaged, degrees (the
     /// watch's bone: sp-sw-har's `spsw_thigh.WALKING.forearm_input_deg` beside it).
     pub left_forearm_from_hanging_deg: f64,
+    /// The left forearm's heading from the body's facing over each stride window
+    /// ([`forearm_heading_deg`], positive outwards), averaged over the windows that have one,
+    /// signed and absolute, degrees (`spsw_thigh.WALKING.forearm_heading_input_deg` is the real
+    /// watch's).
+    pub left_forearm_heading_deg: f64,
+    pub left_forearm_heading_abs_deg: f64,
     /// The virtual IMUs' linear acceleration magnitude over the same windows, averaged, m/s^2:
     /// a right pocket's and a left wrist's (`spsw_thigh.WALKING.{phone,watch}_acceleration_m_s2`
     /// are the real devices').
@@ -41,11 +48,18 @@ pub struct Strides {
 pub fn measure(manifest: &Path) -> Result<Strides> {
     let manifest = Manifest::load(manifest)?;
     let hop = SessionOptions::default().hop_frames;
-    let (mut thigh_windows, mut strides, mut forearms, mut pockets, mut wrists) = (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut thigh_windows, mut strides, mut forearms, mut headings, mut pockets, mut wrists) = (0, Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for file in manifest.files_of(&parse_parts(PART)?)? {
         let joints = load_motion(&file)?;
         let bone = |(parent, child): (usize, usize), f: usize| joints.frame(f)[child] - joints.frame(f)[parent];
         let forearm: Vec<f64> = (0..joints.frames()).map(|f| from_hanging_deg(bone(Slot::LeftWrist.bone(), f))).collect();
+        // Each frame's forearm in the body's frame: +Z its facing, +X its left.
+        let facing_forearm: Vec<Vec3> = (0..joints.frames())
+            .map(|f| {
+                let (forward, direction) = (facing(joints.frame(f)), bone(Slot::LeftWrist.bone(), f).normalize_or_zero());
+                Vec3::new(direction.dot(Vec3::Y.cross(forward)), direction.y, direction.dot(forward))
+            })
+            .collect();
         let magnitude = |slot| synthesise(&joints, slot, VirtualImuOptions::default()).map(|signal| signal.acceleration.iter().map(|a| a.length() as f64).collect::<Vec<f64>>());
         let windows = |values: &[f64]| values.windows(WINDOW_FRAMES).map(average).collect::<Vec<f64>>();
         let (arm, pocket, wrist) = (windows(&forearm), windows(&magnitude(Slot::RightHip)?), windows(&magnitude(Slot::LeftWrist)?));
@@ -56,6 +70,7 @@ pub fn measure(manifest: &Path) -> Result<Strides> {
                 if is_stride(window) {
                     strides.push(mean(window.iter().map(|&p| p as f64)).unwrap_or(0.0));
                     forearms.push(arm[k]);
+                    headings.extend(forearm_heading_deg(facing_forearm[k..k + WINDOW_FRAMES].iter().copied()).map(f64::from));
                     pockets.push(pocket[k]);
                     wrists.push(wrist[k]);
                 }
@@ -68,6 +83,8 @@ pub fn measure(manifest: &Path) -> Result<Strides> {
         stride_windows: strides.len(),
         thigh_pitch_deg: average(&strides),
         left_forearm_from_hanging_deg: average(&forearms),
+        left_forearm_heading_deg: average(&headings),
+        left_forearm_heading_abs_deg: average(&headings.iter().map(|h| h.abs()).collect::<Vec<f64>>()),
         right_pocket_acceleration_m_s2: average(&pockets),
         left_wrist_acceleration_m_s2: average(&wrists),
     })
