@@ -248,6 +248,9 @@ pub struct RealReport {
     pub utd_refused: Vec<Refused>,
     /// Samples the sessions of the scored trials refused.
     pub utd_samples_refused: usize,
+    /// Trials refused for not holding still in their first second that do hold still in their
+    /// last, where they end in their opening pose.
+    pub utd_still_only_at_end: usize,
     pub spsw_executions: usize,
     /// Per label, per check.
     pub spsw: OrderedMap<String, OrderedMap<String, Check>>,
@@ -285,6 +288,7 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
         utd_actions: utd.actions,
         utd_refused: utd.refused,
         utd_samples_refused: utd.samples_refused,
+        utd_still_only_at_end: utd.still_only_at_end,
         spsw_executions: spsw.executions,
         spsw: labels.checks,
         spsw_thigh: labels.thigh,
@@ -393,7 +397,8 @@ impl RealReport {
              `bone elevation error`: the sensed bone's (forearm's or thigh's) angle from vertical against the truth's, mean\n\
              absolute difference: in the model's input (what calibration and the orientation filter made of the device) and\n\
              in its output.\n\n{}\n\
-             Per action (sensed limb, mm):\n\n{}\nSamples refused by the sessions of the scored trials: {}. Trials refused:\n{}\n\n\
+             Per action (sensed limb, mm):\n\n{}\nSamples refused by the sessions of the scored trials: {}. Trials refused:\n{}\n\
+             \nOf the trials refused for not holding still in their first second, {} hold still for 0.4 s in their last, where the trials end in their opening pose.\n\n\
              ## sp-sw-har, {} executions\n\nThe phone in the right pocket as `executions_info.csv` says it sat, the watch on the left wrist, calibrated seated over the end of the\n\
              opening seated segment; each labelled segment of at least 0.5 s checked: `pelvis_low` (pelvis above the lowest foot\n\
              joint, m, below the threshold), `knees_bent` (mean knee flexion, degrees), `rises` / `lowers` (pelvis height change, m),\n\
@@ -431,6 +436,7 @@ impl RealReport {
             table(&["action", "trials", "sensor", "first frame", "motionless", "limb beats first frame", "body sim (sensor / first frame)"], &actions),
             self.utd_samples_refused,
             refused(&self.utd_refused),
+            self.utd_still_only_at_end,
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold", "phone alone"], &checks),
             stride.thigh_pitch_deg,

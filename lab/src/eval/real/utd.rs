@@ -159,6 +159,15 @@ fn still_calibration(samples: &[InertialSample], pose: Pose) -> Option<Calibrati
     })
 }
 
+/// Whether the device holds still for [`UTD_CALIBRATION_MS`] within the trial's last
+/// [`OPENING_MS`]: most trials end in the pose they open in, so a calibration there could score
+/// the trials that open mid-motion.
+fn still_at_end(samples: &[InertialSample]) -> bool {
+    let per_stretch = (UTD_CALIBRATION_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize;
+    let closing = ((OPENING_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize).min(samples.len() / 2);
+    samples[samples.len() - closing..].windows(per_stretch).any(|stretch| holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD))
+}
+
 const NOT_STILL: &str = "the device never holds still for 0.4 s in the trial's first second, to calibrate in its opening pose";
 
 /// Real sensor windows paired with the truth: each window's model input as the session cut it
@@ -303,16 +312,22 @@ pub(super) struct UtdScores {
     pub refused: Vec<Refused>,
     /// Samples the sessions of the scored trials refused.
     pub samples_refused: usize,
+    /// Trials that do not hold still in their first second but do in their last ([`still_at_end`]).
+    pub still_only_at_end: usize,
 }
 
 /// Every trial of `subjects` under `root` through sessions with `base` options, its device worn
 /// as `placement` says: the groups' and actions' scores, and the trials the session refused.
 pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], base: SessionOptions, placement: &Placement) -> Result<UtdScores> {
     let mut scored = Vec::new();
-    let mut utd_refused = Vec::new();
+    let (mut utd_refused, mut still_only_at_end) = (Vec::new(), 0);
     let trials = utd_mhad::trials(root, subjects)?;
     for trial in &trials {
-        match trial.load().and_then(|recording| utd_trial(pipeline, trial, &recording, base, placement)) {
+        let outcome = trial.load().and_then(|recording| {
+            still_only_at_end += usize::from(still_calibration(&recording.inertial, trial.opening_pose()).is_none() && still_at_end(&recording.inertial));
+            utd_trial(pipeline, trial, &recording, base, placement)
+        });
+        match outcome {
             Ok(result) => scored.push(result),
             Err(error) => utd_refused.push(Refused { recording: trial.name(), error: error.to_string() }),
         }
@@ -335,5 +350,29 @@ pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], b
         .collect();
 
     let samples_refused = scored.iter().map(|t| t.samples_refused).sum();
-    Ok(UtdScores { groups: OrderedMap(utd), actions: utd_actions, refused: utd_refused, samples_refused })
+    Ok(UtdScores { groups: OrderedMap(utd), actions: utd_actions, refused: utd_refused, samples_refused, still_only_at_end })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 3 s at 50 Hz: the device turning for its first `moving` seconds, then still.
+    fn opening_mid_motion(moving: f64) -> Vec<InertialSample> {
+        (0..150)
+            .map(|i| {
+                let time_ms = i as f64 * 20.0;
+                let rate = if time_ms < moving * 1000.0 { Vec3::new(0.0, 2.0, 0.0) } else { Vec3::ZERO };
+                InertialSample { time_ms, acceleration: Vec3::new(0.0, 9.81, 0.0), rate }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_trial_that_opens_mid_motion_and_ends_still_is_told_apart() {
+        let samples = opening_mid_motion(2.0);
+        assert!(still_calibration(&samples, Pose::Standing).is_none(), "no still opening");
+        assert!(still_at_end(&samples), "still for its last second");
+        assert!(!still_at_end(&opening_mid_motion(3.0)), "moving to its end");
+    }
 }
