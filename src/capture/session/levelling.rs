@@ -80,15 +80,6 @@ pub fn pitch_forward_deg(direction: Vec3, forward: Vec3) -> f32 {
     direction.dot(forward).atan2(-direction.y).to_degrees()
 }
 
-/// The heading of a forearm's horizontal part summed over `directions` (unit vectors, in a frame
-/// facing +Z), degrees from +Z towards +X (outwards for the left forearm): a forearm swinging
-/// fore and aft about a bent elbow points forward on the whole. Frames whose forearm is within
-/// 30 degrees of vertical carry no heading; `None` where none has one.
-pub fn forearm_heading_deg(directions: impl IntoIterator<Item = Vec3>) -> Option<f32> {
-    let sum: Vec3 = directions.into_iter().map(|d| d * Vec3::new(1.0, 0.0, 1.0)).filter(|h| h.length() > 0.5).sum();
-    (sum.length() > 0.0).then(|| sum.x.atan2(sum.z).to_degrees())
-}
-
 /// Whether a window's thigh pitches (degrees per frame) swing as strides do: enough, often enough
 /// about their mean, and not about a seated slope.
 pub fn is_stride(pitch: &[f32]) -> bool {

@@ -22,7 +22,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 pub use calibrate::{Pose, SEATED_THIGH_FROM_HANGING_DEG};
-pub use levelling::{GAIT_THIGH_PITCH_DEG, forearm_heading_deg, is_stride, pitch_forward_deg};
+pub use levelling::{GAIT_THIGH_PITCH_DEG, is_stride, pitch_forward_deg};
 pub use config::{OptimiseConfig, SessionConfig, SessionOptions};
 
 use super::{Pipeline, WindowContext};

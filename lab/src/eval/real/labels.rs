@@ -6,13 +6,13 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, from_hanging_deg, input_directions, input_samples, mean, replay, std};
+use super::{Calibration, FRAME_MS, Refused, forearm_heading_deg, from_hanging_deg, horizontal, input_directions, input_samples, mean, replay, std};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::{Pose, SessionOptions, forearm_heading_deg, pitch_forward_deg};
+use ego4o::capture::session::{Pose, SessionOptions, pitch_forward_deg};
 use ego4o::motion::representation::hips_facing;
 use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::window::MOTION_FPS;
@@ -219,11 +219,6 @@ struct SegmentThigh {
     thigh_swing_output_deg: f64,
 }
 
-/// A bone direction's horizontal part, where the bone is more than 30 degrees from vertical.
-fn horizontal(direction: Vec3) -> Option<Vec3> {
-    Some(direction * Vec3::new(1.0, 0.0, 1.0)).filter(|h| h.length() > 0.5)
-}
-
 /// The frames' headings of the input's right thigh from its window's forward (+Z), degrees,
 /// where the thigh is more than 30 degrees from vertical.
 fn thigh_from_window_forward(thighs: &[Option<Vec3>]) -> Vec<f64> {
@@ -294,7 +289,7 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, devices: Devices, e
                 watch_acceleration_m_s2: acceleration(Slot::LeftWrist),
                 forearm_input_deg: mean(forearms.iter().flatten().map(|&d| from_hanging_deg(d))).unwrap_or(0.0),
                 forearm_output_deg: mean(postures.iter().map(|p| p.forearm_degrees as f64)).unwrap_or(0.0),
-                forearm_heading_input_deg: forearm_heading_deg(forearms.iter().flatten().copied()).map(f64::from),
+                forearm_heading_input_deg: forearm_heading_deg(forearms.iter().flatten().copied()),
                 thigh_swing_input_deg: swing(thighs.iter().flatten().map(|&d| pitch_forward_deg(d, Vec3::Z))),
                 thigh_swing_output_deg: swing(postures.iter().map(|p| p.thigh_pitch_degrees)),
             };

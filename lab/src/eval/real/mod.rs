@@ -165,6 +165,20 @@ fn from_hanging_deg(direction: Vec3) -> f64 {
     180.0 - elevation_deg(Vec3::ZERO, direction)
 }
 
+/// A bone direction's horizontal part, where the bone is more than 30 degrees from vertical.
+fn horizontal(direction: Vec3) -> Option<Vec3> {
+    Some(direction * Vec3::new(1.0, 0.0, 1.0)).filter(|h| h.length() > 0.5)
+}
+
+/// The heading of a forearm's horizontal part summed over `directions` (in a frame facing +Z),
+/// degrees from +Z towards +X (outwards for the left forearm): a forearm swinging fore and aft
+/// about a bent elbow points forward on the whole. Frames whose forearm is within 30 degrees of
+/// vertical carry no heading ([`horizontal`]); `None` where none has one.
+fn forearm_heading_deg(directions: impl IntoIterator<Item = Vec3>) -> Option<f64> {
+    let sum: Vec3 = directions.into_iter().filter_map(horizontal).sum();
+    (sum.length() > 0.0).then(|| (sum.x.atan2(sum.z) as f64).to_degrees())
+}
+
 /// The mean of `values`, `None` when there are none.
 fn mean(values: impl IntoIterator<Item = f64>) -> Option<f64> {
     let (sum, count) = values.into_iter().fold((0.0, 0usize), |(sum, count), v| (sum + v, count + 1));

@@ -8,11 +8,11 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{from_hanging_deg, mean};
+use super::{forearm_heading_deg, from_hanging_deg, mean};
 use crate::Result;
 use crate::data::dataset::load_motion;
 use crate::data::manifest::{Manifest, parse_parts};
-use ego4o::capture::session::{SessionOptions, forearm_heading_deg, is_stride, pitch_forward_deg};
+use ego4o::capture::session::{SessionOptions, is_stride, pitch_forward_deg};
 use ego4o::motion::representation::facing;
 use ego4o::motion::window::WINDOW_FRAMES;
 use ego4o::sensors::Slot;
@@ -70,7 +70,7 @@ pub fn measure(manifest: &Path) -> Result<Strides> {
                 if is_stride(window) {
                     strides.push(mean(window.iter().map(|&p| p as f64)).unwrap_or(0.0));
                     forearms.push(arm[k]);
-                    headings.extend(forearm_heading_deg(facing_forearm[k..k + WINDOW_FRAMES].iter().copied()).map(f64::from));
+                    headings.extend(forearm_heading_deg(facing_forearm[k..k + WINDOW_FRAMES].iter().copied()));
                     pockets.push(pocket[k]);
                     wrists.push(wrist[k]);
                 }

@@ -150,8 +150,8 @@ struct UtdTrial {
 /// is not that pose: in half of the arm trials the first one is a pause mid-action (arms crossed,
 /// a hand raised to catch), where the forearm is 90-146 degrees from hanging.
 fn still_calibration(samples: &[InertialSample], pose: Pose) -> Option<Calibration> {
-    let per_stretch = (UTD_CALIBRATION_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize;
-    let opening = ((OPENING_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize).min(samples.len() / 2);
+    let per_stretch = samples_in(UTD_CALIBRATION_MS);
+    let opening = samples_in(OPENING_MS).min(samples.len() / 2);
     (per_stretch..=opening.max(per_stretch)).find_map(|end| {
         let stretch = samples.get(end - per_stretch..end)?;
         let at_ms = samples.get(end)?.time_ms;
@@ -163,9 +163,13 @@ fn still_calibration(samples: &[InertialSample], pose: Pose) -> Option<Calibrati
 /// [`OPENING_MS`]: most trials end in the pose they open in, so a calibration there could score
 /// the trials that open mid-motion.
 fn still_at_end(samples: &[InertialSample]) -> bool {
-    let per_stretch = (UTD_CALIBRATION_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize;
-    let closing = ((OPENING_MS / 1000.0 * utd_mhad::INERTIAL_HZ) as usize).min(samples.len() / 2);
-    samples[samples.len() - closing..].windows(per_stretch).any(|stretch| holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD))
+    let closing = samples_in(OPENING_MS).min(samples.len() / 2);
+    samples[samples.len() - closing..].windows(samples_in(UTD_CALIBRATION_MS)).any(|stretch| holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD))
+}
+
+/// The IMU samples in `ms`.
+fn samples_in(ms: f64) -> usize {
+    (ms / 1000.0 * utd_mhad::INERTIAL_HZ) as usize
 }
 
 const NOT_STILL: &str = "the device never holds still for 0.4 s in the trial's first second, to calibrate in its opening pose";
@@ -219,10 +223,9 @@ pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32], slots: &
 }
 
 /// Captures one trial from its sensor and from a motionless one, and scores both and the held
-/// first frame over the frames the session gave out.
-fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording, base: SessionOptions, placement: &Placement) -> Result<UtdTrial> {
+/// first frame over the frames the session gave out, calibrated by `calibration`.
+fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording, calibration: Calibration, base: SessionOptions, placement: &Placement) -> Result<UtdTrial> {
     let (slot, options) = (trial.slot(), trial.session_options(base, placement));
-    let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
     let sensor = replay(pipeline, &[(slot, &recording.inertial)], calibration, options)?;
     let still = motionless(&recording.inertial, calibration);
     let still = replay(pipeline, &[(slot, &still)], calibration, options)?;
@@ -324,8 +327,9 @@ pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], b
     let trials = utd_mhad::trials(root, subjects)?;
     for trial in &trials {
         let outcome = trial.load().and_then(|recording| {
-            still_only_at_end += usize::from(still_calibration(&recording.inertial, trial.opening_pose()).is_none() && still_at_end(&recording.inertial));
-            utd_trial(pipeline, trial, &recording, base, placement)
+            let calibration = still_calibration(&recording.inertial, trial.opening_pose());
+            still_only_at_end += usize::from(calibration.is_none() && still_at_end(&recording.inertial));
+            utd_trial(pipeline, trial, &recording, calibration.ok_or(NOT_STILL)?, base, placement)
         });
         match outcome {
             Ok(result) => scored.push(result),
