@@ -542,6 +542,49 @@ fn calibration_undoes_the_mounting_and_the_compass_heading() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn a_calibration_found_at_a_recordings_end_calibrates_it_from_its_start() {
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    let window = long_window();
+    let slots = window.slots();
+    let name = slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+    let worn = Wearing {
+        mounting: std::array::from_fn(|i| Mat3::from_axis_angle(Vec3::new(0.5, 1.0, i as f32).normalize(), (35.0 + 10.0 * i as f32).to_radians())),
+        turn: Quat::from_rotation_y(0.7),
+    };
+    // Calibrated where the person stands still before the motion, as a page asks...
+    let mut opening = phone_session(&name);
+    stand(&mut opening, &slots, worn, 0.0);
+    opening.calibrate(Pose::Standing, 1.0, None).unwrap();
+    let expected = joints_of(&stream(&mut opening, &pipeline, &window, worn, 2000.0));
+    // ...and by a recording that stands still the same way only after it.
+    let mut recording = phone_session(&name);
+    assert!(recording.calibration().is_none(), "nothing to carry before a calibration");
+    let end_ms = 2000.0 + (window.frames as f64) * 50.0;
+    stream(&mut recording, &pipeline, &window, worn, 0.0);
+    stand(&mut recording, &slots, worn, end_ms);
+    recording.calibrate(Pose::Standing, 1.0, None).unwrap();
+    let found = recording.calibration().unwrap();
+    assert_eq!(found.pose(), Pose::Standing);
+    let mut replayed = phone_session(&name);
+    stand(&mut replayed, &slots, worn, 0.0);
+    replayed.restore_calibration(&found).unwrap();
+    assert!(replayed.status().calibrated);
+    let restored = joints_of(&stream(&mut replayed, &pipeline, &window, worn, 2000.0));
+    assert_eq!(expected.len(), restored.len());
+    let worst = expected.iter().zip(&restored).map(|(a, b)| (*a - *b).length()).fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "the carried calibration captures {worst} m from the one taken in place");
+    // Restored before any sample, the motion starts at the first (the last sample falls a few ms
+    // short of the window's last frame).
+    let mut fresh = phone_session(&name);
+    fresh.restore_calibration(&found).unwrap();
+    let frames = joints_of(&stream(&mut fresh, &pipeline, &window, worn, 2000.0)).len() / 22;
+    assert!(frames + 1 >= window.frames, "{frames} frames of a {}-frame recording", window.frames);
+    let mut other = phone_session(if name == "LW" { "RW" } else { "LW" });
+    let error = other.restore_calibration(&found).unwrap_err().to_string();
+    assert!(error.contains(&name), "{error}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn bad_samples_get_clear_errors_and_lose_nothing() {
     let mut session = phone_session("LP+LW");
     let sample = ([0.0, 0.0, GRAVITY], [0.0, 0.0, 0.0, 1.0]);

@@ -186,6 +186,16 @@ impl Trial {
         if self.action == 24 { Pose::Seated } else { Pose::Standing }
     }
 
+    /// The pose the trial ends in: standing after "sit to stand", seated after "stand to sit",
+    /// the opening pose for the rest.
+    pub fn closing_pose(&self) -> Pose {
+        match self.action {
+            24 => Pose::Standing,
+            25 => Pose::Seated,
+            _ => self.opening_pose(),
+        }
+    }
+
     pub fn group(&self) -> ActionGroup {
         match self.action {
             1..=21 => ActionGroup::Arm,

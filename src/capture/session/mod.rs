@@ -6,7 +6,9 @@
 //! through the [`Pipeline`] (refined on request); overlapping windows are blended into one motion
 //! ([`blend`]) and a frame is given out once `lag_frames` newer frames have been seen.
 //! [`calibrate`] makes each device's pose while held still its bone's, and the heading faced the
-//! world's +Z; until a calibration, devices are taken to be aligned with their bones. Where every
+//! world's +Z; until a calibration, devices are taken to be aligned with their bones. A
+//! calibration can be carried to another session of the same devices ([`SessionCalibration`]),
+//! so a recording that only holds still at its end is captured from its start. Where every
 //! device holds still, the body does not travel ([`stillness`]).
 
 mod blend;
@@ -153,12 +155,30 @@ pub struct SessionStatus {
     pub calibrated: bool,
 }
 
+/// What a session's calibration found, to calibrate another session of the same devices worn
+/// the same way: replayed from its first sample, a recording that holds still only at its end is
+/// captured from its start. Valid while each device's orientation keeps the world it had (the
+/// same filter state, or a replay of the same samples through a fresh one).
+#[derive(Clone, Debug)]
+pub struct SessionCalibration {
+    slots: Vec<Slot>,
+    pose: Pose,
+    body: BodyFrame,
+}
+
+impl SessionCalibration {
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+}
+
 #[derive(Debug)]
 pub struct CaptureSession {
     options: SessionOptions,
     ingest: Ingest,
     body: BodyFrame,
-    calibrated: bool,
+    /// The pose of the calibration in use, if any.
+    calibrated: Option<Pose>,
     /// What walking has shown of the thighs since a seated calibration (none after any other).
     levelling: Option<ThighLevelling>,
     frames: Frames,
@@ -193,7 +213,7 @@ impl CaptureSession {
             options,
             ingest,
             body: BodyFrame::default(),
-            calibrated: false,
+            calibrated: None,
             levelling: None,
             frames: Frames::default(),
             next_window: 0,
@@ -222,13 +242,35 @@ impl CaptureSession {
     /// earth's north, or `None` to take each device's heading from its mounting
     /// ([`SessionOptions::mounting`]). Starts the motion afresh at the origin.
     pub fn calibrate(&mut self, pose: Pose, seconds: f64, facing: Option<f32>) -> Result<()> {
-        self.body = calibrate::calibrate(&self.ingest, pose, seconds, facing, &self.options.mounting)?;
-        self.calibrated = true;
+        let body = calibrate::calibrate(&self.ingest, pose, seconds, facing, &self.options.mounting)?;
+        self.start_calibrated(pose, body);
+        Ok(())
+    }
+
+    /// The calibration in use, to carry to another session; `None` before any.
+    pub fn calibration(&self) -> Option<SessionCalibration> {
+        self.calibrated.map(|pose| SessionCalibration { slots: self.ingest.slots().to_vec(), pose, body: self.body.clone() })
+    }
+
+    /// Calibrates with what another session of the same slots found, starting the motion afresh
+    /// at the newest sample, or at the first to come when none has.
+    pub fn restore_calibration(&mut self, calibration: &SessionCalibration) -> Result<()> {
+        if calibration.slots != self.ingest.slots() {
+            let name = |slots: &[Slot]| slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+            return Err(Error::Stream(format!("a calibration of {} cannot calibrate a session of {}", name(&calibration.slots), self.ingest.slots_name())));
+        }
+        self.start_calibrated(calibration.pose, calibration.body.clone());
+        Ok(())
+    }
+
+    fn start_calibrated(&mut self, pose: Pose, body: BodyFrame) {
+        self.body = body;
+        self.calibrated = Some(pose);
         self.levelling = (pose == Pose::Seated).then(ThighLevelling::default);
-        self.frames = Frames::starting_at(Some(self.ingest.newest_ms()));
+        let newest = self.ingest.newest_ms();
+        self.frames = Frames::starting_at((newest > f64::MIN).then_some(newest));
         self.next_window = 0;
         self.blender = Blender::default();
-        Ok(())
     }
 
     /// What the person is doing, as a description's sentence feature (all-MiniLM-L6-v2's, as
@@ -266,7 +308,7 @@ impl CaptureSession {
             frames_given_out: self.blender.next_emit(),
             windows: self.windows,
             gaps: self.gaps,
-            calibrated: self.calibrated,
+            calibrated: self.calibrated.is_some(),
         }
     }
 

@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, forearm_heading_deg, from_hanging_deg, horizontal, input_directions, input_samples, mean, replay, std};
+use super::{Applied, Calibration, FRAME_MS, Refused, forearm_heading_deg, from_hanging_deg, horizontal, input_directions, input_samples, mean, replay, std};
 use crate::Result;
 use crate::data::sp_sw_har::{self, Activity, Device, Execution, LabelledSample};
 use crate::data::utd_mhad::InertialSample;
@@ -252,7 +252,7 @@ fn spsw_execution(pipeline: &Pipeline, base: SessionOptions, devices: Devices, e
     }
     let samples = |rows: &[LabelledSample]| -> Vec<InertialSample> { rows.iter().map(|r| r.sample).filter(|s| s.time_ms >= start && s.time_ms <= end).collect() };
     let (phone_samples, watch_samples) = (samples(phone), samples(watch));
-    let calibration = Calibration { pose: Pose::Seated, at_ms: stood, seconds: (seated_s - 0.05).min(1.0) };
+    let calibration = Calibration { pose: Pose::Seated, at_ms: stood, seconds: (seated_s - 0.05).min(1.0), applied: Applied::Onwards };
     let mut options = base;
     options.mounting[Slot::RightHip] = execution.phone;
     let worn = [(Slot::RightHip, phone_samples.as_slice()), (Slot::LeftWrist, watch_samples.as_slice())];

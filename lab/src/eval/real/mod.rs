@@ -24,7 +24,7 @@ use crate::data::manifest::DEFAULT_MANIFEST;
 use crate::data::utd_mhad::{self, InertialSample};
 use crate::report::{OrderedMap, command, table, write_report};
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::{CaptureSession, GAIT_THIGH_PITCH_DEG, Pose, SEATED_THIGH_FROM_HANGING_DEG, SessionOptions, SessionOutput, WindowInput};
+use ego4o::capture::session::{CaptureSession, GAIT_THIGH_PITCH_DEG, Pose, SEATED_THIGH_FROM_HANGING_DEG, SessionCalibration, SessionOptions, SessionOutput, WindowInput};
 use ego4o::motion::skeleton::{JOINT_COUNT, rest_direction};
 use ego4o::optimise::OptimiseOptions;
 use ego4o::motion::window::MOTION_FPS;
@@ -35,7 +35,7 @@ use ego4o::sensors::{PerSlot, Slot};
 
 pub use labels::{Check, ThighAngle};
 pub use strides::Strides;
-pub use utd::{SensorPairs, TrialScores, UtdGroup, sensor_pairs};
+pub use utd::{CalibratedTrials, SensorPairs, TrialScores, UtdGroup, sensor_pairs};
 
 /// L-BFGS iterations per window, as the PWA's sessions run them (`www/app.js`,
 /// `SESSION_OPTIMISE`): with them a phone and a watch stand up, walk and turn far more often
@@ -119,23 +119,37 @@ struct Calibration {
     pose: Pose,
     /// Calibrate once the samples reach this time...
     at_ms: f64,
-    /// ...over this many seconds before it.
+    /// ...over this many seconds before it...
     seconds: f64,
+    /// ...and capture from there or from the first sample.
+    applied: Applied,
+}
+
+/// Where a replay's capture starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Applied {
+    /// From the calibration on, as a page calibrates before the motion.
+    Onwards,
+    /// From the first sample: the calibration is found by a replay up to it and carried to a
+    /// fresh session ([`ego4o::capture::session::SessionCalibration`]), as a recording that only
+    /// holds still at its end is calibrated.
+    FromStart,
 }
 
 /// Replays each slot's samples in time order through a fresh session with `options` as a page
 /// would: each device's orientation from its own filter, a calibration, `step()` every few
 /// samples and `finish()` at the end.
 fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibration: Calibration, options: SessionOptions) -> Result<Replayed> {
-    let format = StreamFormat { includes_gravity: true, orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() };
-    let slots: Vec<&str> = streams.iter().map(|(slot, _)| slot.code()).collect();
-    let mut session = CaptureSession::new(&slots.join("+"), PerSlot::filled(format), options)?;
-    let mut events: Vec<(usize, &InertialSample)> = streams.iter().enumerate().flat_map(|(i, (_, samples))| samples.iter().map(move |s| (i, s))).collect();
-    events.sort_by(|a, b| a.1.time_ms.total_cmp(&b.1.time_ms));
-    let mut filters = vec![OrientationFilter::default(); streams.len()];
+    let mut session = session_for(streams, options)?;
     let (mut origin_ms, mut newest_ms, mut refused) = (None, f64::MIN, 0);
+    if calibration.applied == Applied::FromStart {
+        session.restore_calibration(&calibration_found(streams, calibration, options)?)?;
+        // The session's frames start once every stream has a sample.
+        origin_ms = Some(streams.iter().filter_map(|(_, samples)| samples.first()).map(|s| s.time_ms).fold(f64::MIN, f64::max));
+    }
+    let mut filters = vec![OrientationFilter::default(); streams.len()];
     let (mut frames, mut inputs) = (Vec::new(), Vec::new());
-    for (n, &(stream, sample)) in events.iter().enumerate() {
+    for (n, (stream, sample)) in time_ordered(streams).into_iter().enumerate() {
         let orientation = filters[stream].update(sample.time_ms, sample.acceleration, sample.rate)?;
         if origin_ms.is_none() && sample.time_ms >= calibration.at_ms {
             session.calibrate(calibration.pose, calibration.seconds, None)?;
@@ -153,6 +167,33 @@ fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibratio
     let origin_ms = origin_ms.ok_or_else(|| format!("the samples end before {} ms, where calibration was to start", calibration.at_ms))?;
     place(session.finish(pipeline)?, &mut frames, &mut inputs);
     Ok(Replayed { origin_ms, frames, inputs, refused })
+}
+
+/// A session for `streams`' slots, fed as [`replay`] feeds it.
+fn session_for(streams: &[(Slot, &[InertialSample])], options: SessionOptions) -> Result<CaptureSession> {
+    let format = StreamFormat { includes_gravity: true, orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() };
+    let slots: Vec<&str> = streams.iter().map(|(slot, _)| slot.code()).collect();
+    Ok(CaptureSession::new(&slots.join("+"), PerSlot::filled(format), options)?)
+}
+
+/// Every stream's samples in time order, with their stream's index.
+fn time_ordered<'a>(streams: &[(Slot, &'a [InertialSample])]) -> Vec<(usize, &'a InertialSample)> {
+    let mut events: Vec<(usize, &InertialSample)> = streams.iter().enumerate().flat_map(|(i, (_, samples))| samples.iter().map(move |s| (i, s))).collect();
+    events.sort_by(|a, b| a.1.time_ms.total_cmp(&b.1.time_ms));
+    events
+}
+
+/// What `calibration` finds of `streams`, fed through their filters up to its time.
+fn calibration_found(streams: &[(Slot, &[InertialSample])], calibration: Calibration, options: SessionOptions) -> Result<SessionCalibration> {
+    let mut session = session_for(streams, options)?;
+    let mut filters = vec![OrientationFilter::default(); streams.len()];
+    for (stream, sample) in time_ordered(streams).into_iter().take_while(|(_, s)| s.time_ms < calibration.at_ms) {
+        let orientation = filters[stream].update(sample.time_ms, sample.acceleration, sample.rate)?;
+        // A refused sample is left out, as the replay leaves it out.
+        let _ = session.push(streams[stream].0, sample.time_ms, &sample.acceleration.to_array(), &[orientation.x, orientation.y, orientation.z, orientation.w]);
+    }
+    session.calibrate(calibration.pose, calibration.seconds, None)?;
+    Ok(session.calibration().ok_or("a calibration that succeeded leaves none to carry")?)
 }
 
 /// A bone's angle from vertical, degrees.
@@ -262,9 +303,9 @@ pub struct RealReport {
     pub utd_refused: Vec<Refused>,
     /// Samples the sessions of the scored trials refused.
     pub utd_samples_refused: usize,
-    /// Trials refused for not holding still in their first second that do hold still in their
-    /// last, where they end in their opening pose.
-    pub utd_still_only_at_end: usize,
+    /// The scored trials by where they were calibrated: `opening` (their first second, captured
+    /// from there) or `end` (their last second, captured from their first sample).
+    pub utd_calibrated: OrderedMap<String, CalibratedTrials>,
     pub spsw_executions: usize,
     /// Per label, per check.
     pub spsw: OrderedMap<String, OrderedMap<String, Check>>,
@@ -302,7 +343,7 @@ pub fn run(options: &RealOptions) -> Result<RealReport> {
         utd_actions: utd.actions,
         utd_refused: utd.refused,
         utd_samples_refused: utd.samples_refused,
-        utd_still_only_at_end: utd.still_only_at_end,
+        utd_calibrated: utd.calibrated,
         spsw_executions: spsw.executions,
         spsw: labels.checks,
         spsw_thigh: labels.thigh,
@@ -341,6 +382,20 @@ impl RealReport {
                 })
                 .collect()
         };
+        let calibrated: Vec<Vec<String>> = self
+            .utd_calibrated
+            .iter()
+            .map(|(at, c)| {
+                let g = &c.scores;
+                vec![
+                    at.clone(),
+                    g.trials.to_string(),
+                    format!("{:.0} / {:.0}", g.sensor.mpjpe_sim_mm, g.first_frame.mpjpe_sim_mm),
+                    format!("{:.0}% / {:.0}%", 100.0 * g.limb_beats_first_frame, 100.0 * g.body_beats_first_frame),
+                    c.bone_off_pose_deg.as_ref().map_or("-".to_string(), |q| format!("{:.0} ({:.0}-{:.0})", q.median, q.q25, q.q75)),
+                ]
+            })
+            .collect();
         let header = ["group (trials)", "method", "MPJPE sim (mm)", "PA-MPJPE (mm)", "sensed limb (mm)", "height r", "speed r", "pelvis speed / vertical (m/s)", "bone elevation error, input / output (deg)", "limb / body beat first frame"];
         let groups: Vec<Vec<String>> = self.utd.iter().flat_map(|(key, g)| method_rows(key, g)).collect();
         let actions: Vec<Vec<String>> = self
@@ -404,7 +459,11 @@ impl RealReport {
              session's default options but for test-time optimisation: {}).\n\n\
              ## UTD-MHAD, subjects {:?}\n\nA real IMU on the right wrist (actions 1-21) or right thigh (22-27), worn as the data shows (`+x` down the\n\
              forearm or thigh; `-z` out of the wrist, `-y` forward on the thigh: `utd_mhad::Placement`), calibrated in the\n\
-             trial's opening pose (seated for sit to stand, standing otherwise) over its first 0.4 s of stillness within its first second (a later still stretch is a pause mid-action, not that pose); scored against the Kinect skeleton at 17 SMPL landmarks over the frames after calibration.\n\
+             trial's opening pose (seated for sit to stand, standing otherwise) over its first 0.4 s of stillness within its first second (a later still stretch is a pause mid-action, not that pose)\n\
+             and captured from there; a trial that opens mid-motion is calibrated in its closing pose (standing after sit to stand, seated after\n\
+             stand to sit, its opening pose otherwise) over its last 0.4 s of stillness within its last second, and captured from its first sample\n\
+             with that calibration (`SessionCalibration`, found by a replay up to there). Scored against the Kinect skeleton at 17 SMPL landmarks over\n\
+             the frames captured.\n\
              References that read no sensor: the person's own first frame held, and the package fed the same device held\n\
              motionless. `limb / body beat first frame`: share of trials whose sensed limb (right elbow and wrist, or right\n\
              knee and ankle) is closer to the truth than the held frame's, and whose whole body is at most the held frame's.\n\
@@ -412,7 +471,8 @@ impl RealReport {
              absolute difference: in the model's input (what calibration and the orientation filter made of the device) and\n\
              in its output.\n\n{}\n\
              Per action (sensed limb, mm):\n\n{}\nSamples refused by the sessions of the scored trials: {}. Trials refused:\n{}\n\
-             \nOf the trials refused for not holding still in their first second, {} hold still for 0.4 s in their last, where the trials end in their opening pose.\n\n\
+             \nBy where the trials were calibrated (the sensed bone off the pose: its angle in the truth, in the middle of the calibration stretch,\n\
+             from where the pose holds it; quartiles over trials):\n\n{}\n\
              ## sp-sw-har, {} executions\n\nThe phone in the right pocket as `executions_info.csv` says it sat, the watch on the left wrist, calibrated seated over the end of the\n\
              opening seated segment; each labelled segment of at least 0.5 s checked: `pelvis_low` (pelvis above the lowest foot\n\
              joint, m, below the threshold), `knees_bent` (mean knee flexion, degrees), `rises` / `lowers` (pelvis height change, m),\n\
@@ -450,7 +510,7 @@ impl RealReport {
             table(&["action", "trials", "sensor", "first frame", "motionless", "limb beats first frame", "body sim (sensor / first frame)"], &actions),
             self.utd_samples_refused,
             refused(&self.utd_refused),
-            self.utd_still_only_at_end,
+            table(&["calibrated at", "trials", "MPJPE sim, sensor / first frame (mm)", "limb / body beat first frame", "bone off the pose (deg)"], &calibrated),
             self.spsw_executions,
             table(&["label", "check", "segments", "agree", "mean", "threshold", "phone alone"], &checks),
             stride.thigh_pitch_deg,

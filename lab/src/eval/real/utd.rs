@@ -6,13 +6,13 @@ use std::path::Path;
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
-use super::{Calibration, FRAME_MS, Refused, Replayed, elevation_deg, holds_still, input_elevations, replay};
+use super::{Applied, Calibration, FRAME_MS, Quartiles, Refused, Replayed, elevation_deg, from_hanging_deg, holds_still, input_elevations, replay};
 use crate::Result;
 use crate::data::utd_mhad::{self, ActionGroup, InertialSample, KINECT_TO_SMPL, Placement, Recording, Trial};
 use crate::eval::metrics::{aligned_pose_error, procrustes};
 use crate::report::OrderedMap;
 use ego4o::capture::Pipeline;
-use ego4o::capture::session::{Pose, SessionOptions};
+use ego4o::capture::session::{Pose, SEATED_THIGH_FROM_HANGING_DEG, SessionOptions};
 use ego4o::motion::skeleton::JOINT_COUNT;
 use ego4o::motion::representation::Features;
 use ego4o::motion::window::{MIN_PADDED_FRAMES, MOTION_FPS, WINDOW_FRAMES, padded_windows};
@@ -135,6 +135,9 @@ fn score(predicted: &[Mapped], truth: &[Mapped], slot: Slot) -> TrialScores {
 struct UtdTrial {
     action: u32,
     group: ActionGroup,
+    calibrated: Applied,
+    /// [`bone_off_pose_deg`] in the middle of the calibration's stretch.
+    bone_off_pose_deg: f64,
     /// Samples of the trial's IMU the session refused.
     samples_refused: usize,
     sensor: TrialScores,
@@ -145,26 +148,45 @@ struct UtdTrial {
     input_elevation_error_deg: f64,
 }
 
-/// The first stretch of [`UTD_CALIBRATION_MS`] within the trial's opening [`OPENING_MS`] in which
-/// the device holds still: calibrate in the trial's opening pose at its end. A later still stretch
-/// is not that pose: in half of the arm trials the first one is a pause mid-action (arms crossed,
-/// a hand raised to catch), where the forearm is 90-146 degrees from hanging.
-fn still_calibration(samples: &[InertialSample], pose: Pose) -> Option<Calibration> {
+/// How a trial is calibrated: in its opening pose over its first stretch of [`UTD_CALIBRATION_MS`]
+/// within its first [`OPENING_MS`] in which the device holds still (a later still stretch is not
+/// that pose: in half of the arm trials the first one is a pause mid-action, arms crossed or a
+/// hand raised to catch, the forearm 90-146 degrees from hanging). Most trials open mid-motion
+/// but end still: failing the opening, in the closing pose over the last such stretch within its
+/// last [`OPENING_MS`], carried back to its first sample.
+fn trial_calibration(samples: &[InertialSample], opening: Pose, closing: Pose) -> Option<Calibration> {
     let per_stretch = samples_in(UTD_CALIBRATION_MS);
-    let opening = samples_in(OPENING_MS).min(samples.len() / 2);
-    (per_stretch..=opening.max(per_stretch)).find_map(|end| {
-        let stretch = samples.get(end - per_stretch..end)?;
+    let edge = samples_in(OPENING_MS).min(samples.len() / 2);
+    // The stretch of samples before `end`, calibrated at the sample `end`.
+    let still_before = |end: usize| -> Option<f64> {
+        let stretch = samples.get(end.checked_sub(per_stretch)?..end)?;
         let at_ms = samples.get(end)?.time_ms;
-        holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD).then_some(Calibration { pose, at_ms, seconds: UTD_CALIBRATION_MS / 1000.0 - 0.02 })
-    })
+        holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD).then_some(at_ms)
+    };
+    let calibration = |pose: Pose, applied: Applied| move |at_ms: f64| Calibration { pose, at_ms, seconds: UTD_CALIBRATION_MS / 1000.0 - 0.02, applied };
+    (per_stretch..=edge.max(per_stretch))
+        .find_map(still_before)
+        .map(calibration(opening, Applied::Onwards))
+        .or_else(|| ((samples.len() + per_stretch).saturating_sub(edge)..samples.len()).rev().find_map(still_before).map(calibration(closing, Applied::FromStart)))
 }
 
-/// Whether the device holds still for [`UTD_CALIBRATION_MS`] within the trial's last
-/// [`OPENING_MS`]: most trials end in the pose they open in, so a calibration there could score
-/// the trials that open mid-motion.
-fn still_at_end(samples: &[InertialSample]) -> bool {
-    let closing = samples_in(OPENING_MS).min(samples.len() / 2);
-    samples[samples.len() - closing..].windows(samples_in(UTD_CALIBRATION_MS)).any(|stretch| holds_still(stretch, STILL_RATE, STILL_ACCELERATION_STD))
+/// Where a trial was calibrated, as the report keys it.
+fn calibrated_at(applied: Applied) -> &'static str {
+    match applied {
+        Applied::Onwards => "opening",
+        Applied::FromStart => "end",
+    }
+}
+
+/// The sensed bone's angle from where the calibration pose holds it, in the truth, degrees.
+fn bone_off_pose_deg(truth: &Mapped, slot: Slot, pose: Pose) -> f64 {
+    let (parent, child) = sensed_bone(slot);
+    let held = match (pose, slot) {
+        (Pose::Seated, Slot::RightWrist) => 90.0,
+        (Pose::Seated, _) => SEATED_THIGH_FROM_HANGING_DEG as f64,
+        _ => 0.0,
+    };
+    (from_hanging_deg(truth[child] - truth[parent]) - held).abs()
 }
 
 /// The IMU samples in `ms`.
@@ -172,7 +194,7 @@ fn samples_in(ms: f64) -> usize {
     (ms / 1000.0 * utd_mhad::INERTIAL_HZ) as usize
 }
 
-const NOT_STILL: &str = "the device never holds still for 0.4 s in the trial's first second, to calibrate in its opening pose";
+const NOT_STILL: &str = "the device never holds still for 0.4 s in the trial's first or last second, to calibrate in its opening or closing pose";
 
 /// Real sensor windows paired with the truth: each window's model input as the session cut it
 /// from a trial's IMU, and the trial's Kinect motion over the same frames as features.
@@ -191,7 +213,7 @@ pub fn sensor_pairs(pipeline: &Pipeline, root: &Path, subjects: &[u32], slots: &
     let mut pairs = SensorPairs { inputs: Vec::new(), features: Vec::new(), trials: 0, refused: Vec::new() };
     for trial in utd_mhad::trials(root, subjects)?.into_iter().filter(|t| slots.contains(&t.slot())) {
         let paired = trial.load().and_then(|recording| {
-            let calibration = still_calibration(&recording.inertial, trial.opening_pose()).ok_or(NOT_STILL)?;
+            let calibration = trial_calibration(&recording.inertial, trial.opening_pose(), trial.closing_pose()).ok_or(NOT_STILL)?;
             let replayed = replay(pipeline, &[(trial.slot(), &recording.inertial)], calibration, trial.session_options(SessionOptions::default(), &placement))?;
             let truth = recording.smpl_motion()?;
             // Session frame i lies at origin + 50 i ms, truth frame j at 50 j ms.
@@ -248,7 +270,10 @@ fn utd_trial(pipeline: &Pipeline, trial: &Trial, recording: &Recording, calibrat
         .filter(|(input, _)| input.is_finite())
         .map(|(input, t)| (input - elevation_deg(t[parent], t[child])).abs())
         .collect();
+    let calibration_middle = recording.truth_at(calibration.at_ms - calibration.seconds * 500.0);
     Ok(UtdTrial {
+        calibrated: calibration.applied,
+        bone_off_pose_deg: bone_off_pose_deg(&calibration_middle, slot, calibration.pose),
         input_elevation_error_deg: input_errors.iter().sum::<f64>() / input_errors.len().max(1) as f64,
         action: trial.action,
         group: trial.group(),
@@ -308,28 +333,36 @@ fn group_of(trials: &[&UtdTrial]) -> UtdGroup {
     }
 }
 
+/// The trials calibrated at one end.
+#[derive(Clone, Debug, Serialize)]
+pub struct CalibratedTrials {
+    pub scores: UtdGroup,
+    /// How far the truth's sensed bone lay from the calibration pose's, in the middle of the
+    /// calibration stretch, degrees.
+    pub bone_off_pose_deg: Option<Quartiles>,
+}
+
 /// UTD-MHAD's part of the report.
 pub(super) struct UtdScores {
     pub groups: OrderedMap<String, UtdGroup>,
     pub actions: OrderedMap<String, UtdGroup>,
+    /// By where they were calibrated ([`calibrated_at`]).
+    pub calibrated: OrderedMap<String, CalibratedTrials>,
     pub refused: Vec<Refused>,
     /// Samples the sessions of the scored trials refused.
     pub samples_refused: usize,
-    /// Trials that do not hold still in their first second but do in their last ([`still_at_end`]).
-    pub still_only_at_end: usize,
 }
 
 /// Every trial of `subjects` under `root` through sessions with `base` options, its device worn
 /// as `placement` says: the groups' and actions' scores, and the trials the session refused.
 pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], base: SessionOptions, placement: &Placement) -> Result<UtdScores> {
     let mut scored = Vec::new();
-    let (mut utd_refused, mut still_only_at_end) = (Vec::new(), 0);
+    let mut utd_refused = Vec::new();
     let trials = utd_mhad::trials(root, subjects)?;
     for trial in &trials {
         let outcome = trial.load().and_then(|recording| {
-            let calibration = still_calibration(&recording.inertial, trial.opening_pose());
-            still_only_at_end += usize::from(calibration.is_none() && still_at_end(&recording.inertial));
-            utd_trial(pipeline, trial, &recording, calibration.ok_or(NOT_STILL)?, base, placement)
+            let calibration = trial_calibration(&recording.inertial, trial.opening_pose(), trial.closing_pose()).ok_or(NOT_STILL)?;
+            utd_trial(pipeline, trial, &recording, calibration, base, placement)
         });
         match outcome {
             Ok(result) => scored.push(result),
@@ -353,8 +386,18 @@ pub(super) fn score_trials(pipeline: &Pipeline, root: &Path, subjects: &[u32], b
         .map(|(action, trials)| (action.to_string(), group_of(&trials)))
         .collect();
 
+    let calibrated: OrderedMap<String, CalibratedTrials> = [Applied::Onwards, Applied::FromStart]
+        .into_iter()
+        .map(|applied| (applied, of(&|t: &UtdTrial| t.calibrated == applied)))
+        .filter(|(_, trials)| !trials.is_empty())
+        .map(|(applied, trials)| {
+            let mut off: Vec<f64> = trials.iter().map(|t| t.bone_off_pose_deg).collect();
+            off.sort_by(f64::total_cmp);
+            (calibrated_at(applied).to_string(), CalibratedTrials { scores: group_of(&trials), bone_off_pose_deg: Quartiles::of(&off) })
+        })
+        .collect();
     let samples_refused = scored.iter().map(|t| t.samples_refused).sum();
-    Ok(UtdScores { groups: OrderedMap(utd), actions: utd_actions, refused: utd_refused, samples_refused, still_only_at_end })
+    Ok(UtdScores { groups: OrderedMap(utd), actions: utd_actions, calibrated, refused: utd_refused, samples_refused })
 }
 
 #[cfg(test)]
@@ -373,10 +416,13 @@ mod tests {
     }
 
     #[test]
-    fn a_trial_that_opens_mid_motion_and_ends_still_is_told_apart() {
-        let samples = opening_mid_motion(2.0);
-        assert!(still_calibration(&samples, Pose::Standing).is_none(), "no still opening");
-        assert!(still_at_end(&samples), "still for its last second");
-        assert!(!still_at_end(&opening_mid_motion(3.0)), "moving to its end");
+    fn a_trial_that_opens_mid_motion_and_ends_still_is_calibrated_at_its_end_from_its_start() {
+        let calibration = trial_calibration(&opening_mid_motion(2.0), Pose::Seated, Pose::Standing).expect("still for its last second");
+        assert_eq!((calibration.pose, calibration.applied), (Pose::Standing, Applied::FromStart));
+        // The last still stretch, ending one sample before the last.
+        assert_eq!(calibration.at_ms, 149.0 * 20.0);
+        let opening = trial_calibration(&opening_mid_motion(0.0), Pose::Seated, Pose::Standing).expect("still from the start");
+        assert_eq!((opening.pose, opening.applied, opening.at_ms), (Pose::Seated, Applied::Onwards, 20.0 * 20.0));
+        assert!(trial_calibration(&opening_mid_motion(3.0), Pose::Standing, Pose::Standing).is_none(), "moving to its end");
     }
 }
