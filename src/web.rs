@@ -9,7 +9,7 @@ use std::rc::Rc;
 use js_sys::{Array, Float32Array, Float64Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
-use crate::capture::session::{CaptureSession, DescriptionSource, Pose, SessionConfig, SessionModels, SessionOutput};
+use crate::capture::session::{CaptureSession, DescriptionSource, Pose, SessionCalibration, SessionConfig, SessionModels, SessionOutput};
 use crate::capture::{CaptureModel, Pipeline, WindowContext};
 use crate::image::{Frame, ImageEncoder, PixelLayout};
 use crate::motion::skeleton::{JOINT_COUNT, JOINT_NAMES};
@@ -705,11 +705,46 @@ impl LiveSession {
         self.session.calibrate(Pose::Seated, seconds, facing_degrees).map_err(js_error)
     }
 
+    /// The calibration in use, for `restoreCalibration` of another session of the same devices;
+    /// `undefined` before any.
+    pub fn calibration(&self) -> Option<Calibration> {
+        self.session.calibration().map(|calibration| Calibration { calibration })
+    }
+
+    /// Calibrates with another session's calibration (of the same slots, fed the same orientation
+    /// filters' output), starting the motion afresh at the newest sample, or at the first to come.
+    /// A recording that holds still only at its end: replay it up to there through one session,
+    /// calibrate it, and replay it from its start through a second session restored with this.
+    #[wasm_bindgen(js_name = restoreCalibration)]
+    pub fn restore_calibration(&mut self, calibration: &Calibration) -> Result<(), JsError> {
+        self.session.restore_calibration(&calibration.calibration).map_err(js_error)
+    }
+
     /// Sample counts, rates, gaps and windows so far.
     pub fn status(&self) -> Result<SessionStatusJs, JsError> {
         let serializer = serde_wasm_bindgen::Serializer::json_compatible();
         let value = serde::Serialize::serialize(&self.session.status(), &serializer).map_err(|e| JsError::new(&e.to_string()))?;
         Ok(value.into())
+    }
+}
+
+/// What a session's calibration found (`LiveSession.calibration()`).
+#[wasm_bindgen]
+pub struct Calibration {
+    calibration: SessionCalibration,
+}
+
+#[wasm_bindgen]
+impl Calibration {
+    /// The pose calibrated in: `"standing"`, `"seated"` or `"tpose"`, as the page names them.
+    #[wasm_bindgen(getter)]
+    pub fn pose(&self) -> String {
+        match self.calibration.pose() {
+            Pose::Standing => "standing",
+            Pose::Seated => "seated",
+            Pose::TPose => "tpose",
+        }
+        .to_string()
     }
 }
 

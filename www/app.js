@@ -419,6 +419,24 @@ function slotFor(kind) {
   throw new Error(`no place for ${kind}`);
 }
 
+/** The calibration the last `seconds` of a recording give, held in `pose`: those seconds of its
+ *  rows through a session of their own (the rows' orientations are the whole recording's filters'
+ *  output, so the calibration holds from the recording's start). Throws the library's Error. */
+function calibrationAtEnd(streams, used, options, { pose, seconds }) {
+  const probe = new Pipeline(capture, options);
+  try {
+    const end = Math.min(...streams.map((s) => s.rows.at(-1).t));
+    const rows = streams
+      .flatMap((s, i) => s.rows.filter((row) => row.t >= end - seconds * 1000 - 500 && row.t <= end).map((row) => [used[i], row]))
+      .sort((a, b) => a[1].t - b[1].t);
+    for (const [slot, row] of rows) probe.push(slot, row.t, row.acc, row.ori);
+    probe.calibrate(pose, seconds);
+    return probe.calibration();
+  } finally {
+    probe.close();
+  }
+}
+
 async function replay(streams, { speed, calibration, slots, mounting, description }) {
   stopRun();
   clearMessage();
@@ -427,10 +445,22 @@ async function replay(streams, { speed, calibration, slots, mounting, descriptio
   if (dup) throw new Error(`Two devices of the recording go to the ${SLOT_NAMES[dup]}: change the places above.`);
   const formats = Object.fromEntries(streams.map((s, i) => [used[i], s.format]));
   const devices = Object.fromEntries(streams.map((s, i) => [used[i], `${s.kind} (${s.file})`]));
-  const pipeline = new Pipeline(capture, { slots: used.join("+"), formats, mounting: mounting ?? phoneMounting(used), optimise: SESSION_OPTIMISE }, devices);
+  const options = { slots: used.join("+"), formats, mounting: mounting ?? phoneMounting(used), optimise: SESSION_OPTIMISE };
+  const pipeline = new Pipeline(capture, options, devices);
   const slotOf = new Map(streams.map((s, i) => [s, used[i]]));
   const t0 = Math.max(...streams.map((s) => s.rows[0].t));
   let calibrated = !calibration;
+  if (calibration?.atEnd) {
+    // Held still at its end, the recording is calibrated there and captured from its start.
+    calibrated = true;
+    try {
+      pipeline.restoreCalibration(calibrationAtEnd(streams, used, options, calibration));
+      hooks.calibrated = true;
+      $("calibration-state").textContent = `calibrated on the recording's end (${calibration.pose})`;
+    } catch (error) {
+      showMessage(`The recording's calibration failed (${error.message}); replaying uncalibrated.`, "info");
+    }
+  }
   let position = 0;
   const player = playStreams(streams, (s, row, arrivedAt) => {
     if (!calibrated && row.t >= calibration.atMs) {
@@ -471,11 +501,12 @@ async function onFiles(event) {
   if (files.length === 0) return;
   try {
     const streams = await readSensorLoggerFiles(files, OrientationFilter);
-    const pose = $("replay-calibration").value;
+    const [pose, held] = $("replay-calibration").value.split("-");
     const t0 = Math.max(...streams.map((s) => s.rows[0].t));
+    const calibration = held === "end" ? { pose, atEnd: true, seconds: 2 } : { pose, atMs: t0 + 2050, seconds: 2 };
     await replay(streams, {
       speed: Number($("replay-speed").value),
-      calibration: pose ? { pose, atMs: t0 + 2050, seconds: 2 } : null,
+      calibration: pose ? calibration : null,
       description: files.map((f) => f.name).join(", "),
     });
   } catch (error) {

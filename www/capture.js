@@ -165,6 +165,19 @@ export class Pipeline {
     this.nextEnd = WINDOW_FRAMES - 1;
   }
 
+  /** The calibration in use, to carry to another Pipeline of the same devices; undefined before any. */
+  calibration() {
+    return this.session.calibration();
+  }
+
+  /** Calibrates with another Pipeline's calibration. Throws the library's Error. */
+  restoreCalibration(calibration) {
+    this.session.restoreCalibration(calibration);
+    // As calibrate, from the newest sample; with none yet, from when every device has one.
+    this.origin = this.last.size > 0 ? Math.max(...this.slots.map((s) => this.last.get(s) ?? -Infinity)) : null;
+    this.nextEnd = WINDOW_FRAMES - 1;
+  }
+
   status() {
     const s = this.session.status();
     return { ...s, pushErrors: this.pushErrors, lastPushError: this.lastPushError };

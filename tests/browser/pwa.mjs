@@ -486,6 +486,13 @@ try {
   const imported = await page.evaluate((b) => ({ replay: window.ego4o.replay, status: window.ego4o.sensorStatus(), drawn: window.ego4o.framesRendered - b, errors: window.ego4o.errors, message: document.getElementById("message").hidden ? "" : document.getElementById("message").textContent }), before);
   report.import_zip = { ok: Boolean(imported.replay?.done && imported.drawn > 20), frames_drawn: imported.drawn, slots: imported.status?.slots.map((s) => `${s.slot}:${s.samples}`).join(" ") };
   check("a Sensor Logger zip (Accelerometer, Orientation, WristMotion) replays", report.import_zip.ok, `${imported.drawn} frames drawn, ${report.import_zip.slots ?? "-"}, ${imported.message}`);
+  // The same export calibrated over its last 2 s instead, captured from its start.
+  await page.selectOption("#replay-calibration", "standing-end");
+  const atEnd = "2026-12-14_10-05-00.zip";
+  await page.setInputFiles("#file", { name: atEnd, mimeType: "application/zip", buffer: Buffer.from(zip) });
+  await page.waitForFunction((name) => window.ego4o.replay?.description === name && window.ego4o.replay.done, atEnd, { timeout: 60000 }).catch(() => {});
+  const endCalibrated = await page.evaluate(() => ({ state: document.getElementById("calibration-state").textContent, done: window.ego4o.replay?.done, message: document.getElementById("message").hidden ? "" : document.getElementById("message").textContent }));
+  check("a recording calibrated at its end replays calibrated", endCalibrated.done && endCalibrated.state.includes("recording's end"), `${endCalibrated.state}; ${endCalibrated.message}`);
 
   // ----- 3. Permission refused (iOS) ---------------------------------------------------------
   phase = "permission";

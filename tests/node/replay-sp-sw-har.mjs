@@ -2,7 +2,8 @@
 // accelerometer with gravity and gyroscope at about 100 Hz, UNIX ms timestamps) through the wasm
 // package's session API with their real timestamps: orientation from OrientationFilter, a seated
 // calibration over the opening SEATED segment (every execution starts seated), then the whole sequence.
-// Checks that each yields a full-body motion covering the recording with no errors, and that bad
+// Checks that each yields a full-body motion covering the recording with no errors, that a
+// calibration carried to a second session captures the same, and that bad
 // input throws the documented errors. Usage: node tests/node/replay-sp-sw-har.mjs (after
 // scripts/build-wasm and scripts/unpack-data). The phone is taken to be in the right pocket and
 // the watch on the left wrist (the data does not say which).
@@ -34,7 +35,11 @@ for (const execution of executions) {
   const end = Math.min(devices.RP.at(-1).t, devices.LW.at(-1).t);
   const filters = { RP: new OrientationFilter(), LW: new OrientationFilter() };
   // The phone sat in the pocket as executions_info.csv says, which gives its heading.
-  const session = capture.startSession({ ...options, mounting: { RP: spSwHarPhoneMounting(data, execution) } });
+  const sessionOptions = { ...options, mounting: { RP: spSwHarPhoneMounting(data, execution) } };
+  const session = capture.startSession(sessionOptions);
+  // The first execution also through a session fed the same, calibrated by carrying the first's.
+  const carried = execution === executions[0] ? capture.startSession(sessionOptions) : null;
+  const carriedFrames = [];
   const frames = [];
   const labels = [];
   let calibrated = false;
@@ -48,15 +53,25 @@ for (const execution of executions) {
       const seated = (event.t - start) / 1000;
       assert.ok(seated >= 0.3, `${execution} starts seated (${seated} s)`);
       session.calibrateSeated(Math.min(1.0, seated - 0.05));
+      assert.strictEqual(session.calibration().pose, "seated");
+      carried?.restoreCalibration(session.calibration());
       calibrated = true;
       calibratedAt = event.t;
     }
     session.push(event.slot, event.t, event.acc, quaternion);
+    carried?.push(event.slot, event.t, event.acc, quaternion);
     labels.push([event.t, event.label]);
-    if (++pushed % 50 === 0) frames.push(session.step());
+    if (++pushed % 50 === 0) {
+      frames.push(session.step());
+      if (carried) carriedFrames.push(carried.step());
+    }
   }
   frames.push(session.finish());
   const joints = frames.flatMap((out) => Array.from(out.joints));
+  if (carried) {
+    carriedFrames.push(carried.finish());
+    assert.deepStrictEqual(carriedFrames.flatMap((out) => Array.from(out.joints)), joints, `${execution}: a carried calibration captures what the calibration in place does`);
+  }
   const count = joints.length / 66;
   const seconds = (end - calibratedAt) / 1000;
   assert.ok(joints.every(Number.isFinite), `${execution}: every joint is finite`);
@@ -88,6 +103,11 @@ for (const execution of executions) {
 
 // Bad input: each throws the documented error, and the session keeps working after it.
 const session = capture.startSession(options);
+assert.strictEqual(session.calibration(), undefined, "no calibration to carry before one");
+const standing = capture.startSession({ ...options, slots: "RP" });
+for (let i = 0; i < 100; i++) standing.push("RP", i * 10, [0, 0, 9.81], [0, 0, 0, 1]);
+standing.calibrateStanding(0.5);
+throwsWith(() => session.restoreCalibration(standing.calibration()), "a calibration of RP cannot calibrate a session of RP+LW");
 session.push("RP", 1000, [0, 9.8, 0], [0, 0, 0, 1]);
 throwsWith(() => session.push("RP", 990, [0, 9.8, 0], [0, 0, 0, 1]), "before the previous");
 throwsWith(() => session.push("RP", 1010, [NaN, 9.8, 0], [0, 0, 0, 1]), "NaN");
