@@ -513,6 +513,34 @@ fn a_motionless_calibrated_device_keeps_the_body_in_place() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn a_wrist_alone_twisting_does_not_turn_the_body() {
+    use ego4o::motion::representation::{hips_facing, rotation_between};
+    let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
+    for slot in [Slot::LeftWrist, Slot::RightWrist] {
+        let mut session = phone_session(slot.code());
+        stand(&mut session, &[slot], PLAIN, 0.0);
+        session.calibrate(Pose::Standing, 1.0, None).unwrap();
+        let hanging = Mat3::from_quat(rotation_between(ego4o::motion::skeleton::rest_direction(slot.bone().1), Vec3::NEG_Y));
+        // Ten seconds of the forearm hanging and twisting 80 degrees either way at 0.5 Hz, as a
+        // hand turning a key: nothing a wrist does tells which way the body faces.
+        let mut outputs = Vec::new();
+        for i in 0..1000 {
+            let time_ms = 2000.0 + i as f64 * 10.0;
+            let twist = 80f32.to_radians() * (std::f32::consts::PI * time_ms as f32 / 1000.0).sin();
+            let (felt, quaternion) = device_sample(Mat3::from_rotation_y(twist) * hanging, Vec3::ZERO, Mat3::IDENTITY, Quat::IDENTITY);
+            session.push(slot, time_ms, &felt, &quaternion).unwrap();
+            if i % 50 == 49 {
+                outputs.push(session.step(&pipeline).unwrap());
+            }
+        }
+        outputs.push(session.finish(&pipeline).unwrap());
+        let joints = joints_of(&outputs);
+        let worst = joints.chunks_exact(22).filter_map(hips_facing).map(|f| f.x.atan2(f.z).to_degrees().abs()).fold(0.0f32, f32::max);
+        assert!(worst < 20.0, "{}: the body turns {worst:.0} degrees with the forearm's twist", slot.code());
+    }
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn calibration_undoes_the_mounting_and_the_compass_heading() {
     let pipeline = Pipeline::from_bytes(ENCODER, PRIOR).unwrap();
     let window = long_window();

@@ -1,6 +1,7 @@
 //! The model's input cut from the frames: a window turned to the heading the body has at its
-//! start, as the model saw canonical windows in training, with bone orientations and smoothed
-//! accelerations as the virtual IMUs give them. Where a thigh is worn, each frame is also turned
+//! start (the thighs' and head's; with wrists alone, the calibration's), as the model saw
+//! canonical windows in training, with bone orientations and smoothed accelerations as the
+//! virtual IMUs give them. Where a thigh is worn, each frame is also turned
 //! back by the turn the body made since the window's start, as the thigh's device measures it,
 //! and the captured frames are turned by it again ([`follow_turns`]): the model's motion faces
 //! forward at a window's first frame and learnt no one who turns round and sits down, so before,
@@ -42,7 +43,9 @@ pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibrati
     if let Some(levelling) = levelling {
         levelling.level(slots, &axes, &mut bones);
     }
-    let heading = heading(&lateral(slots, &axes, 0..4, body_heading_weight));
+    // With wrists alone nothing tells which way the body faces (a forearm turns and twists with
+    // every gesture, and the body turned with it): it keeps the calibration's heading.
+    let heading = if slots.iter().any(|&slot| body_heading_weight(slot) == 1.0) { heading(&lateral(slots, &axes, 0..4, body_heading_weight)) } else { 0.0 };
     let turns = turns(slots, &axes);
     let mut signals: PerSlot<Option<ImuSignal>> = Default::default();
     for (i, &slot) in slots.iter().enumerate() {
