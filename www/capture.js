@@ -160,9 +160,7 @@ export class Pipeline {
     const call = { standing: "calibrateStanding", seated: "calibrateSeated", tpose: "calibrateTPose" }[pose];
     if (!call) throw new Error(`unknown calibration pose '${pose}'`);
     this.session[call](seconds, facingDegrees ?? undefined);
-    // The motion restarts at the newest sample (session.rs: origin = the latest last sample).
-    this.origin = Math.max(...this.slots.map((s) => this.last.get(s) ?? -Infinity));
-    this.nextEnd = WINDOW_FRAMES - 1;
+    this.restartMotion();
   }
 
   /** The calibration in use, to carry to another Pipeline of the same devices; undefined before any. */
@@ -173,7 +171,12 @@ export class Pipeline {
   /** Calibrates with another Pipeline's calibration. Throws the library's Error. */
   restoreCalibration(calibration) {
     this.session.restoreCalibration(calibration);
-    // As calibrate, from the newest sample; with none yet, from when every device has one.
+    this.restartMotion();
+  }
+
+  /** After a calibration the motion restarts at the newest sample (the session's origin: the
+   *  latest last sample); with none yet, from when every device has one. */
+  restartMotion() {
     this.origin = this.last.size > 0 ? Math.max(...this.slots.map((s) => this.last.get(s) ?? -Infinity)) : null;
     this.nextEnd = WINDOW_FRAMES - 1;
   }

@@ -116,6 +116,11 @@ pub fn parse_configuration(name: &str) -> Result<Vec<Slot>> {
     Ok(slots)
 }
 
+/// The inverse of [`parse_configuration`]: the slots' codes joined by `+`.
+pub fn configuration_name(slots: &[Slot]) -> String {
+    slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+")
+}
+
 /// The 24 configurations of the paper's supplementary tables, in its order.
 pub const CONFIGURATIONS: [&str; 24] = [
     "H", "LP", "RP", "LW", "RW", "LP+H", "LP+RP", "LW+H", "LW+LP", "LW+RP", "LW+RW", "RP+H", "RW+H",

@@ -98,7 +98,7 @@ impl ImuWindow {
     /// The inverse of [`Self::from_flat`]: the worn slots' name and flat arrays.
     pub fn to_flat(&self) -> (String, Vec<f32>, Vec<f32>) {
         let slots = self.slots();
-        let name = slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
+        let name = super::slot::configuration_name(&slots);
         let (mut acceleration, mut orientation) = (Vec::new(), Vec::new());
         for frame in 0..self.frames {
             for slot in &slots {

@@ -416,7 +416,7 @@ pub fn train_encoder(prior: &Path, loss: &EncoderLoss, real: &RealSensorOptions,
             data.data.push_str(&format!(
                 "; real IMU windows of UTD-MHAD subjects {:?} worn at {} ({} trials, {} windows; Chen, Jafari and Kehtarnavaz, ICIP 2015) with their Kinect motion, {:.0}% of each batch",
                 real.real_subjects,
-                real.real_slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+"),
+                ego4o::sensors::slot::configuration_name(&real.real_slots),
                 pairs.trials,
                 pairs.inputs.len(),
                 100.0 * config.real_fraction

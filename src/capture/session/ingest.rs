@@ -2,7 +2,7 @@
 //! and its buffer keeps them on their timestamps.
 
 use crate::sensors::resample::{SampleBuffer, WorldSample};
-use crate::sensors::slot::parse_configuration;
+use crate::sensors::slot::{configuration_name, parse_configuration};
 use crate::sensors::stream::StreamFormat;
 use crate::sensors::{PerSlot, Slot};
 use crate::{Error, Result};
@@ -25,7 +25,7 @@ impl Ingest {
     }
 
     pub(super) fn slots_name(&self) -> String {
-        self.slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+")
+        configuration_name(&self.slots)
     }
 
     pub(super) fn format(&self, slot: Slot) -> &StreamFormat {

@@ -32,6 +32,7 @@ use crate::motion::skeleton::JOINT_COUNT;
 use crate::motion::window::{MIN_PADDED_FRAMES, WINDOW_FRAMES};
 use crate::optimise::Stop;
 use crate::sensors::stream::StreamFormat;
+use crate::sensors::slot::configuration_name;
 use crate::sensors::{ImuWindow, PerSlot, Slot};
 use crate::{Error, Result};
 use blend::Blender;
@@ -256,8 +257,7 @@ impl CaptureSession {
     /// at the newest sample, or at the first to come when none has.
     pub fn restore_calibration(&mut self, calibration: &SessionCalibration) -> Result<()> {
         if calibration.slots != self.ingest.slots() {
-            let name = |slots: &[Slot]| slots.iter().map(|s| s.code()).collect::<Vec<_>>().join("+");
-            return Err(Error::Stream(format!("a calibration of {} cannot calibrate a session of {}", name(&calibration.slots), self.ingest.slots_name())));
+            return Err(Error::Stream(format!("a calibration of {} cannot calibrate a session of {}", configuration_name(&calibration.slots), self.ingest.slots_name())));
         }
         self.start_calibrated(calibration.pose, calibration.body.clone());
         Ok(())

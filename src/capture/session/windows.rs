@@ -45,7 +45,7 @@ pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibrati
     }
     // With wrists alone nothing tells which way the body faces (a forearm turns and twists with
     // every gesture, and the body turned with it): it keeps the calibration's heading.
-    let heading = if slots.iter().any(|&slot| body_heading_weight(slot) == 1.0) { heading(&lateral(slots, &axes, 0..4, body_heading_weight)) } else { 0.0 };
+    let heading = if slots.iter().any(|&slot| tells_body_heading(slot)) { heading(&lateral(slots, &axes, 0..4, body_heading_weight)) } else { 0.0 };
     let turns = turns(slots, &axes);
     let mut signals: PerSlot<Option<ImuSignal>> = Default::default();
     for (i, &slot) in slots.iter().enumerate() {
@@ -70,13 +70,14 @@ pub(super) fn window_at(frames: &Frames, slots: &[Slot], calibration: &Calibrati
     Ok(CutWindow { window, heading, turns })
 }
 
-/// How much a slot's bone tells the body's heading: the thighs and head first (a hanging forearm
-/// turns freely).
+/// Whether a slot's bone turns with the body: the thighs and head do, a forearm turns freely.
+fn tells_body_heading(slot: Slot) -> bool {
+    !matches!(slot, Slot::LeftWrist | Slot::RightWrist)
+}
+
+/// How much a slot's bone tells the body's heading: the thighs and head first.
 fn body_heading_weight(slot: Slot) -> f32 {
-    match slot {
-        Slot::LeftHip | Slot::RightHip | Slot::Head => 1.0,
-        Slot::LeftWrist | Slot::RightWrist => 0.05,
-    }
+    if tells_body_heading(slot) { 1.0 } else { 0.05 }
 }
 
 /// A body's turn is read from the thighs alone: a head turns to look about.

@@ -31,6 +31,7 @@ use ego4o::motion::window::MOTION_FPS;
 use ego4o::sensors::mounting::Mounting;
 use ego4o::sensors::orientation_filter::OrientationFilter;
 use ego4o::sensors::stream::{OrientationFormat, StreamFormat};
+use ego4o::sensors::slot::configuration_name;
 use ego4o::sensors::{PerSlot, Slot};
 
 pub use labels::{Check, ThighAngle};
@@ -147,15 +148,13 @@ fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibratio
         // The session's frames start once every stream has a sample.
         origin_ms = Some(streams.iter().filter_map(|(_, samples)| samples.first()).map(|s| s.time_ms).fold(f64::MIN, f64::max));
     }
-    let mut filters = vec![OrientationFilter::default(); streams.len()];
     let (mut frames, mut inputs) = (Vec::new(), Vec::new());
-    for (n, (stream, sample)) in time_ordered(streams).into_iter().enumerate() {
-        let orientation = filters[stream].update(sample.time_ms, sample.acceleration, sample.rate)?;
+    for (n, oriented_sample) in oriented(streams).enumerate() {
+        let (stream, sample, quaternion) = oriented_sample?;
         if origin_ms.is_none() && sample.time_ms >= calibration.at_ms {
             session.calibrate(calibration.pose, calibration.seconds, None)?;
             origin_ms = Some(newest_ms);
         }
-        let quaternion = [orientation.x, orientation.y, orientation.z, orientation.w];
         match session.push(streams[stream].0, sample.time_ms, &sample.acceleration.to_array(), &quaternion) {
             Ok(()) => newest_ms = newest_ms.max(sample.time_ms),
             Err(_) => refused += 1,
@@ -172,25 +171,32 @@ fn replay(pipeline: &Pipeline, streams: &[(Slot, &[InertialSample])], calibratio
 /// A session for `streams`' slots, fed as [`replay`] feeds it.
 fn session_for(streams: &[(Slot, &[InertialSample])], options: SessionOptions) -> Result<CaptureSession> {
     let format = StreamFormat { includes_gravity: true, orientation: OrientationFormat::QuaternionXyzw, ..StreamFormat::default() };
-    let slots: Vec<&str> = streams.iter().map(|(slot, _)| slot.code()).collect();
-    Ok(CaptureSession::new(&slots.join("+"), PerSlot::filled(format), options)?)
+    let slots: Vec<Slot> = streams.iter().map(|&(slot, _)| slot).collect();
+    Ok(CaptureSession::new(&configuration_name(&slots), PerSlot::filled(format), options)?)
 }
 
-/// Every stream's samples in time order, with their stream's index.
-fn time_ordered<'a>(streams: &[(Slot, &'a [InertialSample])]) -> Vec<(usize, &'a InertialSample)> {
-    let mut events: Vec<(usize, &InertialSample)> = streams.iter().enumerate().flat_map(|(i, (_, samples))| samples.iter().map(move |s| (i, s))).collect();
+/// Every stream's samples in time order, each with its stream's index and the device-to-earth
+/// quaternion `[x, y, z, w]` its own orientation filter gives, as a page's filters would.
+fn oriented<'a>(streams: &[(Slot, &'a [InertialSample])]) -> impl Iterator<Item = Result<(usize, &'a InertialSample, [f32; 4])>> + use<'a> {
+    let mut events: Vec<(usize, &InertialSample)> = streams.iter().enumerate().flat_map(|(i, &(_, samples))| samples.iter().map(move |s| (i, s))).collect();
     events.sort_by(|a, b| a.1.time_ms.total_cmp(&b.1.time_ms));
-    events
+    let mut filters = vec![OrientationFilter::default(); streams.len()];
+    events.into_iter().map(move |(stream, sample)| {
+        let orientation = filters[stream].update(sample.time_ms, sample.acceleration, sample.rate)?;
+        Ok((stream, sample, [orientation.x, orientation.y, orientation.z, orientation.w]))
+    })
 }
 
 /// What `calibration` finds of `streams`, fed through their filters up to its time.
 fn calibration_found(streams: &[(Slot, &[InertialSample])], calibration: Calibration, options: SessionOptions) -> Result<SessionCalibration> {
     let mut session = session_for(streams, options)?;
-    let mut filters = vec![OrientationFilter::default(); streams.len()];
-    for (stream, sample) in time_ordered(streams).into_iter().take_while(|(_, s)| s.time_ms < calibration.at_ms) {
-        let orientation = filters[stream].update(sample.time_ms, sample.acceleration, sample.rate)?;
+    for oriented_sample in oriented(streams) {
+        let (stream, sample, quaternion) = oriented_sample?;
+        if sample.time_ms >= calibration.at_ms {
+            break;
+        }
         // A refused sample is left out, as the replay leaves it out.
-        let _ = session.push(streams[stream].0, sample.time_ms, &sample.acceleration.to_array(), &[orientation.x, orientation.y, orientation.z, orientation.w]);
+        let _ = session.push(streams[stream].0, sample.time_ms, &sample.acceleration.to_array(), &quaternion);
     }
     session.calibrate(calibration.pose, calibration.seconds, None)?;
     Ok(session.calibration().ok_or("a calibration that succeeded leaves none to carry")?)
